@@ -1,0 +1,47 @@
+# lamarckctl — developer targets. `make help` lists them.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+DB     ?= demo/lamarckctl.db
+
+.DEFAULT_GOAL := help
+.PHONY: help venv demo test test-slow lint format bench clean docs
+
+help:  ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-10s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras
+
+demo: $(STAMP)  ## run a small real experiment end to end (demo preset)
+	bash scripts/demo.sh $(DB)
+
+test: $(STAMP)  ## run the default (fast) test suite
+	$(BIN)/python -m pytest
+
+test-slow: $(STAMP)  ## run every test, the slow ones too
+	$(BIN)/python -m pytest -m ''
+
+lint: $(STAMP)  ## ruff (lint + format check) and mypy
+	$(BIN)/ruff check lamarckctl tests
+	$(BIN)/ruff format --check lamarckctl tests
+	$(BIN)/mypy lamarckctl
+
+format: $(STAMP)  ## apply ruff's formatting and fixes
+	$(BIN)/ruff format lamarckctl tests
+	$(BIN)/ruff check --fix lamarckctl tests
+
+bench: $(STAMP)  ## speed benchmarks (ratios measured side by side)
+	$(BIN)/lamarckctl bench learn
+
+docs: $(STAMP)  ## regenerate docs/cli.md from the CLI
+	$(BIN)/python -m lamarckctl.cli.docgen > docs/cli.md
+
+clean:  ## remove the virtual environment and caches
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache demo

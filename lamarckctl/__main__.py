@@ -1,0 +1,3 @@
+from lamarckctl.cli.main import main
+
+main()

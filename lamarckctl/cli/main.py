@@ -1,0 +1,103 @@
+"""The ``lamarckctl`` command: the Typer app, global options and error handling.
+
+Every command group lives in its own module of :mod:`lamarckctl.cli` and is registered here.
+Heavy imports (mujoco, matplotlib, the store) happen inside the commands so ``--help`` is fast.
+A :class:`~lamarckctl.errors.LamarckError` raised by any command becomes one line on stderr and
+its exit code; Ctrl-C exits 130.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import click
+import typer
+from typer.core import TyperGroup
+
+from lamarckctl import __version__
+from lamarckctl.errors import LamarckError
+
+__all__ = ["app", "main"]
+
+DEFAULT_DB = "lamarckctl.db"
+
+
+class LamarckGroup(TyperGroup):
+    """A click group that turns lamarckctl errors into a one-line message and an exit code."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except LamarckError as exc:
+            from lamarckctl.cli.console import err
+
+            err.print(f"error: {exc}", markup=False)
+            raise typer.Exit(exc.exit_code) from None
+        except KeyboardInterrupt:
+            from lamarckctl.cli.console import err
+
+            err.print("interrupted", markup=False)
+            raise typer.Exit(130) from None
+
+
+app = typer.Typer(
+    name="lamarckctl",
+    cls=LamarckGroup,
+    help="Evolve modular robots that learn: Darwinian or Lamarckian, with or without novelty.",
+    no_args_is_help=True,
+    add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+    pretty_exceptions_enable=False,
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"lamarckctl {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    ctx: typer.Context,
+    db: Path = typer.Option(
+        Path(DEFAULT_DB),
+        "--db",
+        envvar="LAMARCKCTL_DB",
+        help="The experiment store (a SQLite file).",
+        show_default=True,
+    ),
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Show the version and exit."
+    ),
+) -> None:
+    """Evolve modular robots that learn: Darwinian or Lamarckian, with or without novelty."""
+    ctx.obj = {"db": db}
+
+
+def db_path(ctx: typer.Context) -> Path:
+    """The store path chosen with the global ``--db`` option (or ``LAMARCKCTL_DB``)."""
+    root = ctx.find_root()
+    obj = root.obj or {}
+    return Path(obj.get("db", os.environ.get("LAMARCKCTL_DB", DEFAULT_DB)))
+
+
+# -- command groups (each module defines `app` or registers commands) ---------------------------
+def _register() -> None:
+    from lamarckctl.cli import body as body_cli
+
+    app.add_typer(body_cli.app, name="body")
+
+
+_register()
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()
+
+
+if __name__ == "__main__":
+    main()
