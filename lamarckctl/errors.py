@@ -10,6 +10,7 @@ __all__ = [
     "SchemaVersionError",
     "RunStateError",
     "SimulationError",
+    "WorkersError",
 ]
 
 
@@ -53,3 +54,9 @@ class RunStateError(LamarckError):
 
 class SimulationError(LamarckError):
     """A body could not be built or simulated (compile error, NaN state)."""
+
+
+class WorkersError(LamarckError):
+    """The workers broke or went away (a cluster's scheduler lost, workers that keep dying)."""
+
+    exit_code = 1

@@ -149,6 +149,16 @@ def _node_from_dict(obj: Any, where: str) -> Node:
         raise GenotypeError(f"{where}: {exc}") from None
 
 
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    # json.loads keeps the last of repeated keys silently; a repeated key is a malformed body.
+    obj: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in obj:
+            raise GenotypeError(f"body: key {key!r} appears twice in one JSON object")
+        obj[key] = value
+    return obj
+
+
 @dataclass(frozen=True, slots=True)
 class Body:
     """A whole body: the tree below the core.
@@ -183,7 +193,7 @@ class Body:
     def from_json(cls, text: str) -> Body:
         """Parse canonical (or any equivalent) JSON; raises :class:`GenotypeError`."""
         try:
-            obj = json.loads(text)
+            obj = json.loads(text, object_pairs_hook=_unique_keys)
         except json.JSONDecodeError as exc:
             raise GenotypeError(f"body: not valid JSON ({exc.msg} at line {exc.lineno})") from None
         return cls.from_dict(obj)
@@ -249,7 +259,7 @@ class Body:
         return self.root.size()
 
     def hinge_paths(self) -> list[Path]:
-        """Paths of the hinges in BFS order: the order of controller inputs and outputs (SPEC §3)."""
+        """Paths of the hinges in BFS order: the order of brain inputs and outputs (SPEC §3)."""
         return [p for p, n in self.bfs() if n.type is ModuleType.HINGE]
 
     @property

@@ -1,0 +1,1 @@
+"""Revision scripts, one per schema change, named ``NNNN_what_changed.py``."""
