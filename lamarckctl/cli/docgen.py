@@ -6,27 +6,29 @@ current, so the reference never drifts from the code.
 
 from __future__ import annotations
 
-import click
+from typing import Any
+
 import typer
+from typer.core import TyperArgument, TyperOption
 
 from lamarckctl.cli.main import app
 
 __all__ = ["iter_commands", "render"]
 
 
-def iter_commands(
-    cmd: click.Command, path: tuple[str, ...] = ()
-) -> list[tuple[tuple[str, ...], click.Command]]:
+# Typer ships its own click; groups are recognised by their ``commands`` mapping.
+def iter_commands(cmd: Any, path: tuple[str, ...] = ()) -> list[tuple[tuple[str, ...], Any]]:
     """Every command of the tree, depth first, groups before their subcommands."""
     out = [(path, cmd)]
-    if isinstance(cmd, click.Group):
-        for name in sorted(cmd.commands):
-            out.extend(iter_commands(cmd.commands[name], (*path, name)))
+    commands = getattr(cmd, "commands", None)
+    if commands:
+        for name in sorted(commands):
+            out.extend(iter_commands(commands[name], (*path, name)))
     return out
 
 
-def _usage(path: tuple[str, ...], cmd: click.Command) -> str:
-    ctx = click.Context(cmd, info_name=" ".join(("lamarckctl", *path)))
+def _usage(path: tuple[str, ...], cmd: Any) -> str:
+    ctx = typer.Context(cmd, info_name=" ".join(("lamarckctl", *path)))
     return " ".join(cmd.collect_usage_pieces(ctx))
 
 
@@ -60,10 +62,10 @@ def render() -> str:
         params = [p for p in cmd.params if not getattr(p, "hidden", False)]
         rows = []
         for p in params:
-            if isinstance(p, click.Option):
+            if isinstance(p, TyperOption):
                 names = ", ".join(f"`{o}`" for o in (*p.opts, *p.secondary_opts))
                 rows.append(f"| {names} | {(p.help or '').strip()} |")
-            elif isinstance(p, click.Argument):
+            elif isinstance(p, TyperArgument):
                 rows.append(f"| `{p.name.upper() if p.name else ''}` | argument |")
         if rows:
             lines.extend(["| option | meaning |", "| --- | --- |", *rows, ""])
