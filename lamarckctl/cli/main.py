@@ -86,8 +86,12 @@ def db_path(ctx: typer.Context) -> Path:
 # -- command groups (each module defines `app` or registers commands) ---------------------------
 def _register() -> None:
     from lamarckctl.cli import body as body_cli
+    from lamarckctl.cli import db as db_cli
+    from lamarckctl.cli import query as query_cli
 
     app.add_typer(body_cli.app, name="body")
+    app.add_typer(db_cli.app, name="db")
+    app.command("query")(query_cli.query)
 
 
 _register()

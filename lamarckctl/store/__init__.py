@@ -1,1 +1,84 @@
-"""store (being built)."""
+"""The experiment store: everything a run produces, in SQLite, behind frozen values.
+
+A store holds experiments, their runs, and every individual a run evaluated: genotype,
+descriptors, fitness, parent links, the CMA states where learning started and ended, the learning
+curve and the best controller parameters; plus each generation's population and the novelty
+archive. Runs resume from it, and researchers ask it questions in plain SQL (``lamarckctl
+query``; the tables and views are described in ``docs/store.md``).
+
+:class:`Store` is the only way in: it takes and returns the dataclasses of
+:mod:`lamarckctl.store.records`; SQLAlchemy rows never leave this package. Schema revisions are
+alembic migrations (:mod:`lamarckctl.store.migrate`, ``lamarckctl db``).
+"""
+
+from lamarckctl.store.api import Store, installed_versions
+from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC, cov_tolerance
+from lamarckctl.store.migrate import (
+    RevisionInfo,
+    UpgradeResult,
+    check_store,
+    current_revision,
+    upgrade_store,
+)
+from lamarckctl.store.records import (
+    DESCRIPTOR_COLUMNS,
+    VERSION_KEYS,
+    ArchiveEntry,
+    CmaState,
+    CovariancePolicy,
+    ExperimentRecord,
+    GenerationStats,
+    IndividualRecord,
+    IndividualStatus,
+    Inheritance,
+    LearningCurve,
+    LineageEntry,
+    NewIndividual,
+    NewParentLink,
+    Origin,
+    ParentLinkRecord,
+    ParentRole,
+    Phase,
+    PopulationEntry,
+    QueryResult,
+    RunRecord,
+    RunStatus,
+)
+from lamarckctl.store.schema import head_revision, revisions
+
+__all__ = [
+    "Store",
+    "installed_versions",
+    "COV_CODECS",
+    "DEFAULT_COV_CODEC",
+    "cov_tolerance",
+    "RevisionInfo",
+    "UpgradeResult",
+    "check_store",
+    "current_revision",
+    "upgrade_store",
+    "head_revision",
+    "revisions",
+    "DESCRIPTOR_COLUMNS",
+    "VERSION_KEYS",
+    "ArchiveEntry",
+    "CmaState",
+    "CovariancePolicy",
+    "ExperimentRecord",
+    "GenerationStats",
+    "IndividualRecord",
+    "IndividualStatus",
+    "Inheritance",
+    "LearningCurve",
+    "LineageEntry",
+    "NewIndividual",
+    "NewParentLink",
+    "Origin",
+    "ParentLinkRecord",
+    "ParentRole",
+    "Phase",
+    "PopulationEntry",
+    "QueryResult",
+    "RunRecord",
+    "RunStatus",
+]

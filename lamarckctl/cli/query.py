@@ -1,0 +1,81 @@
+"""``lamarckctl query``: one read-only SQL statement on the store, as a table, JSON or CSV.
+
+The store is opened read-only (SQLite ``mode=ro``) and a statement that would write is refused
+before it runs. Values come in through ``--param name=value`` and ``:name`` placeholders, bound by
+the database driver, never pasted into the SQL. The tables and views are described in
+``docs/store.md``; ``docs/queries.md`` has questions answered in SQL.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from typing import Any
+
+import typer
+
+from lamarckctl.cli.main import db_path
+from lamarckctl.errors import ConfigError
+
+
+def _cell(value: Any) -> Any:
+    """A value as JSON/CSV/table can show it: blobs by size, non-finite floats as strings."""
+    if isinstance(value, bytes | bytearray | memoryview):
+        return f"<blob {len(value)} bytes>"
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value
+
+
+def query(
+    ctx: typer.Context,
+    sql: str = typer.Argument(..., help='One SQL statement, e.g. "SELECT * FROM run".'),
+    param: list[str] = typer.Option(
+        [], "--param", "-p", help="A value for a :name placeholder, as name=value (repeatable)."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON list of row objects."),
+    as_csv: bool = typer.Option(False, "--csv", help="Print CSV with a header row."),
+) -> None:
+    """Run one read-only SQL statement on the store and print the rows (a table by default)."""
+    from lamarckctl.store import Store
+    from lamarckctl.store.readonly import parse_param
+
+    if as_json and as_csv:
+        raise ConfigError("give at most one of --json and --csv")
+    params = dict(parse_param(p) for p in param)
+    with Store.open(db_path(ctx), readonly=True) as store:
+        result = store.query(sql, params)
+    rows = [[_cell(v) for v in row] for row in result.rows]
+    if as_json:
+        if len(set(result.columns)) != len(result.columns):
+            dup = sorted({c for c in result.columns if result.columns.count(c) > 1})
+            raise ConfigError(
+                f"--json needs distinct column names, {', '.join(dup)} repeat; alias them with AS"
+            )
+        records = [dict(zip(result.columns, row, strict=True)) for row in rows]
+        sys.stdout.write(json.dumps(records, indent=2) + "\n")
+    elif as_csv:
+        writer = csv.writer(sys.stdout, lineterminator="\n")
+        writer.writerow(result.columns)
+        writer.writerows(["" if v is None else v for v in row] for row in rows)
+    else:
+        _table(result.columns, rows)
+    sys.stdout.flush()
+
+
+def _table(columns: tuple[str, ...], rows: list[list[Any]]) -> None:
+    from rich.table import Table
+    from rich.text import Text
+
+    from lamarckctl.cli.console import err, out
+
+    # Text, not str: genotype JSON is full of brackets that rich would read as markup.
+    table = Table(show_lines=False)
+    for c in columns:
+        table.add_column(Text(c), overflow="fold")
+    for row in rows:
+        table.add_row(*(Text("NULL" if v is None else str(v)) for v in row))
+    out.print(table)
+    err.print(f"{len(rows)} row{'s' if len(rows) != 1 else ''}", markup=False)

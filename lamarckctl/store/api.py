@@ -1,0 +1,437 @@
+"""The ``Store``: open a store, and write and read experiments and runs as frozen values.
+
+Every write is one transaction: a finished individual with all it leaves behind, or one
+generation boundary; a reader never sees half of either. Individuals, generations and SQL are
+in the mixins of :mod:`lamarckctl.store.individuals` and :mod:`lamarckctl.store.generations`;
+this module holds opening, experiments, runs and the driver's claim on a run.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import func, select
+
+from lamarckctl.errors import ConfigError, RunStateError, StoreError
+from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
+from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC
+from lamarckctl.store.generations import GenerationsMixin
+from lamarckctl.store.individuals import IndividualsMixin
+from lamarckctl.store.migrate import migrate_engine, probe_revision
+from lamarckctl.store.models import Base, Experiment, Run
+from lamarckctl.store.records import (
+    VERSION_KEYS,
+    ExperimentRecord,
+    Inheritance,
+    RunRecord,
+    RunStatus,
+)
+from lamarckctl.store.schema import (
+    check_revision,
+    head_revision,
+    make_engine,
+    resolve,
+)
+
+__all__ = ["Store", "installed_versions"]
+
+
+def installed_versions() -> dict[str, str | None]:
+    """The versions an experiment records (:data:`VERSION_KEYS`), read from package metadata."""
+    out: dict[str, str | None] = {}
+    for key in VERSION_KEYS:
+        if key == "python":
+            out[key] = platform.python_version()
+            continue
+        try:
+            out[key] = metadata.version(key)
+        except metadata.PackageNotFoundError:
+            out[key] = None
+    return out
+
+
+class Store(IndividualsMixin, GenerationsMixin, StoreBase):
+    """An experiment store. Make one with :meth:`Store.open`; close it (or use ``with``).
+
+    A Store may be used from several threads of one process (a driver's heartbeat thread, say)
+    when it is a file; an in-memory store has one connection and is for one thread.
+    """
+
+    # -- opening -------------------------------------------------------------------------------
+    @classmethod
+    def open(
+        cls,
+        url_or_path: str | Path,
+        *,
+        create: bool = False,
+        readonly: bool = False,
+        cov_codec: str = DEFAULT_COV_CODEC,
+        clock: Clock | None = None,
+    ) -> Store:
+        """Open a store.
+
+        Args:
+            url_or_path: a SQLite file path, ``:memory:`` (always a new store), or a SQLAlchemy
+                URL (``sqlite:///path``, ``postgresql://...``).
+            create: make a new store (at the head revision) if the file is missing or an empty
+                database; an existing store is opened as it is.
+            readonly: open without write access (SQLite ``mode=ro``); every write refuses.
+            cov_codec: how covariance matrices are written (see :mod:`lamarckctl.store.codecs`);
+                any stored codec is read.
+            clock: the source of UTC times (tests pass a fake one).
+
+        Raises:
+            StoreError: no such file (and not ``create``), not a lamarckctl store, or corrupt.
+            SchemaVersionError: the store's revision is older (run ``lamarckctl db upgrade``) or
+                newer (written by a newer lamarckctl) than this lamarckctl's. A refused store is
+                not modified.
+        """
+        if cov_codec not in COV_CODECS:
+            raise ConfigError(
+                f"cov_codec must be one of {', '.join(COV_CODECS)}, got {cov_codec!r}"
+            )
+        target = resolve(url_or_path)
+        label = target.label
+        if readonly and create:
+            raise ConfigError("a store cannot be opened both read-only and with create=True")
+        if target.memory:
+            engine = make_engine(target, readonly=False)
+            migrate_engine(engine, target)
+            return cls(
+                engine, target, readonly=readonly, cov_codec=cov_codec, clock=clock or utc_now
+            )
+        if target.path is not None:
+            if target.path.is_dir():
+                raise StoreError(f"{label} is a directory, not a store file")
+            if not target.path.exists():
+                if not create:
+                    raise StoreError(
+                        f"no store at {label}; create one with `lamarckctl db upgrade {label}`"
+                    )
+                revision = None
+            else:
+                # Probe read-only first: refusing a store must not touch a byte of it.
+                revision = probe_revision(target)
+        else:
+            revision = probe_revision(target)
+        if not (revision is None and create):
+            check_revision(revision, label)
+        engine = make_engine(target, readonly=readonly, create=create)
+        if revision is None:
+            migrate_engine(engine, target)
+        return cls(engine, target, readonly=readonly, cov_codec=cov_codec, clock=clock or utc_now)
+
+    def __enter__(self) -> Store:
+        return self
+
+    @property
+    def revision(self) -> str:
+        """The schema revision (always this lamarckctl's head: other stores do not open)."""
+        return head_revision()
+
+    # -- experiments ---------------------------------------------------------------------------
+    def create_experiment(
+        self, name: str, config: dict[str, Any], versions: dict[str, str | None] | None = None
+    ) -> ExperimentRecord:
+        """Record a new experiment.
+
+        Args:
+            name: a unique name.
+            config: the resolved config as a JSON object.
+            versions: package versions by :data:`VERSION_KEYS` key; None records the installed
+                ones (:func:`installed_versions`).
+
+        Raises:
+            ConfigError: an empty name, a config that is not JSON, or an unknown version key.
+            StoreError: the name is taken.
+        """
+        if not name.strip():
+            raise ConfigError("experiment name must not be empty")
+        try:
+            json.dumps(config, allow_nan=False)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(f"experiment config must be plain JSON: {exc}") from None
+        versions = installed_versions() if versions is None else dict(versions)
+        unknown = sorted(set(versions) - set(VERSION_KEYS))
+        if unknown:
+            raise ConfigError(
+                f"unknown version keys {', '.join(unknown)}; expected {', '.join(VERSION_KEYS)}"
+            )
+        with self._write() as s:
+            taken = s.scalar(select(Experiment.id).where(Experiment.name == name))
+            if taken is not None:
+                raise StoreError(
+                    f"an experiment named {name!r} already exists (id {taken}); choose another name"
+                )
+            row = Experiment(
+                name=name,
+                config=config,
+                created_at=self._now_db(),
+                **{f"{k}_version": versions.get(k) for k in VERSION_KEYS},
+            )
+            s.add(row)
+            s.flush()
+            return _experiment(row)
+
+    def get_experiment(self, key: int | str) -> ExperimentRecord:
+        """The experiment with id ``key`` (int) or name ``key`` (str).
+
+        Raises:
+            StoreError: there is none.
+        """
+        with self._read() as s:
+            column = Experiment.id if isinstance(key, int) else Experiment.name
+            row = s.scalar(select(Experiment).where(column == key))
+            if row is None:
+                raise StoreError(
+                    f"no experiment {key!r} in {self.label}; "
+                    "`lamarckctl query 'SELECT id, name FROM experiment'` lists them"
+                )
+            return _experiment(row)
+
+    def list_experiments(self) -> list[ExperimentRecord]:
+        """Every experiment, oldest first."""
+        with self._read() as s:
+            return [_experiment(r) for r in s.scalars(select(Experiment).order_by(Experiment.id))]
+
+    # -- runs ----------------------------------------------------------------------------------
+    def create_run(
+        self, experiment_id: int, inheritance: Inheritance | str, novelty: bool, seed: int
+    ) -> RunRecord:
+        """Record a new run (status ``created``) of one condition with one root seed.
+
+        Raises:
+            ConfigError: an unknown inheritance or a negative seed.
+            StoreError: no such experiment, or that condition already has a run with this seed.
+        """
+        inh = _inheritance(inheritance)
+        if seed < 0:
+            raise ConfigError(f"seed must be non-negative, got {seed}")
+        with self._write() as s:
+            if s.get(Experiment, experiment_id) is None:
+                raise StoreError(f"no experiment with id {experiment_id} in {self.label}")
+            clash = s.scalar(
+                select(Run.id).where(
+                    Run.experiment_id == experiment_id,
+                    Run.inheritance == inh.value,
+                    Run.novelty == bool(novelty),
+                    Run.seed == seed,
+                )
+            )
+            if clash is not None:
+                raise StoreError(
+                    f"experiment {experiment_id} already has a {inh.value}"
+                    f"{'+novelty' if novelty else ''} run with seed {seed} (run {clash}); "
+                    "use next_unused_seed or resume that run"
+                )
+            row = Run(
+                experiment_id=experiment_id,
+                inheritance=inh.value,
+                novelty=bool(novelty),
+                seed=int(seed),
+                status=RunStatus.CREATED.value,
+                created_at=self._now_db(),
+            )
+            s.add(row)
+            s.flush()
+            return _run(row)
+
+    def get_run(self, run_id: int) -> RunRecord:
+        """The run with this id. Raises StoreError if there is none."""
+        with self._read() as s:
+            return _run(self._run_row(s, run_id))
+
+    def list_runs(
+        self, experiment_id: int | None = None, status: RunStatus | str | None = None
+    ) -> list[RunRecord]:
+        """Runs, optionally of one experiment and/or in one status, in id order."""
+        stmt = select(Run).order_by(Run.id)
+        if experiment_id is not None:
+            stmt = stmt.where(Run.experiment_id == experiment_id)
+        if status is not None:
+            stmt = stmt.where(Run.status == _status(status).value)
+        with self._read() as s:
+            return [_run(r) for r in s.scalars(stmt)]
+
+    def next_unused_seed(
+        self, experiment_id: int, inheritance: Inheritance | str, novelty: bool, start: int = 0
+    ) -> int:
+        """The smallest seed ≥ ``start`` that this condition of the experiment has not used."""
+        inh = _inheritance(inheritance)
+        with self._read() as s:
+            used = set(
+                s.scalars(
+                    select(Run.seed).where(
+                        Run.experiment_id == experiment_id,
+                        Run.inheritance == inh.value,
+                        Run.novelty == bool(novelty),
+                    )
+                )
+            )
+        seed = start
+        while seed in used:
+            seed += 1
+        return seed
+
+    def set_run_status(
+        self, run_id: int, status: RunStatus | str, message: str | None = None
+    ) -> RunRecord:
+        """Set a run's status by hand (e.g. mark a dead driver's run ``interrupted``).
+
+        ``running`` is only reached through :meth:`claim_run`. ``done`` and ``failed`` set
+        ``finished_at``.
+
+        Raises:
+            RunStateError: asked for ``running``.
+        """
+        st = _status(status)
+        if st is RunStatus.RUNNING:
+            raise RunStateError("a run becomes running only when a driver claims it (claim_run)")
+        with self._write() as s:
+            row = self._run_row(s, run_id)
+            row.status = st.value
+            row.message = message
+            if st in (RunStatus.DONE, RunStatus.FAILED):
+                row.finished_at = self._now_db()
+            self._claims.pop(run_id, None)
+            s.flush()
+            return _run(row)
+
+    # -- the driver's claim on a run -----------------------------------------------------------
+    def claim_run(
+        self, run_id: int, host: str, pid: int, stale_after_s: float = 120.0
+    ) -> RunRecord:
+        """Make this process the run's driver: status ``running``, heartbeat now.
+
+        A run held by another driver whose last heartbeat is younger than ``stale_after_s`` is
+        refused; an older heartbeat means that driver died, and the run is taken over.
+
+        Raises:
+            RunStateError: the run is done, or another live driver holds it.
+        """
+        with self._write() as s:
+            row = self._run_row(s, run_id)
+            now = self._now_db()
+            if row.status == RunStatus.DONE.value:
+                raise RunStateError(f"run {run_id} is done; there is nothing left to run")
+            mine = (row.driver_host, row.driver_pid) == (host, pid)
+            if row.status == RunStatus.RUNNING.value and not mine and row.heartbeat_at is not None:
+                age = (now - row.heartbeat_at).total_seconds()
+                if age < stale_after_s:
+                    raise RunStateError(
+                        f"run {run_id} is being driven by {row.driver_host} pid {row.driver_pid} "
+                        f"(last heartbeat {age:.0f} s ago); stop that driver, or wait until its "
+                        f"heartbeat is {stale_after_s:.0f} s old"
+                    )
+            row.status = RunStatus.RUNNING.value
+            row.started_at = row.started_at or now
+            row.finished_at = None
+            row.driver_host, row.driver_pid, row.heartbeat_at = host, int(pid), now
+            row.message = None
+            s.flush()
+            self._claims[run_id] = (host, int(pid))
+            return _run(row)
+
+    def heartbeat(self, run_id: int) -> None:
+        """Tell the store this driver is alive.
+
+        Raises:
+            RunStateError: this Store never claimed the run, or another driver has taken it over
+                (then this driver must stop writing).
+        """
+        with self._write() as s:
+            self._check_claim(s, run_id).heartbeat_at = self._now_db()
+
+    def release_run(
+        self, run_id: int, status: RunStatus | str, message: str | None = None
+    ) -> RunRecord:
+        """End this driver's claim, leaving the run ``interrupted``, ``done`` or ``failed``.
+
+        Raises:
+            RunStateError: another status was asked for, or the claim is not this Store's.
+        """
+        st = _status(status)
+        if st not in (RunStatus.INTERRUPTED, RunStatus.DONE, RunStatus.FAILED):
+            raise RunStateError(f"a released run is interrupted, done or failed, not {st.value}")
+        with self._write() as s:
+            row = self._check_claim(s, run_id)
+            row.status = st.value
+            row.message = message
+            if st in (RunStatus.DONE, RunStatus.FAILED):
+                row.finished_at = self._now_db()
+            s.flush()
+            self._claims.pop(run_id, None)
+            return _run(row)
+
+    def count_rows(self) -> dict[str, int]:
+        """Row counts of the main tables (for ``lamarckctl db current`` and tests)."""
+        tables = (
+            "experiment",
+            "run",
+            "individual",
+            "parent_link",
+            "population",
+            "archive",
+            "cma_state",
+            "learning_curve",
+            "best_params",
+        )
+        with self._read() as s:
+            return {
+                t: int(s.scalar(select(func.count()).select_from(Base.metadata.tables[t])) or 0)
+                for t in tables
+            }
+
+
+def _inheritance(value: Inheritance | str) -> Inheritance:
+    try:
+        return Inheritance(value)
+    except ValueError:
+        raise ConfigError(
+            f"inheritance must be darwin or lamarck, got {getattr(value, 'value', value)!r}"
+        ) from None
+
+
+def _status(value: RunStatus | str) -> RunStatus:
+    try:
+        return RunStatus(value)
+    except ValueError:
+        names = ", ".join(s.value for s in RunStatus)
+        raise ConfigError(f"run status must be one of {names}, got {value!r}") from None
+
+
+def _experiment(row: Experiment) -> ExperimentRecord:
+    created = from_db_time(row.created_at)
+    assert created is not None
+    return ExperimentRecord(
+        id=row.id,
+        name=row.name,
+        config=dict(row.config),
+        created_at=created,
+        versions={k: getattr(row, f"{k}_version") for k in VERSION_KEYS},
+    )
+
+
+def _run(row: Run) -> RunRecord:
+    created = from_db_time(row.created_at)
+    assert created is not None
+    return RunRecord(
+        id=row.id,
+        experiment_id=row.experiment_id,
+        inheritance=Inheritance(row.inheritance),
+        novelty=bool(row.novelty),
+        seed=row.seed,
+        status=RunStatus(row.status),
+        current_generation=row.current_generation,
+        created_at=created,
+        started_at=from_db_time(row.started_at),
+        finished_at=from_db_time(row.finished_at),
+        driver_host=row.driver_host,
+        driver_pid=row.driver_pid,
+        heartbeat_at=from_db_time(row.heartbeat_at),
+        message=row.message,
+    )

@@ -1,0 +1,414 @@
+"""The values that cross the store's boundary: frozen dataclasses, never ORM rows.
+
+Inputs (:class:`NewIndividual`, :class:`NewParentLink`, :class:`PopulationEntry`) are built by the
+driver; outputs (``*Record``) are what every read returns. Enumerations are ``str`` enums whose
+values are exactly what the SQL columns hold, so a query can compare against them directly.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from datetime import datetime
+from enum import StrEnum
+from typing import Any
+
+import numpy as np
+
+from lamarckctl.learn.state import CmaState
+
+__all__ = [
+    "DESCRIPTOR_COLUMNS",
+    "VERSION_KEYS",
+    "Inheritance",
+    "RunStatus",
+    "Origin",
+    "ParentRole",
+    "IndividualStatus",
+    "Phase",
+    "CovariancePolicy",
+    "ExperimentRecord",
+    "RunRecord",
+    "NewParentLink",
+    "ParentLinkRecord",
+    "LearningCurve",
+    "NewIndividual",
+    "IndividualRecord",
+    "PopulationEntry",
+    "ArchiveEntry",
+    "GenerationStats",
+    "LineageEntry",
+    "QueryResult",
+    "CmaState",
+]
+
+#: The descriptor columns of ``individual``, in descriptor-vector order (SPEC §8).
+DESCRIPTOR_COLUMNS: tuple[str, ...] = (
+    "branching",
+    "limbs",
+    "length_of_limbs",
+    "coverage",
+    "joints",
+    "proportion",
+    "symmetry",
+    "size",
+)
+
+#: The package versions an experiment records, one column each.
+VERSION_KEYS: tuple[str, ...] = ("lamarckctl", "mujoco", "cmaes", "numpy", "python")
+
+
+class Inheritance(StrEnum):
+    """How an offspring's controller search starts (SPEC §6)."""
+
+    DARWIN = "darwin"
+    LAMARCK = "lamarck"
+
+
+class RunStatus(StrEnum):
+    """The life of a run: created → running → done, or interrupted/failed (resumable)."""
+
+    CREATED = "created"
+    RUNNING = "running"
+    INTERRUPTED = "interrupted"
+    DONE = "done"
+    FAILED = "failed"
+
+
+class Origin(StrEnum):
+    """How an individual's body came to be."""
+
+    INIT = "init"
+    MUTATION = "mutation"
+    CROSSOVER = "crossover"
+
+
+class ParentRole(StrEnum):
+    """The part a parent played in making a child (crossover: A gives the trunk, B the branch)."""
+
+    MUTATION = "mutation"
+    CROSSOVER_A = "crossover_a"
+    CROSSOVER_B = "crossover_b"
+
+
+class IndividualStatus(StrEnum):
+    """The outcome of an individual's lifetime.
+
+    ``ok``: learned and evaluated; ``nonviable``: too few hinges, fitness 0, never simulated;
+    ``failed``: simulation or learning broke (the reason is recorded, the run goes on).
+    """
+
+    OK = "ok"
+    NONVIABLE = "nonviable"
+    FAILED = "failed"
+
+
+class Phase(StrEnum):
+    """Which CMA state of an individual: where its learning started, or where it ended."""
+
+    START = "start"
+    FINAL = "final"
+
+
+class CovariancePolicy(StrEnum):
+    """Which covariance matrices the store keeps (config key ``covariance``).
+
+    ``all``: every one. ``parents``: drop those of individuals that left the population without
+    ever being an inheritance donor. ``none``: drop those of every individual that left the
+    population. Members of the current population always keep theirs (they may become donors),
+    so no setting changes what a run inherits.
+    """
+
+    ALL = "all"
+    PARENTS = "parents"
+    NONE = "none"
+
+
+def _floats(values: Any, n: int, what: str) -> tuple[float, ...]:
+    if isinstance(values, Mapping):
+        missing = [k for k in DESCRIPTOR_COLUMNS if k not in values]
+        if missing:
+            raise ValueError(f"{what}: missing {', '.join(missing)}")
+        values = [values[k] for k in DESCRIPTOR_COLUMNS]
+    elif hasattr(values, "as_array"):  # lamarckctl.body.descriptors.Descriptors
+        values = values.as_array()
+    out = tuple(float(v) for v in np.asarray(values, dtype=float).reshape(-1))
+    if len(out) != n:
+        raise ValueError(f"{what}: expected {n} values, got {len(out)}")
+    return out
+
+
+@dataclass(frozen=True)
+class ExperimentRecord:
+    """An experiment: a named, resolved config and the software versions that ran it.
+
+    Attributes:
+        id: primary key.
+        name: unique name.
+        config: the resolved config as a JSON object.
+        created_at: UTC creation time.
+        versions: ``{key: version}`` for :data:`VERSION_KEYS` (missing keys are None).
+    """
+
+    id: int
+    name: str
+    config: dict[str, Any]
+    created_at: datetime
+    versions: dict[str, str | None]
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run: a condition (inheritance × novelty) of an experiment with one root seed.
+
+    Attributes:
+        id: primary key.
+        experiment_id: the experiment it belongs to.
+        inheritance: darwin or lamarck.
+        novelty: whether selection uses combined (locomotion × novelty) fitness.
+        seed: the root seed (SPEC §11).
+        status: see :class:`RunStatus`.
+        current_generation: the last generation committed, None before P_0 is committed.
+        created_at, started_at, finished_at: UTC times (None until they happen).
+        driver_host, driver_pid, heartbeat_at: the driver that holds (or last held) the run.
+        message: why the run failed or was interrupted, if it did.
+    """
+
+    id: int
+    experiment_id: int
+    inheritance: Inheritance
+    novelty: bool
+    seed: int
+    status: RunStatus
+    current_generation: int | None
+    created_at: datetime
+    started_at: datetime | None
+    finished_at: datetime | None
+    driver_host: str | None
+    driver_pid: int | None
+    heartbeat_at: datetime | None
+    message: str | None
+
+    @property
+    def condition(self) -> str:
+        """``darwin``, ``darwin+novelty``, ``lamarck`` or ``lamarck+novelty``."""
+        return self.inheritance.value + ("+novelty" if self.novelty else "")
+
+
+@dataclass(frozen=True)
+class NewParentLink:
+    """One parent of an individual being added.
+
+    Attributes:
+        parent_id: the parent individual (same run).
+        role: mutation, crossover_a or crossover_b.
+        donor: whether this parent is the inheritance donor (SPEC §6; marked in Darwinian runs
+            too, so the parent–child similarity is defined for every condition).
+        tree_edit_distance: Zhang–Shasha distance parent → child (SPEC §1.6).
+        descriptor_distance: Euclidean descriptor distance parent → child (SPEC §8).
+    """
+
+    parent_id: int
+    role: ParentRole | str
+    donor: bool
+    tree_edit_distance: int | None = None
+    descriptor_distance: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "role", ParentRole(self.role))
+
+
+@dataclass(frozen=True)
+class ParentLinkRecord:
+    """A stored parent link (see :class:`NewParentLink`)."""
+
+    child_id: int
+    parent_id: int
+    role: ParentRole
+    donor: bool
+    tree_edit_distance: int | None
+    descriptor_distance: float | None
+
+
+@dataclass(frozen=True, eq=False)
+class LearningCurve:
+    """Best and mean episode fitness per CMA generation, both (n_generations,) float64."""
+
+    best: np.ndarray
+    mean: np.ndarray
+
+    def __post_init__(self) -> None:
+        best = np.asarray(self.best, dtype=np.float64).reshape(-1)
+        mean = np.asarray(self.mean, dtype=np.float64).reshape(-1)
+        if best.shape != mean.shape:
+            raise ValueError(f"learning curve: best {best.shape} and mean {mean.shape} differ")
+        object.__setattr__(self, "best", best)
+        object.__setattr__(self, "mean", mean)
+
+    def __len__(self) -> int:
+        return int(self.best.shape[0])
+
+
+@dataclass(frozen=True, eq=False)
+class NewIndividual:
+    """Everything one finished individual leaves behind, written in one transaction.
+
+    Attributes:
+        run_id: the run.
+        generation: birth generation (0 for the initial population).
+        slot: index within its birth generation (0-based); (run, generation, slot) is unique, so a
+            resumed driver can tell which offspring of a generation are already stored.
+        origin: init, mutation or crossover.
+        genotype: canonical genotype JSON (``Body.to_json()``).
+        genotype_hash: its SHA-256 (``Body.hash``).
+        n_modules, n_hinges, n_params: module count (core included), hinge count, controller
+            parameter count (0 for a non-viable body).
+        descriptors: the 8 descriptors, as a sequence in :data:`DESCRIPTOR_COLUMNS` order, a
+            mapping by name or a ``Descriptors`` value.
+        viable: at least 4 hinges (SPEC §1.2).
+        status: ok, nonviable or failed.
+        reason: why it failed (None otherwise).
+        initial_fitness: fitness of the starting mean, before learning (SPEC §5).
+        fitness: locomotion fitness, the best episode fitness reached.
+        contacts: hinge–floor contact onsets of the best episode.
+        height_penalty: the height penalty l of the best episode.
+        wall_s: wall-clock seconds the lifetime took.
+        parents: the parent links (empty for the initial population).
+        start_state, final_state: CMA state where learning started and ended (None if it never
+            ran, e.g. a non-viable body).
+        curve: the learning curve (None if learning never ran).
+        best_params: best controller parameters (n_params,) float64 (None if none).
+    """
+
+    run_id: int
+    generation: int
+    slot: int
+    origin: Origin | str
+    genotype: str
+    genotype_hash: str
+    n_modules: int
+    n_hinges: int
+    n_params: int
+    descriptors: Any
+    viable: bool
+    status: IndividualStatus | str = IndividualStatus.OK
+    reason: str | None = None
+    initial_fitness: float | None = None
+    fitness: float | None = None
+    contacts: int | None = None
+    height_penalty: float | None = None
+    wall_s: float | None = None
+    parents: Sequence[NewParentLink] = ()
+    start_state: CmaState | None = None
+    final_state: CmaState | None = None
+    curve: LearningCurve | None = None
+    best_params: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "origin", Origin(self.origin))
+        object.__setattr__(self, "status", IndividualStatus(self.status))
+        object.__setattr__(
+            self, "descriptors", _floats(self.descriptors, len(DESCRIPTOR_COLUMNS), "descriptors")
+        )
+        object.__setattr__(self, "parents", tuple(self.parents))
+
+
+@dataclass(frozen=True)
+class IndividualRecord:
+    """A stored individual, without its arrays (read those with the ``Store`` methods).
+
+    Attributes are those of :class:`NewIndividual` (descriptors as a tuple of 8 floats in
+    :data:`DESCRIPTOR_COLUMNS` order), plus ``id`` and ``created_at``.
+    """
+
+    id: int
+    run_id: int
+    generation: int
+    slot: int
+    origin: Origin
+    genotype: str
+    genotype_hash: str
+    n_modules: int
+    n_hinges: int
+    n_params: int
+    descriptors: tuple[float, ...]
+    viable: bool
+    status: IndividualStatus
+    reason: str | None
+    initial_fitness: float | None
+    fitness: float | None
+    contacts: int | None
+    height_penalty: float | None
+    wall_s: float | None
+    created_at: datetime
+
+    def descriptor_dict(self) -> dict[str, float]:
+        """``{name: value}`` in :data:`DESCRIPTOR_COLUMNS` order."""
+        return dict(zip(DESCRIPTOR_COLUMNS, self.descriptors, strict=True))
+
+    def genotype_dict(self) -> dict[str, Any]:
+        """The genotype as a JSON object (``Body.from_dict`` rebuilds the body)."""
+        return dict(json.loads(self.genotype))
+
+
+@dataclass(frozen=True)
+class PopulationEntry:
+    """Membership of one individual in P_g, with its scores at that generation.
+
+    Attributes:
+        individual_id: the member.
+        rank: 0 = best by selection fitness.
+        novelty: novelty at this generation (None without novelty).
+        combined_fitness: locomotion × novelty at this generation (None without novelty).
+    """
+
+    individual_id: int
+    rank: int
+    novelty: float | None = None
+    combined_fitness: float | None = None
+
+
+@dataclass(frozen=True)
+class ArchiveEntry:
+    """One entry of a run's novelty archive: the individual and its descriptors."""
+
+    individual_id: int
+    generation: int
+    descriptors: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class GenerationStats:
+    """One row of the ``generation_stats`` view (SPEC §9).
+
+    Attributes:
+        run_id, generation: which P_g.
+        size: members of P_g.
+        mean_fitness, max_fitness: locomotion fitness over P_g.
+        mean_parent_distance: mean donor–child descriptor distance over the offspring born in
+            generation g (None for generation 0).
+    """
+
+    run_id: int
+    generation: int
+    size: int
+    mean_fitness: float | None
+    max_fitness: float | None
+    mean_parent_distance: float | None
+
+
+@dataclass(frozen=True)
+class LineageEntry:
+    """An ancestor of an individual at its shortest depth (1 = parent)."""
+
+    ancestor_id: int
+    depth: int
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """The answer of a read-only SQL query: column names and rows of plain Python values."""
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...] = field(default_factory=tuple)

@@ -1,0 +1,253 @@
+"""Where a store lives, how it is opened, and which schema revision it holds.
+
+A target is a SQLite file path, ``:memory:``, or any SQLAlchemy URL. SQLite connections are made
+here (not from a URL) so that read-only opens really are read-only (``mode=ro``), a missing file
+is never created by accident (``mode=rw``), and every connection gets the same pragmas: WAL,
+foreign keys on, a busy timeout. Transactions are begun explicitly (``BEGIN IMMEDIATE`` for
+writes) because Python's sqlite3 module would otherwise start them lazily, after the reads.
+
+Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` (the top-level
+``migrations/`` directory of the source tree); they run programmatically, no ``alembic.ini``.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+from urllib.parse import quote
+
+from alembic.config import Config
+from alembic.script import ScriptDirectory
+from sqlalchemy import Connection, Engine, create_engine, event, inspect, make_url, text
+from sqlalchemy.exc import IntegrityError, StatementError
+from sqlalchemy.pool import QueuePool, StaticPool
+
+from lamarckctl.errors import SchemaVersionError, StoreError
+
+__all__ = [
+    "VERSION_TABLE",
+    "Target",
+    "resolve",
+    "make_engine",
+    "migrations_dir",
+    "revisions",
+    "head_revision",
+    "alembic_config",
+    "read_revision",
+    "check_revision",
+    "describe_error",
+    "raw_sqlite",
+]
+
+VERSION_TABLE = "lamarckctl_alembic_version"
+BUSY_TIMEOUT_S = 30.0
+
+
+@dataclass(frozen=True)
+class Target:
+    """A resolved store location: a SQLite file, in-memory SQLite, or another database URL."""
+
+    path: Path | None = None
+    memory: bool = False
+    url: str | None = None
+
+    @property
+    def label(self) -> str:
+        """How messages name the store (never a password)."""
+        if self.path is not None:
+            return str(self.path)
+        if self.memory:
+            return ":memory:"
+        return make_url(self.url or "").render_as_string(hide_password=True)
+
+    @property
+    def is_sqlite(self) -> bool:
+        return self.path is not None or self.memory
+
+
+def resolve(url_or_path: str | Path) -> Target:
+    """Turn a path, ``:memory:`` or a SQLAlchemy URL into a :class:`Target`."""
+    s = str(url_or_path)
+    if s in (":memory:", "sqlite://", "sqlite:///:memory:"):
+        return Target(memory=True)
+    if "://" in s:
+        url = make_url(s)
+        if url.get_backend_name() == "sqlite":
+            if not url.database or url.database == ":memory:":
+                return Target(memory=True)
+            return Target(path=Path(url.database))
+        return Target(url=s)
+    return Target(path=Path(s))
+
+
+def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engine:
+    """An engine for ``target``; for SQLite files, ``create`` allows making a new file."""
+    if not target.is_sqlite:
+        return create_engine(target.url or "", future=True)
+    if target.memory:
+
+        def connect() -> sqlite3.Connection:
+            return sqlite3.connect(":memory:", check_same_thread=False, isolation_level=None)
+
+        # One connection for the engine's life: an in-memory database dies with its connection.
+        engine = create_engine("sqlite://", creator=connect, poolclass=StaticPool)
+    else:
+        assert target.path is not None
+        mode = "ro" if readonly else ("rwc" if create else "rw")
+        uri = f"file:{quote(str(target.path.resolve()))}?mode={mode}"
+
+        def connect() -> sqlite3.Connection:
+            return sqlite3.connect(
+                uri, uri=True, timeout=BUSY_TIMEOUT_S, check_same_thread=False, isolation_level=None
+            )
+
+        engine = create_engine("sqlite://", creator=connect, poolclass=QueuePool)
+    wal = target.path is not None and not readonly
+    query_only = target.path is not None and readonly
+
+    @event.listens_for(engine, "connect")
+    def _pragmas(dbapi_con: sqlite3.Connection, _record: Any) -> None:
+        dbapi_con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+        dbapi_con.execute("PRAGMA foreign_keys = ON")
+        if wal:
+            dbapi_con.execute("PRAGMA journal_mode = WAL")
+            dbapi_con.execute("PRAGMA synchronous = NORMAL")
+        if query_only:
+            dbapi_con.execute("PRAGMA query_only = ON")
+
+    @event.listens_for(engine, "begin")
+    def _begin(conn: Connection) -> None:
+        # Writers take the write lock up front, so a read-then-write transaction never fails
+        # half-way with SQLITE_BUSY when another process wrote in between.
+        write = conn.get_execution_options().get("lamarckctl_write", False)
+        conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
+
+    return engine
+
+
+def raw_sqlite(conn: Connection) -> sqlite3.Connection:
+    """The sqlite3 connection under a SQLAlchemy connection."""
+    raw = conn.connection.driver_connection
+    assert isinstance(raw, sqlite3.Connection)
+    return raw
+
+
+# -- migrations ----------------------------------------------------------------------------------
+def migrations_dir() -> Path:
+    """The directory of the alembic scripts (installed package, or the source tree's)."""
+    try:
+        import lamarckctl.migrations as pkg
+
+        return Path(pkg.__file__).resolve().parent
+    except ImportError:
+        # Running from a source tree that was never installed.
+        here = Path(__file__).resolve().parents[2] / "migrations"
+        if (here / "env.py").is_file():
+            return here
+        raise StoreError(
+            "the store migrations are missing from this installation; reinstall lamarckctl"
+        ) from None
+
+
+def alembic_config(connection: Connection | None = None) -> Config:
+    """An alembic Config pointing at the shipped scripts, optionally bound to ``connection``."""
+    cfg = Config()
+    cfg.set_main_option("script_location", str(migrations_dir()))
+    cfg.attributes["connection"] = connection
+    cfg.attributes["version_table"] = VERSION_TABLE
+    return cfg
+
+
+@lru_cache(maxsize=1)
+def _script() -> ScriptDirectory:
+    return ScriptDirectory.from_config(alembic_config())
+
+
+def revisions() -> list[str]:
+    """Every revision this lamarckctl knows, oldest first."""
+    return [s.revision for s in reversed(list(_script().walk_revisions()))]
+
+
+def head_revision() -> str:
+    """The revision this lamarckctl writes."""
+    head = _script().get_current_head()
+    assert head is not None
+    return head
+
+
+def read_revision(conn: Connection, label: str = "the database") -> str | None:
+    """The store's revision; None for an empty database.
+
+    Raises:
+        StoreError: the database has tables but is not a lamarckctl store.
+    """
+    tables = set(inspect(conn).get_table_names())
+    if VERSION_TABLE not in tables:
+        if tables:
+            raise StoreError(
+                f"{label} is not a lamarckctl store: it has tables ({', '.join(sorted(tables)[:3])}"
+                f"{', ...' if len(tables) > 3 else ''}) but no {VERSION_TABLE} table"
+            )
+        return None
+    rows = conn.execute(text(f"SELECT version_num FROM {VERSION_TABLE}")).fetchall()
+    if len(rows) != 1:
+        raise StoreError(f"{label} is damaged: {VERSION_TABLE} holds {len(rows)} rows, expected 1")
+    return str(rows[0][0])
+
+
+def check_revision(revision: str | None, label: str) -> None:
+    """Refuse a store that is empty, older or newer than this lamarckctl's head revision.
+
+    Raises:
+        StoreError: an empty database.
+        SchemaVersionError: an older revision (upgrade it) or an unknown one (newer software).
+    """
+    head = head_revision()
+    if revision == head:
+        return
+    if revision is None:
+        raise StoreError(
+            f"{label} is an empty database, not a lamarckctl store; "
+            f"run `lamarckctl db upgrade {label}` to make it one"
+        )
+    if revision in revisions():
+        raise SchemaVersionError(
+            f"store {label} has schema revision {revision}, this lamarckctl needs {head}: "
+            f"run `lamarckctl db upgrade {label}`"
+        )
+    raise SchemaVersionError(
+        f"this store was written by a newer lamarckctl (revision {revision}); "
+        f"upgrade lamarckctl to open {label}"
+    )
+
+
+def describe_error(exc: BaseException, label: str) -> StoreError:
+    """A one-line :class:`StoreError` for a database error met while opening ``label``."""
+    orig = exc.orig if isinstance(exc, StatementError) and exc.orig is not None else exc
+    msg = str(orig).splitlines()[0] if str(orig) else type(orig).__name__
+    low = msg.lower()
+    if "file is not a database" in low or "file is encrypted" in low:
+        return StoreError(f"{label} is not a lamarckctl store (not a SQLite database)")
+    if "malformed" in low or "corrupt" in low:
+        return StoreError(f"{label} is corrupt ({msg}); restore it from a backup")
+    if "unable to open" in low:
+        return StoreError(f"cannot open {label} ({msg}); check the path and its permissions")
+    if isinstance(exc, IntegrityError) or "constraint failed" in low:
+        return StoreError(f"{label} refused the write ({msg}); nothing was stored")
+    if "locked" in low or "busy" in low:
+        return StoreError(f"{label} is locked by another process ({msg}); try again")
+    return StoreError(f"cannot use store {label}: {msg}")
+
+
+@contextmanager
+def guarded(label: str) -> Iterator[None]:
+    """Turn database errors raised inside the block into one-line :class:`StoreError`."""
+    try:
+        yield
+    except (StatementError, sqlite3.DatabaseError) as exc:
+        raise describe_error(exc, label) from None

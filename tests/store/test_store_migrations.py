@@ -1,0 +1,214 @@
+"""Schema revisions: upgrades from empty and from every earlier revision, and refusals."""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lamarckctl.errors import SchemaVersionError, StoreError
+from lamarckctl.store import (
+    Store,
+    check_store,
+    current_revision,
+    head_revision,
+    revisions,
+    upgrade_store,
+)
+from lamarckctl.store.schema import VERSION_TABLE
+
+FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
+
+
+def _fixture_module():  # type: ignore[no-untyped-def]
+    spec = importlib.util.spec_from_file_location(
+        "make_store_fixtures", FIXTURES / "make_store_fixtures.py"
+    )
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _dump(path: Path) -> dict[str, list[tuple]]:
+    """Every row of every table (version table aside), in a stable order."""
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        tables = [
+            r[0]
+            for r in con.execute(
+                "SELECT name FROM sqlite_master WHERE type = 'table' AND name != ? "
+                "AND name NOT LIKE 'sqlite_%' ORDER BY name",
+                (VERSION_TABLE,),
+            )
+        ]
+        return {t: sorted(con.execute(f"SELECT * FROM {t}").fetchall(), key=repr) for t in tables}
+    finally:
+        con.close()
+
+
+def _snapshot(path: Path) -> tuple[bytes, int, set[str]]:
+    return path.read_bytes(), path.stat().st_mtime_ns, {p.name for p in path.parent.iterdir()}
+
+
+def test_there_are_at_least_two_revisions_and_a_fixture_for_each_earlier_one() -> None:
+    revs = revisions()
+    assert len(revs) >= 2 and revs[-1] == head_revision()
+    missing = [r for r in revs[:-1] if not (FIXTURES / f"store-{r}.db").is_file()]
+    assert missing == [], "run tests/fixtures/make_store_fixtures.py for these revisions"
+
+
+def test_upgrade_from_nothing_reaches_head_and_matches_the_models(tmp_path: Path) -> None:
+    path = tmp_path / "new.db"
+    result = upgrade_store(path)
+    assert (result.before, result.after, result.applied) == (
+        None,
+        head_revision(),
+        tuple(revisions()),
+    )
+    assert current_revision(path).state == "current"
+    assert check_store(path, integrity=True) == []
+    again = upgrade_store(path)
+    assert again.applied == ()
+
+
+def test_check_reports_a_schema_that_drifted(tmp_path: Path) -> None:
+    path = tmp_path / "s.db"
+    upgrade_store(path)
+    con = sqlite3.connect(path)
+    con.execute("ALTER TABLE run ADD COLUMN colour TEXT")
+    con.execute("DROP INDEX ix_parent_link_parent_id")
+    con.commit()
+    con.close()
+    problems = check_store(path)
+    assert f"schema differs from revision {head_revision()}: remove_column run colour" in problems
+    assert any("add_index ix_parent_link_parent_id" in p for p in problems), problems
+
+
+def test_upgrade_of_an_empty_database_file(tmp_path: Path) -> None:
+    path = tmp_path / "empty.db"
+    path.write_bytes(b"")
+    assert current_revision(path).state == "empty"
+    with pytest.raises(StoreError, match="empty database, not a lamarckctl store"):
+        Store.open(path)
+    upgrade_store(path)
+    with Store.open(path) as st:
+        assert st.list_experiments() == []
+
+
+@pytest.mark.parametrize("revision", revisions()[:-1])
+def test_every_earlier_revision_upgrades_to_head_with_data_intact(
+    revision: str, tmp_path: Path
+) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / f"store-{revision}.db", path)
+    before = _dump(path)
+    assert current_revision(path).revision == revision
+    dry = upgrade_store(path, dry_run=True)
+    assert dry.applied == tuple(revisions()[revisions().index(revision) + 1 :])
+    assert _dump(path) == before and current_revision(path).revision == revision
+    upgrade_store(path)
+    assert current_revision(path).state == "current"
+    assert check_store(path) == []
+    after = _dump(path)
+    assert {t: after[t] for t in before} == before  # every old row, unchanged
+    mod = _fixture_module()
+    with Store.open(path, readonly=True) as st:
+        run = st.get_run(1)
+        assert (run.seed, run.current_generation, run.driver_host) == (3, 1, "node1")
+        for iid in (1, 2, 3):
+            back, want = st.get_cma_state(iid), mod.fixture_state(iid)
+            assert back is not None and np.array_equal(back.mean, want.mean)
+            assert np.abs(back.cov - want.cov).max() < 1e-12 and back.rng_state == want.rng_state
+        assert np.array_equal(st.best_params(3), np.arange(4.0) * 3)
+        assert [e.individual_id for e in st.population(1)] == [3, 2]
+        # The views of later revisions work on the old data.
+        assert st.query("SELECT ancestor, depth FROM lineage WHERE child = 4").rows == (
+            (1, 2),
+            (3, 1),
+        )
+        stats = st.generation_stats(1)
+        assert [round(s.mean_fitness, 6) for s in stats] == [1.0, 1.35]
+        assert stats[1].mean_parent_distance == pytest.approx((0.5657 + 0.2828) / 2)
+
+
+def test_an_older_store_is_refused_untouched(tmp_path: Path) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / f"store-{revisions()[0]}.db", path)
+    snap = _snapshot(path)
+    with pytest.raises(SchemaVersionError) as exc:
+        Store.open(path)
+    assert str(exc.value) == (
+        f"store {path} has schema revision {revisions()[0]}, this lamarckctl needs "
+        f"{head_revision()}: run `lamarckctl db upgrade {path}`"
+    )
+    with pytest.raises(SchemaVersionError, match="db upgrade"):
+        Store.open(path, create=True)
+    assert _snapshot(path) == snap
+
+
+def _newer(tmp_path: Path) -> Path:
+    path = tmp_path / "newer.db"
+    shutil.copy(FIXTURES / f"store-{revisions()[0]}.db", path)
+    con = sqlite3.connect(path)
+    con.execute(f"UPDATE {VERSION_TABLE} SET version_num = '9999'")
+    con.commit()
+    con.close()
+    return path
+
+
+def test_a_newer_store_is_refused_untouched(tmp_path: Path) -> None:
+    path = _newer(tmp_path)
+    snap = _snapshot(path)
+    expected = "this store was written by a newer lamarckctl (revision 9999)"
+    with pytest.raises(SchemaVersionError, match=expected.replace("(", r"\(").replace(")", r"\)")):
+        Store.open(path)
+    with pytest.raises(SchemaVersionError, match="newer lamarckctl"):
+        Store.open(path, readonly=True)
+    with pytest.raises(SchemaVersionError, match="newer lamarckctl"):
+        upgrade_store(path)
+    assert current_revision(path).state == "newer"
+    assert "newer lamarckctl" in check_store(path)[0]
+    assert _snapshot(path) == snap
+
+
+def test_non_store_files_get_one_line_errors(tmp_path: Path) -> None:
+    text = tmp_path / "notes.txt"
+    text.write_text("hello, this is not a database\n" * 40)
+    foreign = tmp_path / "foreign.db"
+    con = sqlite3.connect(foreign)
+    con.execute("CREATE TABLE birds (name TEXT)")
+    con.commit()
+    con.close()
+    cases = {
+        text: "is not a lamarckctl store (not a SQLite database)",
+        foreign: "is not a lamarckctl store: it has tables (birds) but no",
+        tmp_path / "missing.db": "no store at",
+        tmp_path: "is a directory",
+    }
+    for path, msg in cases.items():
+        for call in (Store.open, current_revision, upgrade_store):
+            if call is upgrade_store and path.name == "missing.db":
+                continue  # upgrading a missing file creates a store
+            with pytest.raises(StoreError) as exc:
+                call(path)
+            assert msg in str(exc.value) and "\n" not in str(exc.value)
+    assert foreign.exists() and not (tmp_path / "missing.db").exists()
+
+
+def test_a_corrupt_store_gets_a_one_line_error(tmp_path: Path) -> None:
+    path = tmp_path / "bad.db"
+    shutil.copy(FIXTURES / f"store-{revisions()[0]}.db", path)
+    data = bytearray(path.read_bytes())
+    # Overwrite the schema page (page 1 after the 100-byte header) with noise.
+    data[100:4096] = bytes((i * 37) % 251 for i in range(3996))
+    path.write_bytes(bytes(data))
+    with pytest.raises(StoreError) as exc:
+        Store.open(path)
+    assert str(exc.value) == (
+        f"{path} is corrupt (database disk image is malformed); restore it from a backup"
+    )
