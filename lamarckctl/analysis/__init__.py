@@ -1,1 +1,53 @@
-"""analysis (being built)."""
+"""Analysis: the paper's statistics, figures and tables, from an experiment's store (SPEC §9).
+
+The layers, from pure to I/O:
+
+- :mod:`.conditions` — the four conditions (inheritance × novelty) and their CLI spelling.
+- :mod:`.stats` — Welch's t-test, Mann–Whitney U, t-based confidence bands, the median split
+  and the cap; pure functions on numbers, pinned against SciPy.
+- :mod:`.tidy` — :class:`AnalysisData`, the frozen arrays every analysis reads.
+- :mod:`.comparisons`, :mod:`.curves`, :mod:`.summary` — the paper's tests, per-generation
+  curves and the summary table, computed from tidy data.
+- :mod:`.plots` — the paper's figures, each drawn on a given matplotlib Axes.
+- :mod:`.data` — the only module that reads the store: builds :class:`AnalysisData`.
+- :mod:`.report`, :mod:`.export` — the HTML report and the CSV/Parquet tables.
+
+Only :mod:`.conditions` is imported eagerly: SciPy and matplotlib take seconds to import, and the
+run driver and CLI need condition names without them. Everything else loads on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
+
+__all__ = [
+    "CONDITIONS",
+    "INHERITANCES",
+    "Condition",
+    "parse_condition",
+    # loaded on first use:
+    "AnalysisData",
+    "welch",
+    "mann_whitney",
+    "mean_ci",
+    "summarize",
+    "load",
+]
+
+_LAZY = {
+    "AnalysisData": "lamarckctl.analysis.tidy",
+    "welch": "lamarckctl.analysis.stats",
+    "mann_whitney": "lamarckctl.analysis.stats",
+    "mean_ci": "lamarckctl.analysis.stats",
+    "summarize": "lamarckctl.analysis.summary",
+    "load": "lamarckctl.analysis.data",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'lamarckctl.analysis' has no attribute {name!r}")

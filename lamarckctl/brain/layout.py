@@ -21,10 +21,14 @@ parameters with exactly this split.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lamarckctl.errors import ConfigError
+
+if TYPE_CHECKING:
+    from lamarckctl.body.tree import Body
 
 __all__ = ["BrainLayout", "HIDDEN", "N_BODY_INPUTS", "n_params"]
 
@@ -88,9 +92,9 @@ class BrainLayout:
         object.__setattr__(self, "n_params", offset)
 
     @classmethod
-    def for_body(cls, body: object, joint_velocity_inputs: bool = False) -> BrainLayout:
-        """The layout for a body (anything with ``n_hinges``, e.g. a ``Body``)."""
-        return cls(int(body.n_hinges), joint_velocity_inputs)  # type: ignore[attr-defined]
+    def for_body(cls, body: Body, joint_velocity_inputs: bool = False) -> BrainLayout:
+        """The layout for ``body``'s hinges (raises ``ConfigError`` for a body without one)."""
+        return cls(body.n_hinges, joint_velocity_inputs)
 
     # -- shapes -------------------------------------------------------------------------------
     @property

@@ -172,16 +172,29 @@ def _print_summary(body: Body, info: dict[str, Any]) -> None:
 
 @app.command("mjcf")
 def mjcf_cmd(
-    file: str = typer.Argument(..., help=_FILE_HELP),
+    ctx: typer.Context,
+    file: str | None = typer.Argument(None, help=_FILE_HELP + " Omit it with --individual."),
     output: Path | None = typer.Option(
         None, "-o", "--output", help="Where to write the MJCF XML (stdout when omitted)."
     ),
+    individual: int | None = typer.Option(
+        None, "--individual", help="Export the body of this individual of the store (--db)."
+    ),
 ) -> None:
     """Export a body as MJCF (a MuJoCo XML model with the flat world)."""
-    body = read_body(file)
+    if (file is None) == (individual is None):
+        raise ConfigError("give a body FILE or --individual ID, not both and not neither")
+    clearance_m = 0.01
+    if individual is not None:
+        from lamarckctl.cli.render import individual_body
+
+        body, clearance_m = individual_body(ctx, individual)
+    else:
+        assert file is not None
+        body = read_body(file)
     from lamarckctl.sim.model import mjcf_xml  # mujoco is imported only here
 
-    xml = mjcf_xml(body)
+    xml = mjcf_xml(body, clearance_m)
     if output is None:
         sys.stdout.write(xml if xml.endswith("\n") else xml + "\n")
         return

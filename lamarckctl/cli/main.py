@@ -85,13 +85,34 @@ def db_path(ctx: typer.Context) -> Path:
 
 # -- command groups (each module defines `app` or registers commands) ---------------------------
 def _register() -> None:
+    from lamarckctl.cli import bench as bench_cli
     from lamarckctl.cli import body as body_cli
     from lamarckctl.cli import db as db_cli
+    from lamarckctl.cli import export as export_cli
+    from lamarckctl.cli import init as init_cli
+    from lamarckctl.cli import inspect as inspect_cli
+    from lamarckctl.cli import learn as learn_cli
+    from lamarckctl.cli import plot as plot_cli
     from lamarckctl.cli import query as query_cli
+    from lamarckctl.cli import render as render_cli
+    from lamarckctl.cli import report as report_cli
+    from lamarckctl.cli import run as run_cli
+    from lamarckctl.cli import stats as stats_cli
 
     app.add_typer(body_cli.app, name="body")
+    app.add_typer(bench_cli.app, name="bench")
     app.add_typer(db_cli.app, name="db")
+    app.command("init")(init_cli.init)
+    app.command("run")(run_cli.run)
+    app.command("resume")(run_cli.resume)
+    app.command("learn")(learn_cli.learn)
+    app.add_typer(inspect_cli.app, name="inspect")
     app.command("query")(query_cli.query)
+    app.add_typer(stats_cli.app, name="stats")
+    app.add_typer(plot_cli.app, name="plot")
+    app.command("report")(report_cli.report)
+    app.command("render")(render_cli.render)
+    app.command("export")(export_cli.export)
 
 
 _register()

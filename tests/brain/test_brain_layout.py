@@ -91,3 +91,10 @@ def test_hinge_index_out_of_range() -> None:
 def test_unpack_rejects_wrong_length() -> None:
     with pytest.raises(ConfigError, match=r"expected \(k, 1652\)"):
         BrainLayout(4).unpack(np.zeros((2, 1651)))
+
+
+def test_layout_for_a_body_counts_its_hinges() -> None:
+    from lamarckctl.body.examples import example
+
+    assert BrainLayout.for_body(example("gecko")).n_params == 1392 + 65 * 6
+    assert BrainLayout.for_body(example("spider"), True).n_inputs == 9 + 2 * 8

@@ -1,0 +1,240 @@
+"""The paper's figures, each drawn on a matplotlib Axes it is given (the caller saves it).
+
+- :func:`plot_fitness` — mean locomotion fitness per generation, four conditions, CI bands (Fig. 1).
+- :func:`plot_difference` — pure − combined fitness per generation per inheritance (Fig. 2).
+- :func:`plot_similarity` — mean donor–offspring descriptor distance per generation (Fig. 3).
+- :func:`plot_initial` — initial fitness by similarity group, Mann–Whitney p annotated (Fig. 4).
+- :func:`plot_capped` — initial fitness of the capped pure conditions vs novelty (Fig. 5).
+
+Colours follow the paper's text: Lamarckian red (pure) and orange (novelty), Darwinian dark blue
+(pure) and light blue (novelty). Nothing here chooses a backend or writes a file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from typing import TYPE_CHECKING, TypeVar
+
+import numpy as np
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
+
+from lamarckctl.analysis.comparisons import (
+    Group,
+    capped_test,
+    capped_values,
+    initial_fitness,
+    mann_whitney_test,
+)
+from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition
+from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness_bands
+from lamarckctl.analysis.stats import MeanBand
+from lamarckctl.analysis.summary import p_label
+from lamarckctl.analysis.tidy import AnalysisData
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+__all__ = [
+    "COLORS",
+    "INHERITANCE_COLORS",
+    "FIGURES",
+    "plot_fitness",
+    "plot_difference",
+    "plot_similarity",
+    "plot_initial",
+    "plot_capped",
+]
+
+COLORS: dict[Condition, str] = {
+    Condition("darwin", False): "#1f3b8c",
+    Condition("darwin", True): "#6baed6",
+    Condition("lamarck", False): "#c62828",
+    Condition("lamarck", True): "#f28e2b",
+}
+INHERITANCE_COLORS: dict[str, str] = {"darwin": "#1f3b8c", "lamarck": "#c62828"}
+_INHERITANCE_TITLE = {"darwin": "Darwinian", "lamarck": "Lamarckian"}
+_BAND_ALPHA = 0.2
+
+
+K = TypeVar("K", bound=Hashable)
+
+
+def _bands(
+    ax: Axes,
+    x: np.ndarray,
+    bands: Mapping[K, MeanBand],
+    labels: Mapping[K, str],
+    colors: Mapping[K, str],
+) -> None:
+    """One mean line and one confidence band per key, in the mapping's order."""
+    for key, band in bands.items():
+        ax.plot(x, band.mean, color=colors[key], label=labels[key], linewidth=1.8)
+        ax.fill_between(x, band.low, band.high, color=colors[key], alpha=_BAND_ALPHA, linewidth=0)
+
+
+def _generation_axis(ax: Axes) -> None:
+    ax.set_xlabel("generation")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+
+
+def _level_text(bands: Mapping[K, MeanBand]) -> str:
+    level = next(iter(bands.values())).level if bands else 0.95
+    return f"bands: {level:.0%} CI over runs"
+
+
+def plot_fitness(ax: Axes, data: AnalysisData, stat: str = "mean", level: float = 0.95) -> None:
+    """Mean over runs of the population's mean (or max) locomotion fitness per generation.
+
+    Draws 4 lines (one per condition, in :data:`CONDITIONS` order) and 4 bands.
+    """
+    bands = fitness_bands(data, stat, level)
+    _bands(ax, data.generations, bands, {c: c.title for c in bands}, COLORS)
+    _generation_axis(ax)
+    ax.set_ylabel(f"{stat} locomotion fitness of the population")
+    ax.set_title(f"Locomotion fitness per generation ({_level_text(bands)})")
+    ax.legend(loc="best", fontsize="small")
+
+
+def plot_difference(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
+    """Pure − combined mean locomotion fitness per generation, Darwinian and Lamarckian.
+
+    Draws 2 lines (darwin, lamarck), 2 bands and a dotted zero line.
+    """
+    bands = difference_bands(data, level)
+    labels = {inh: _INHERITANCE_TITLE[inh] for inh in INHERITANCES}
+    _bands(ax, data.generations, bands, labels, INHERITANCE_COLORS)
+    ax.axhline(0.0, color="0.4", linewidth=0.8, linestyle=":")
+    _generation_axis(ax)
+    ax.set_ylabel("pure − combined mean locomotion fitness")
+    ax.set_title(f"Cost of novelty per generation ({_level_text(bands)})")
+    ax.legend(loc="best", fontsize="small")
+
+
+def plot_similarity(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
+    """Mean donor–offspring descriptor distance per generation (lower: more similar).
+
+    Draws 4 lines and 4 bands; generation 0, which has no parents, is left out.
+    """
+    bands = distance_bands(data, level)
+    x = data.generations[1:]
+    sliced = {
+        c: MeanBand(b.mean[1:], b.low[1:], b.high[1:], b.n[1:], b.level) for c, b in bands.items()
+    }
+    _bands(ax, x, sliced, {c: c.title for c in sliced}, COLORS)
+    _generation_axis(ax)
+    ax.set_ylabel("parent–offspring descriptor distance")
+    ax.set_title(f"Parent–offspring dissimilarity ({_level_text(bands)})")
+    ax.legend(loc="best", fontsize="small")
+
+
+def _boxes(
+    ax: Axes, values: Sequence[np.ndarray], positions: Sequence[float], colors: Sequence[str]
+) -> None:
+    parts = ax.boxplot(
+        [np.asarray(v, dtype=float) for v in values],
+        positions=list(positions),
+        widths=0.7,
+        patch_artist=True,
+        showfliers=True,
+        medianprops={"color": "black"},
+        flierprops={"markersize": 2, "alpha": 0.5},
+    )
+    for patch, color in zip(parts["boxes"], colors, strict=True):
+        patch.set_facecolor(color)
+        patch.set_alpha(0.8)
+    for line in parts["medians"]:
+        line.set_gid("median")  # lets callers (and tests) find the medians among the lines
+
+
+def _bracket(ax: Axes, x0: float, x1: float, y: float, height: float, p: float | None) -> None:
+    """A bracket from x0 to x1 at height y with the p-value above it."""
+    ax.plot([x0, x0, x1, x1], [y, y + height, y + height, y], color="0.2", linewidth=0.8)
+    ax.text((x0 + x1) / 2, y + height, p_label(p), ha="center", va="bottom", fontsize=7)
+
+
+def _top(values: Sequence[np.ndarray]) -> float:
+    finite = [np.max(v) for v in values if np.size(v)]
+    return float(max(finite)) if finite else 1.0
+
+
+def _span(values: Sequence[np.ndarray]) -> float:
+    allv = [v for v in values if np.size(v)]
+    if not allv:
+        return 1.0
+    joined = np.concatenate(allv)
+    return float(np.ptp(joined)) or 1.0
+
+
+def plot_initial(ax: Axes, data: AnalysisData) -> None:
+    """Initial fitness of the offspring by similarity group and condition (Fig. 4).
+
+    Two clusters on x, "more similar" and "less similar" (split at the pooled median distance),
+    each with one box per condition. Brackets give the Mann–Whitney p of pure vs novelty within
+    each inheritance and cluster; the legend gives each condition's more-vs-less p.
+    """
+    values, positions, colors = [], [], []
+    for k, sim in enumerate(("more", "less")):
+        for j, cond in enumerate(CONDITIONS):
+            values.append(initial_fitness(data, Group(cond, sim)))
+            positions.append(k * 5.0 + j)
+            colors.append(COLORS[cond])
+    _boxes(ax, values, positions, colors)
+    top, step = _top(values), 0.08 * _span(values)
+    for k, sim in enumerate(("more", "less")):
+        for i, inh in enumerate(INHERITANCES):
+            pure, nov = Condition(inh, False), Condition(inh, True)
+            p = mann_whitney_test(data, Group(pure, sim), Group(nov, sim)).result.p
+            x0 = k * 5.0 + CONDITIONS.index(pure)
+            _bracket(ax, x0, x0 + 1, top + step * (0.5 + 1.5 * i), step * 0.4, p)
+    handles = []
+    for cond in CONDITIONS:  # legend entries carry the within-condition test
+        p = mann_whitney_test(data, Group(cond, "more"), Group(cond, "less")).result.p
+        label = f"{cond.title} (more vs less: {p_label(p)})"
+        handles.append(Patch(facecolor=COLORS[cond], alpha=0.8, label=label))
+    ax.set_xticks([1.5, 6.5], ["more similar", "less similar"])
+    ax.set_ylabel("initial fitness of the offspring")
+    ax.set_title("Initial fitness by parent–offspring similarity (Mann–Whitney U, two-sided)")
+    # Below the axes, so that it never hides a box.
+    ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2, fontsize="x-small"
+    )
+
+
+def plot_capped(ax: Axes, data: AnalysisData) -> None:
+    """Initial fitness of each pure condition, capped at its novelty condition's maximum (Fig. 5).
+
+    Per inheritance, two boxes: the pure condition's offspring whose fitness does not exceed the
+    novelty condition's maximum, and the novelty condition's offspring; a bracket gives the
+    Mann–Whitney p.
+    """
+    values, positions, colors, ticks, comps = [], [], [], [], []
+    for i, inh in enumerate(INHERITANCES):
+        kept, other, _ = capped_values(data, inh)
+        comps.append(capped_test(data, inh))
+        values += [kept, other]
+        positions += [i * 3.0, i * 3.0 + 1]
+        colors += [COLORS[Condition(inh, False)], COLORS[Condition(inh, True)]]
+        name = _INHERITANCE_TITLE[inh]
+        ticks += [
+            (i * 3.0, f"{name}, locomotion only\ncapped ({comps[-1].n_dropped} dropped)\n"
+                      f"n = {kept.size}"),
+            (i * 3.0 + 1, f"{name}\n+ novelty\nn = {other.size}"),
+        ]  # fmt: skip
+    _boxes(ax, values, positions, colors)
+    top, step = _top(values), 0.08 * _span(values)
+    for i, comp in enumerate(comps):
+        _bracket(ax, i * 3.0, i * 3.0 + 1, top + 0.5 * step, 0.4 * step, comp.result.p)
+    ax.set_xticks([t for t, _ in ticks], [s for _, s in ticks], fontsize="small")
+    ax.set_ylabel("initial fitness of the offspring")
+    ax.set_title("Initial fitness, pure conditions capped at the novelty maximum")
+
+
+#: Figure name (as in ``lamarckctl plot NAME``) → drawing function.
+FIGURES: dict[str, Callable[[Axes, AnalysisData], None]] = {
+    "fitness": plot_fitness,
+    "difference": plot_difference,
+    "similarity": plot_similarity,
+    "initial": plot_initial,
+    "capped": plot_capped,
+}

@@ -1,0 +1,197 @@
+"""The experiment report: one self-contained HTML page (figures are files next to it).
+
+:func:`report_html` turns tidy data, the summary rows and the figure file names into the page:
+runs and their statuses, the results table, every figure with its caption, the experiment's
+config and the software versions. It only builds a string; ``lamarckctl report`` draws the
+figures and writes the files.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from collections.abc import Mapping, Sequence
+from html import escape
+
+from lamarckctl.analysis.conditions import CONDITIONS
+from lamarckctl.analysis.summary import SummaryRow, fmt, fmt_p
+from lamarckctl.analysis.tidy import AnalysisData
+
+__all__ = ["FIGURE_CAPTIONS", "report_html"]
+
+#: Figure name → caption, in the paper's order.
+FIGURE_CAPTIONS: dict[str, str] = {
+    "fitness": "Mean locomotion fitness of the population per generation, averaged over runs, "
+    "with 95% confidence bands (t-based, over runs). Higher is better.",
+    "difference": "Pure − combined: mean locomotion fitness without novelty minus with novelty, "
+    "per generation, for Darwinian and Lamarckian inheritance, with Welch 95% confidence bands. "
+    "Higher means novelty costs more.",
+    "similarity": "Mean descriptor distance between each offspring and its donor parent per "
+    "generation (lower: more similar), averaged over runs, with 95% confidence bands.",
+    "initial": "Initial fitness of the offspring (viable, learned, generation ≥ 1) in the more "
+    "similar and less similar halves, split at the median donor distance of all offspring. "
+    "Brackets: Mann–Whitney p of locomotion only vs novelty; legend: more vs less similar.",
+    "capped": "Initial fitness with each pure condition's offspring capped: those whose "
+    "locomotion fitness exceeds the maximum of the matching novelty condition are dropped. "
+    "Brackets: Mann–Whitney p.",
+}
+
+_STATUSES = ("done", "running", "interrupted", "failed", "created")
+
+_CSS = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1100px; color: #222;
+       padding: 0 1em; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; } h3 { font-size: 1em; font-weight: 600; }
+td { white-space: nowrap; } h2 { margin-top: 1.8em; border-bottom: 1px solid
+#ccc; } .meta { color: #666; } table { border-collapse: collapse; margin: 0.6em 0;
+font-size: 0.9em; } th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; } th { background:
+#f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+ figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
+figcaption { color: #444; font-size: 0.9em; max-width: 60em; } pre { background: #f7f7f7;
+padding: 0.8em; overflow-x: auto; font-size: 0.85em; } .note { color: #666; font-size: 0.9em; }
+"""
+
+
+def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], numeric: set[int]) -> str:
+    head = "".join(f"<th>{escape(h)}</th>" for h in headers)
+    body = []
+    for row in rows:
+        cells = "".join(
+            f'<td class="num">{escape(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
+            for i, c in enumerate(row)
+        )
+        body.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _runs_section(data: AnalysisData) -> str:
+    counts = {c: Counter(r.status for r in data.runs if r.condition == c) for c in CONDITIONS}
+    analysed = Counter(r.condition for r in data.runs if r.analysed)
+    rows = [
+        [c.label, *(str(counts[c].get(s, 0)) for s in _STATUSES), str(analysed.get(c, 0))]
+        for c in CONDITIONS
+    ]
+    total = [
+        "all",
+        *(str(sum(counts[c].get(s, 0) for c in CONDITIONS)) for s in _STATUSES),
+        str(sum(analysed.values())),
+    ]
+    rows.append(total)
+    summary = _table(["condition", *_STATUSES, "analysed"], rows, set(range(1, 7)))
+    detail = _table(
+        ["run", "condition", "seed", "status", "generation", "analysed"],
+        [
+            [
+                str(r.run_id),
+                r.condition.label,
+                str(r.seed),
+                r.status,
+                f"{r.generations_done if r.generations_done >= 0 else '–'} / "
+                f"{r.generations_planned}",
+                "yes" if r.analysed else "no",
+            ]
+            for r in data.runs
+        ],  # fmt: skip
+        {0, 2},
+    )
+    return (
+        f"<h2>Runs</h2>{summary}<p class='note'>Analyses use the runs marked analysed: by default "
+        "only runs that are done, each at its final generation.</p>"
+        f"<details><summary>Every run ({len(data.runs)})</summary>{detail}</details>"
+    )
+
+
+_SECTIONS = {
+    "fitness": "Final-generation fitness: Welch's t-test (two-sided, unequal variances) on each "
+    "run's final mean locomotion fitness.",
+    "similarity": "Initial fitness by similarity: Mann–Whitney U (two-sided) on the offspring's "
+    "initial fitness.",
+    "capped": "Capped comparison: Mann–Whitney U (two-sided) on initial fitness, pure offspring "
+    "above the novelty condition's maximum fitness dropped.",
+}
+
+
+def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
+    parts = [
+        "<h2>Results</h2>",
+        "<p class='note'>U is that of group a; r is the rank-biserial correlation (positive: a "
+        "tends to be larger). Groups :more / :less are split at the median donor–offspring "
+        f"descriptor distance of all analysed offspring, {fmt(median)} (ties count as more "
+        "similar).</p>",
+    ]
+    for section, intro in _SECTIONS.items():
+        mine = [r for r in rows if r.section == section]
+        if not mine:
+            continue
+        if section == "fitness":
+            headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p"]
+            body = [
+                [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
+                 fmt(r.statistic), fmt(r.df), fmt_p(r.p)]
+                for r in mine
+            ]  # fmt: skip
+        else:
+            headers = ["a", "b", "median a", "n a", "median b", "n b", "U", "r", "p"]
+            body = [
+                [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
+                 fmt(r.statistic, 6), fmt(r.effect, 3), fmt_p(r.p)]
+                for r in mine
+            ]  # fmt: skip
+        notes = "".join(f"<li>{escape(r.a)} vs {escape(r.b)}: {escape(r.note)}</li>"
+                        for r in mine if r.note)  # fmt: skip
+        parts.append(f"<h3>{escape(intro)}</h3>" + _table(headers, body, set(range(2, 9))))
+        if notes:
+            parts.append(f"<ul class='note'>{notes}</ul>")
+    return "".join(parts)
+
+
+def _figures_section(figures: Mapping[str, str]) -> str:
+    parts = ["<h2>Figures</h2>"]
+    for name, src in figures.items():
+        caption = FIGURE_CAPTIONS.get(name, name)
+        parts.append(
+            f'<figure id="fig-{escape(name)}"><img src="{escape(src)}" alt="{escape(name)}">'
+            f"<figcaption>{escape(caption)}</figcaption></figure>"
+        )
+    return "".join(parts)
+
+
+def report_html(
+    data: AnalysisData,
+    rows: Sequence[SummaryRow],
+    figures: Mapping[str, str],
+    median_distance: float | None = None,
+    generated: str = "",
+) -> str:
+    """The report page.
+
+    Args:
+        data: the experiment's tidy data.
+        rows: the summary rows (:func:`~lamarckctl.analysis.summary.summarize`).
+        figures: figure name → image path relative to the page, in display order.
+        median_distance: the similarity split point, for the results note.
+        generated: when the report was made (shown as given).
+
+    Returns:
+        A complete HTML document.
+    """
+    versions = _table(
+        ["package", "version"], [[k, v] for k, v in sorted(data.versions.items())], set()
+    )
+    config = escape(json.dumps(data.config, indent=2, sort_keys=True), quote=False)
+    n_off = len(data.offspring)
+    title = f"lamarckctl report: {escape(data.experiment)}"
+    meta = f"{len(data.runs)} runs, {n_off} analysed offspring" + (
+        f" · generated {escape(generated)}" if generated else ""
+    )
+    return (
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+        f"<title>{title}</title><style>{_CSS}</style></head><body>"
+        f"<h1>{title}</h1><p class='meta'>{meta}</p>"
+        + _runs_section(data)
+        + _results_section(rows, median_distance)
+        + _figures_section(figures)
+        + f"<h2>Experiment config</h2><pre>{config}</pre>"
+        + f"<h2>Versions</h2>{versions}"
+        + "</body></html>\n"
+    )

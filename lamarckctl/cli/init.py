@@ -1,0 +1,83 @@
+"""``lamarckctl init``: create a store and an experiment, or write a commented config file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from lamarckctl.cli.options import CONFIG, JSON, PRESET
+
+__all__ = ["init"]
+
+
+def init(
+    ctx: typer.Context,
+    config: Path | None = CONFIG,
+    preset: str | None = PRESET,
+    name: str | None = typer.Option(
+        None,
+        "--name",
+        help="The experiment's name (default: the preset's name, or the config file's stem).",
+        show_default=False,
+    ),
+    write_config: Path | None = typer.Option(
+        None,
+        "--write-config",
+        help="Write the (preset's) config as commented TOML to this file and exit; no store.",
+        dir_okay=False,
+        show_default=False,
+    ),
+    as_json: bool = JSON,
+) -> None:
+    """Create the store (at the schema head) with one experiment and its resolved config.
+
+    An existing store gets one more experiment (names are unique). With --write-config, write
+    a commented config file to edit and pass back with --config.
+    """
+    from lamarckctl.cli.console import err, out, print_json
+    from lamarckctl.cli.main import db_path
+    from lamarckctl.config import config_to_toml, load_config
+    from lamarckctl.errors import ConfigError
+
+    base = preset or "paper"
+    cfg = load_config(config, base)  # validates before anything is written
+    if write_config is not None:
+        if write_config.exists():
+            raise ConfigError(f"--write-config: {write_config} exists; remove it or pick another")
+        header = (
+            f"lamarckctl experiment config (preset {base}).\n"
+            "Every key has the specification's value as its default; presets change only counts.\n"
+            "Use it with: lamarckctl init --config FILE"
+        )
+        write_config.write_text(config_to_toml(cfg, header=header), encoding="utf-8")
+        err.print(f"wrote {write_config}", markup=False)
+        return
+
+    from lamarckctl.driver.setup import open_store
+
+    path = db_path(ctx)
+    exp_name = name or (config.stem if config is not None and preset is None else base)
+    if path.exists():
+        from lamarckctl.store.api import Store
+
+        with Store.open(path) as store:
+            exp = store.create_experiment(exp_name, cfg.to_dict())
+        created = False
+    else:
+        store, made = open_store(path, create_with=cfg, name=exp_name)
+        store.close()
+        assert made is not None
+        exp, created = made, True
+    if as_json:
+        print_json({"store": str(path), "created": created, "experiment": exp.id, "name": exp.name})
+        return
+    if created:
+        err.print(f"created store {path}", markup=False)
+    out.print(
+        f"experiment {exp.id} {exp.name!r} in {path}: "
+        f"{cfg.evolution.mu}+{cfg.evolution.lambda_}, {cfg.evolution.generations} generations, "
+        f"{cfg.learning.budget} episodes of {cfg.episode.settle_steps}+"
+        f"{cfg.episode.active_steps} steps per lifetime",
+        markup=False,
+    )

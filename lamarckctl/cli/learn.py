@@ -1,0 +1,214 @@
+"""``lamarckctl learn``: one lifetime of learning for one body, outside any experiment.
+
+Builds the body's episode runner, evaluates the start mean (the initial fitness), runs CMA-ES for
+the budget and reports the initial fitness, the fitness reached, the best fitness of every CMA-ES
+generation and where the time went. Nothing is stored. A progress bar over the generations goes
+to stderr; ``--json`` prints the result as JSON on stdout.
+
+Random streams follow SPEC §11 with ``--seed`` as the root seed: CMA-ES sampling is stream
+(seed, 0, 0, learning) and the optional random start mean stream (seed, 0, 0, start_mean), as for
+individual 0 of generation 0 of a run.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import typer
+
+from lamarckctl.errors import ConfigError
+
+if TYPE_CHECKING:
+    from lamarckctl.body import Body
+    from lamarckctl.learn.loop import LearningResult
+
+__all__ = ["learn", "resolve_body"]
+
+
+def resolve_body(source: str) -> Body:
+    """A body from a JSON file, ``-`` (stdin) or an example name (gecko, spider, snake).
+
+    A path that exists wins over an example of the same name.
+    """
+    from lamarckctl.body.examples import EXAMPLE_NAMES, example
+    from lamarckctl.cli.body import read_body
+
+    if source != "-" and not Path(source).exists() and source in EXAMPLE_NAMES:
+        return example(source)
+    if source != "-" and not Path(source).exists():
+        raise ConfigError(
+            f"{source}: no such file or example body; give a body JSON file, - for stdin, "
+            f"or one of {', '.join(EXAMPLE_NAMES)}"
+        )
+    return read_body(source)
+
+
+def _fmt(x: float | None) -> str:
+    """A fitness for the table: 4 decimals; None or NaN (failed) as ``nan``."""
+    return "nan" if x is None or x != x else f"{x:.4f}"
+
+
+def _report(body: Body, n_params: int, res: LearningResult, wall_s: float) -> dict[str, Any]:
+    def num(x: float) -> float | None:
+        return None if x != x else float(x)
+
+    return {
+        "body_hash": body.hash,
+        "n_hinges": body.n_hinges,
+        "n_params": n_params,
+        "engine": res.engine,
+        "eig_mode": res.eig_mode,
+        "generations": res.generations,
+        "n_evals": res.n_evals,
+        "n_failed": res.n_failed,
+        "initial_fitness": num(res.initial_fitness),
+        "fitness": num(res.fitness),
+        "best_generation": res.best_generation,
+        "final_sigma": res.final_state.sigma,
+        "curve_best": [num(v) for v in res.curve_best],
+        "curve_mean": [num(v) for v in res.curve_mean],
+        "cma_time_s": res.cma_time_s,
+        "eval_time_s": res.eval_time_s,
+        "wall_s": wall_s,
+    }
+
+
+def _print_table(rep: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    from lamarckctl.cli.console import out
+
+    out.print(
+        f"body {rep['body_hash'][:12]}: {rep['n_hinges']} hinges, {rep['n_params']} parameters; "
+        f"engine {rep['engine']} ({rep['eig_mode']})",
+        markup=False,
+    )
+    out.print(f"initial fitness  {_fmt(rep['initial_fitness'])}", markup=False)
+    out.print(
+        f"fitness          {_fmt(rep['fitness'])}"
+        f"  (generation {rep['best_generation']}; 0 = the start mean)",
+        markup=False,
+    )
+    out.print(
+        f"evaluations      {rep['n_evals']} in {rep['generations']} generations"
+        f" + 1 initial, {rep['n_failed']} failed",
+        markup=False,
+    )
+    out.print(
+        f"time             {rep['wall_s']:.2f} s: episodes {rep['eval_time_s']:.2f} s, "
+        f"CMA-ES {rep['cma_time_s']:.2f} s",
+        markup=False,
+    )
+    table = Table("generation", "best", "mean", box=None, pad_edge=False)
+    for g, (b, m) in enumerate(zip(rep["curve_best"], rep["curve_mean"], strict=True), start=1):
+        table.add_row(str(g), _fmt(b), _fmt(m))
+    out.print(table)
+
+
+def learn(
+    body: str = typer.Argument(
+        ..., help="A body JSON file, - for stdin, or an example name (gecko, spider, snake)."
+    ),
+    budget: int = typer.Option(1000, "--budget", help="Episodes to spend learning (SPEC: 1000)."),
+    popsize: int = typer.Option(20, "--popsize", help="CMA-ES population size (SPEC: 20)."),
+    seed: int = typer.Option(0, "--seed", help="Root seed of the random streams (non-negative)."),
+    engine: str = typer.Option("fast", "--engine", help="CMA-ES engine: fast or cmaes."),
+    eig: str = typer.Option(
+        "lazy", "--eig", help="Eigendecomposition of the fast engine: lazy or every."
+    ),
+    sigma0: float = typer.Option(0.5, "--sigma0", help="Initial step size (SPEC: 0.5)."),
+    random_start: bool = typer.Option(
+        False, "--random-start", help="Start from a random mean in [-1, 1] instead of 0."
+    ),
+    settle_steps: int = typer.Option(
+        2500, "--settle-steps", help="Physics steps of the settle phase (SPEC: 2500)."
+    ),
+    active_steps: int = typer.Option(
+        15000, "--active-steps", help="Physics steps of the active phase (SPEC: 15000)."
+    ),
+    joint_velocities: bool = typer.Option(
+        False, "--joint-velocities", help="Feed hinge velocities to the controller too."
+    ),
+    threads: int = typer.Option(
+        1, "--threads", "-j", help="Threads simulating the candidates of a generation."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+) -> None:
+    """Learn one body's controller with CMA-ES and report its fitness and learning curve."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    from lamarckctl.cli.console import err, print_json
+    from lamarckctl.learn import ENGINES, default_state, n_generations, start_mean
+    from lamarckctl.learn import learn as learn_lifetime
+    from lamarckctl.learn.fast import EIG_MODES
+    from lamarckctl.learn.params import MIN_POPSIZE
+    from lamarckctl.seeding import Purpose, rng_for
+
+    if seed < 0:
+        raise ConfigError(f"--seed must be non-negative, got {seed}")
+    if budget < 0:
+        raise ConfigError(f"--budget must be >= 0 episodes, got {budget}")
+    if popsize < MIN_POPSIZE:
+        raise ConfigError(f"--popsize must be at least {MIN_POPSIZE}, got {popsize}")
+    if engine not in ENGINES:
+        raise ConfigError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    if eig not in EIG_MODES:
+        raise ConfigError(f"--eig must be one of {', '.join(EIG_MODES)}, got {eig!r}")
+    if not sigma0 > 0:
+        raise ConfigError(f"--sigma0 must be positive, got {sigma0}")
+    if threads < 1:
+        raise ConfigError(f"--threads must be at least 1, got {threads}")
+
+    the_body = resolve_body(body)
+    if not the_body.viable:
+        raise ConfigError(
+            f"the body has {the_body.n_hinges} hinge(s); it needs at least 4 to learn "
+            "(non-viable bodies get fitness 0 and do not learn)"
+        )
+
+    from lamarckctl.sim.episode import EpisodeRunner
+    from lamarckctl.sim.settings import EpisodeSettings
+
+    wall0 = time.perf_counter()
+    settings = EpisodeSettings(
+        settle_steps=settle_steps,
+        active_steps=active_steps,
+        joint_velocity_inputs=joint_velocities,
+    )
+    runner = EpisodeRunner(the_body, settings, n_threads=threads)
+    n = runner.n_params
+    mean = start_mean(n, rng_for(seed, 0, 0, Purpose.START_MEAN)) if random_start else None
+    start = default_state(n, sigma0, mean=mean)
+    total = n_generations(budget, popsize)
+
+    with Progress(
+        TextColumn("learning"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("best {task.fields[best]}"),
+        console=err,
+        transient=True,
+    ) as bar:
+        task = bar.add_task("learn", total=total, best="-")
+
+        def on_generation(gen: int, best: float, _mean: float) -> None:
+            bar.update(task, completed=gen, best=_fmt(best))
+
+        res = learn_lifetime(
+            runner,
+            start,
+            rng=rng_for(seed, 0, 0, Purpose.LEARNING),
+            budget=budget,
+            popsize=popsize,
+            engine=engine,
+            eig_mode=eig,
+            on_generation=on_generation,
+            clock=time.perf_counter,
+        )
+    rep = _report(the_body, n, res, time.perf_counter() - wall0)
+    if as_json:
+        print_json(rep)
+    else:
+        _print_table(rep)

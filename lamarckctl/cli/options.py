@@ -1,0 +1,67 @@
+"""Options shared by ``init``, ``run``, ``resume`` and ``inspect``, defined once."""
+
+from __future__ import annotations
+
+import typer
+
+__all__ = [
+    "EXPERIMENT",
+    "JSON",
+    "PRESET",
+    "CONFIG",
+    "WORKERS",
+    "BACKEND",
+    "DRY_RUN",
+    "CLUSTER",
+    "preset_help",
+]
+
+
+def preset_help() -> str:
+    from lamarckctl.presets import PRESET_HELP
+
+    return "; ".join(f"{k}: {v}" for k, v in PRESET_HELP.items())
+
+
+EXPERIMENT = typer.Option(
+    None,
+    "--experiment",
+    "-e",
+    help="Experiment name or id (default: the store's newest experiment).",
+)
+JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
+PRESET = typer.Option(
+    None,
+    "--preset",
+    help="Config preset: paper (the paper's scale), demo (minutes on 2 cores) or test (seconds).",
+    show_default=False,
+)
+CONFIG = typer.Option(
+    None,
+    "--config",
+    help="A TOML config file; its keys override the preset's (see `init --write-config`).",
+    exists=False,
+    dir_okay=False,
+    show_default=False,
+)
+WORKERS = typer.Option(
+    None,
+    "--workers",
+    "-j",
+    help="Worker processes (default: the config's workers.n_workers, else one per core).",
+    show_default=False,
+)
+BACKEND = typer.Option(
+    None,
+    "--backend",
+    help="Where lifetimes run: process (a local pool, default) or inline (this process).",
+    show_default=False,
+)
+DRY_RUN = typer.Option(False, "--dry-run", help="Show what would run; change nothing.")
+CLUSTER = typer.Option(
+    None,
+    "--cluster",
+    help="Run lifetimes on Dask: local:N (N local worker processes), a scheduler address "
+    "tcp://HOST:8786, or a scheduler file PATH.json. Needs the dask extra.",
+    show_default=False,
+)

@@ -1,0 +1,125 @@
+"""``lamarckctl plot``: the paper's figures from an experiment's store, saved as PNG or PDF.
+
+Each command draws one figure on a fresh matplotlib figure (Agg backend, no display needed) and
+writes ``DIR/NAME.FORMAT``; ``plot all`` writes every figure. The paths written go to stdout.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import typer
+
+from lamarckctl.cli.dataopts import EXPERIMENT, UNFINISHED, load_data, note_left_out
+from lamarckctl.errors import ConfigError
+
+if TYPE_CHECKING:
+    from lamarckctl.analysis.tidy import AnalysisData
+
+app = typer.Typer(help="The paper's figures (PNG or PDF).", no_args_is_help=True)
+
+FORMATS = ("png", "pdf")
+#: Figure size in inches: the line figures are wide, the box plots wider still.
+_SIZES = {
+    "fitness": (7.0, 4.5),
+    "difference": (7.0, 4.5),
+    "similarity": (7.0, 4.5),
+    "initial": (8.0, 5.5),
+    "capped": (7.5, 4.8),
+}
+_DESCRIPTIONS = {
+    "fitness": "Mean locomotion fitness per generation, four conditions, 95% CI bands.",
+    "difference": "Pure − combined mean fitness per generation, Darwinian and Lamarckian.",
+    "similarity": "Mean parent–offspring descriptor distance per generation.",
+    "initial": "Initial fitness by similarity group, Mann–Whitney p annotated.",
+    "capped": "Initial fitness of the capped pure conditions vs their novelty conditions.",
+}
+
+_OUT = typer.Option(Path("."), "--output", "-o", help="Directory to write the figure into.")
+_FORMAT = typer.Option("png", "--format", "-f", help="png or pdf.")
+_DPI = typer.Option(150, "--dpi", help="Resolution of PNG files.")
+
+
+def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Path:
+    """Draw figure ``name`` of ``data`` and write it to ``path`` (format from the suffix).
+
+    Raises:
+        ConfigError: the file cannot be written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")  # never needs a display
+    from matplotlib.figure import Figure
+
+    from lamarckctl.analysis.plots import FIGURES
+
+    fig = Figure(figsize=_SIZES[name], layout="constrained")
+    ax = fig.add_subplot()
+    FIGURES[name](ax, data)
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as exc:
+        raise ConfigError(f"cannot write {path}: {exc.strerror or exc}") from None
+    return path
+
+
+def _prepare(out_dir: Path, fmt: str) -> str:
+    fmt = fmt.lower()
+    if fmt not in FORMATS:
+        raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"--output {out_dir} is a file; give a directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return fmt
+
+
+def _plot(
+    ctx: typer.Context,
+    names: list[str],
+    out_dir: Path,
+    fmt: str,
+    dpi: int,
+    experiment: str | None,
+    include_unfinished: bool,
+) -> None:
+    from lamarckctl.cli.console import out
+
+    fmt = _prepare(out_dir, fmt)
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    for name in names:
+        path = save_figure(data, name, out_dir / f"{name}.{fmt}", dpi)
+        out.print(str(path), markup=False)
+
+
+def _command(name: str) -> None:
+    def command(
+        ctx: typer.Context,
+        output: Path = _OUT,
+        fmt: str = _FORMAT,
+        dpi: int = _DPI,
+        experiment: str | None = EXPERIMENT,
+        include_unfinished: bool = UNFINISHED,
+    ) -> None:
+        _plot(ctx, [name], output, fmt, dpi, experiment, include_unfinished)
+
+    command.__doc__ = _DESCRIPTIONS[name]
+    app.command(name)(command)
+
+
+for _name in _SIZES:
+    _command(_name)
+
+
+@app.command("all")
+def all_cmd(
+    ctx: typer.Context,
+    output: Path = _OUT,
+    fmt: str = _FORMAT,
+    dpi: int = _DPI,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """Every figure of the paper, one file each."""
+    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished)

@@ -1,0 +1,372 @@
+"""``lamarckctl run`` and ``lamarckctl resume``: drive runs to the end, resumably.
+
+``run`` names runs by condition and seed (creating the store, the experiment and the runs it
+needs); ``resume`` picks up runs that stopped. Both share the workers across every run they
+drive, show progress on stderr and print a summary of the runs on stdout. Ctrl-C stops cleanly
+(exit 130): what was committed stays, and ``resume`` continues.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import typer
+
+from lamarckctl.cli.options import (
+    BACKEND,
+    CLUSTER,
+    CONFIG,
+    DRY_RUN,
+    EXPERIMENT,
+    JSON,
+    PRESET,
+    WORKERS,
+)
+
+if TYPE_CHECKING:
+    from lamarckctl.config import ExperimentConfig
+    from lamarckctl.driver.setup import RunChoice
+    from lamarckctl.store.api import Store
+    from lamarckctl.store.records import RunRecord
+
+__all__ = ["run", "resume"]
+
+
+def _conditions(inheritance: str | None, novelty: bool | None, conditions: list[str] | None):
+    from lamarckctl.analysis.conditions import CONDITIONS, Condition, parse_condition
+    from lamarckctl.errors import ConfigError
+
+    if conditions:
+        if inheritance is not None or novelty is not None:
+            raise ConfigError("use either --inheritance/--novelty or --conditions, not both")
+        out: list[Condition] = []
+        for text in conditions:
+            chosen = (
+                list(CONDITIONS)
+                if text.strip().lower() == "all"
+                else [parse_condition(text, "--conditions")]
+            )
+            out.extend(c for c in chosen if c not in out)
+        return out
+    if inheritance is None:
+        raise ConfigError(
+            "say what to run: --inheritance darwin|lamarck [--novelty], or --conditions all"
+        )
+    if inheritance not in ("darwin", "lamarck"):
+        raise ConfigError(f"--inheritance: must be darwin or lamarck, got {inheritance!r}")
+    return [Condition(inheritance, bool(novelty))]
+
+
+def _check_backend(backend: str | None, workers: int | None, cluster: str | None = None) -> None:
+    from lamarckctl.errors import ConfigError
+    from lamarckctl.workers import BACKENDS
+
+    if cluster is not None:
+        from lamarckctl.workers.factory import check_cluster
+
+        check_cluster(cluster, backend, workers)
+        return
+
+    if backend is not None and backend not in BACKENDS:
+        raise ConfigError(f"--backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers: must be at least 1, got {workers}")
+
+
+def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
+    from lamarckctl.analysis.conditions import Condition
+
+    rows: list[dict[str, Any]] = []
+    for r in runs:
+        r = store.get_run(r.id)
+        stats = store.generation_stats(r.id)
+        last = stats[-1] if stats else None
+        rows.append(
+            {
+                "run": r.id,
+                "condition": Condition(r.inheritance.value, r.novelty).label,
+                "seed": r.seed,
+                "status": r.status.value,
+                "generation": r.current_generation,
+                "best_fitness": None if last is None else last.max_fitness,
+                "mean_fitness": None if last is None else last.mean_fitness,
+                "message": r.message,
+            }
+        )
+    return rows
+
+
+def _print_summary(rows: list[dict[str, Any]], as_json: bool) -> None:
+    from rich.table import Table
+
+    from lamarckctl.cli.console import out, print_json
+
+    if as_json:
+        print_json(rows)
+        return
+    table = Table(box=None, pad_edge=False)
+    for col in ("run", "condition", "seed", "status", "generation", "best", "mean"):
+        table.add_column(col, justify="right" if col in ("run", "seed", "generation") else "left")
+    for r in rows:
+        table.add_row(
+            str(r["run"]),
+            r["condition"],
+            str(r["seed"]),
+            r["status"],
+            "-" if r["generation"] is None else str(r["generation"]),
+            "-" if r["best_fitness"] is None else f"{r['best_fitness']:.4g}",
+            "-" if r["mean_fitness"] is None else f"{r['mean_fitness']:.4g}",
+        )
+    out.print(table)
+
+
+def _drive(
+    store: Store,
+    runs: list[RunRecord],
+    config: ExperimentConfig,
+    workers: int | None,
+    backend: str | None,
+    as_json: bool,
+    cluster: str | None = None,
+) -> None:
+    """Run ``runs`` on shared workers, show progress, print the summary, exit accordingly."""
+    from lamarckctl.analysis.conditions import Condition
+    from lamarckctl.cli.console import err
+    from lamarckctl.cli.runview import RunInfo, RunView
+    from lamarckctl.config import config_from_json
+    from lamarckctl.driver import Driver
+    from lamarckctl.workers import make_workers
+
+    configs: dict[int, ExperimentConfig] = {}
+    infos = {}
+    for r in runs:
+        if r.experiment_id not in configs:
+            configs[r.experiment_id] = config_from_json(
+                store.get_experiment(r.experiment_id).config
+            )
+        ev = configs[r.experiment_id].evolution
+        label = f"run {r.id} {Condition(r.inheritance.value, r.novelty).label} seed {r.seed}"
+        infos[r.id] = RunInfo(label, ev.mu, ev.lambda_, ev.generations)
+    if store.cov_codec != config.store.codec:
+        # Covariances are written with the codec the store was opened with: the experiment's.
+        from lamarckctl.store.api import Store as _Store
+
+        with _Store.open(store.label, cov_codec=config.store.codec) as own:
+            _drive(own, runs, config, workers, backend, as_json, cluster)
+        return
+    view = RunView(err, infos)
+    chosen_backend = backend or config.workers.backend
+    n = workers or config.workers.n_workers
+    interrupted = False
+    with view:
+        pool = make_workers(chosen_backend, n, on_progress=view.lifetime_progress, cluster=cluster)
+        try:
+            outcomes = Driver(store, pool, view).run([r.id for r in runs])
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            # Once the driver has returned, nothing in flight is wanted any more: do not wait
+            # for running lifetimes (after Ctrl-C they may have minutes to go).
+            pool.close(cancel=True)
+    rows = _summary_rows(store, runs)
+    _print_summary(rows, as_json)
+    if interrupted:
+        left = [str(r["run"]) for r in rows if r["status"] == "interrupted"]
+        err.print(
+            f"interrupted: run(s) {', '.join(left) or '-'} can continue with `lamarckctl resume`",
+            markup=False,
+        )
+        raise typer.Exit(130)
+    failed = [o for o in outcomes if o.status == "failed"]
+    if failed:
+        for o in failed:
+            err.print(f"error: run {o.run_id} failed: {o.message}", markup=False)
+        raise typer.Exit(1)
+
+
+def run(
+    ctx: typer.Context,
+    inheritance: str | None = typer.Option(
+        None, "--inheritance", help="darwin or lamarck: the inheritance of one condition."
+    ),
+    novelty: bool | None = typer.Option(
+        None,
+        "--novelty/--no-novelty",
+        help="Select on locomotion × novelty, or on locomotion alone (default).",
+        show_default=False,
+    ),
+    conditions: list[str] | None = typer.Option(
+        None,
+        "--conditions",
+        help="all, or a condition such as lamarck,no-novelty (repeatable).",
+        show_default=False,
+    ),
+    seed: int | None = typer.Option(None, "--seed", min=0, help="The runs' root seed."),
+    seeds: str | None = typer.Option(
+        None, "--seeds", help="Several seeds: 1-20, or 1,3,5-7 (default: the next unused one)."
+    ),
+    workers: int | None = WORKERS,
+    backend: str | None = BACKEND,
+    cluster: str | None = CLUSTER,
+    preset: str | None = PRESET,
+    config: Path | None = CONFIG,
+    experiment: str | None = EXPERIMENT,
+    dry_run: bool = DRY_RUN,
+    as_json: bool = JSON,
+) -> None:
+    """Run evolution for one or more conditions and seeds, sharing the workers across runs.
+
+    Without a store, one is created with the chosen preset (default paper). Without a seed,
+    each condition gets its next unused one. A run that stopped continues; a done run is
+    reported and left alone.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.cli.main import db_path
+    from lamarckctl.config import load_config
+    from lamarckctl.driver.setup import choose_runs, open_store, parse_seeds, pick_experiment
+    from lamarckctl.errors import ConfigError
+
+    # Every argument is checked before the store is touched: bad input changes nothing.
+    conds = _conditions(inheritance, novelty, conditions)
+    if seed is not None and seeds is not None:
+        raise ConfigError("use either --seed or --seeds, not both")
+    wanted_seeds = [seed] if seed is not None else (parse_seeds(seeds) if seeds else None)
+    _check_backend(backend, workers, cluster)
+    want = load_config(config, preset or "paper") if (preset or config) else None
+    path = db_path(ctx)
+
+    if not path.exists():
+        cfg = want or load_config(None, "paper")
+        name = preset or (config.stem if config is not None else "paper")
+        if dry_run:
+            err.print(f"would create store {path} with the {name} config", markup=False)
+            choices = [_new_choice(c, s) for c in conds for s in (wanted_seeds or [1])]
+            _print_choices(choices, cfg, as_json)
+            return
+        store, _ = open_store(path, create_with=cfg, name=name)
+        err.print(
+            f"no store at {path}: created it with the {name} config (experiment {name!r})",
+            markup=False,
+        )
+    else:
+        store, _ = open_store(path)
+    with store:
+        exp = pick_experiment(store, experiment, want)
+        from lamarckctl.config import config_from_json
+
+        cfg = config_from_json(exp.config)
+        choices = choose_runs(store, exp, conds, wanted_seeds)
+        if dry_run:
+            _print_choices(choices, cfg, as_json)
+            return
+        for ch in choices:
+            if ch.action == "done" and ch.run is not None:
+                err.print(
+                    f"run {ch.run.id} ({ch.condition.label}, seed {ch.seed}) is already done",
+                    markup=False,
+                )
+        todo = [ch for ch in choices if ch.action != "done"]
+        if not todo:
+            _print_summary(_summary_rows(store, [c.run for c in choices if c.run]), as_json)
+            return
+        runs = [
+            ch.run
+            if ch.run is not None
+            else store.create_run(exp.id, ch.condition.inheritance, ch.condition.novelty, ch.seed)
+            for ch in todo
+        ]
+        _drive(store, runs, cfg, workers, backend, as_json, cluster)
+
+
+def _new_choice(condition: Any, seed: int) -> RunChoice:
+    from lamarckctl.driver.setup import RunChoice
+
+    return RunChoice(condition, seed, None, "new")
+
+
+def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: bool) -> None:
+    from rich.table import Table
+
+    from lamarckctl.cli.console import out, print_json
+
+    total = cfg.evolution.generations
+    rows: list[dict[str, Any]] = []
+    for ch in choices:
+        last = None if ch.run is None else ch.run.current_generation
+        start = 0 if last is None else last + 1
+        rows.append(
+            {
+                "condition": ch.condition.label,
+                "seed": ch.seed,
+                "run": None if ch.run is None else ch.run.id,
+                "action": ch.action,
+                "from_generation": None if ch.action in ("done", "busy") else start,
+                "generations": total,
+            }
+        )
+    if as_json:
+        print_json(rows)
+        return
+    table = Table(box=None, pad_edge=False)
+    for col in ("condition", "seed", "run", "action", "from generation"):
+        table.add_column(col)
+    for r in rows:
+        table.add_row(
+            r["condition"],
+            str(r["seed"]),
+            "new" if r["run"] is None else str(r["run"]),
+            r["action"],
+            "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
+        )
+    out.print(table)
+
+
+def resume(
+    ctx: typer.Context,
+    run_ids: list[int] | None = typer.Option(
+        None, "--run", help="A run to continue (repeatable).", show_default=False
+    ),
+    every: bool = typer.Option(
+        False, "--all", help="Every unfinished run: also never-started and failed ones."
+    ),
+    workers: int | None = WORKERS,
+    backend: str | None = BACKEND,
+    cluster: str | None = CLUSTER,
+    dry_run: bool = DRY_RUN,
+    as_json: bool = JSON,
+) -> None:
+    """Continue stopped runs from their last complete generation.
+
+    Without options: every interrupted run, and every run whose driver was killed. Offspring
+    already stored for the generation in progress are kept, not recomputed.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.cli.main import db_path
+    from lamarckctl.config import config_from_json
+    from lamarckctl.driver.setup import open_store, resumable_runs
+    from lamarckctl.errors import ConfigError
+    from lamarckctl.store.records import RunStatus
+
+    if run_ids and every:
+        raise ConfigError("use either --run or --all, not both")
+    _check_backend(backend, workers, cluster)
+    store, _ = open_store(db_path(ctx))
+    with store:
+        runs = resumable_runs(store, run_ids or (), every_unfinished=every)
+        for r in runs:
+            if r.status is RunStatus.DONE:
+                err.print(f"run {r.id} is already done", markup=False)
+        runs = [r for r in runs if r.status is not RunStatus.DONE]
+        if not runs:
+            if not run_ids:
+                err.print("nothing to resume", markup=False)
+            if as_json:
+                print_rows: list[dict[str, Any]] = []
+                _print_summary(print_rows, True)
+            return
+        if dry_run:
+            _print_summary(_summary_rows(store, runs), as_json)
+            return
+        cfg = config_from_json(store.get_experiment(runs[0].experiment_id).config)
+        _drive(store, runs, cfg, workers, backend, as_json, cluster)

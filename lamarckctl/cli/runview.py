@@ -1,0 +1,180 @@
+"""How ``run`` and ``resume`` show progress on stderr: rich bars on a terminal, lines otherwise.
+
+One bar per run (individuals committed of the run's total, with the generation and an ETA) and
+one line for the workers (lifetimes in flight, the latest CMA generation). When stderr is not a
+terminal (a log file, ``make demo`` in CI) the same events become plain lines: one per finished
+generation and per run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rich.console import Console, Group
+from rich.live import Live
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.text import Text
+
+from lamarckctl.driver.progress import Progress as DriverProgress
+from lamarckctl.workers.tasks import ProgressEvent
+
+__all__ = ["RunInfo", "RunView"]
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    """What the view needs to know about a run before it starts."""
+
+    label: str
+    mu: int
+    lambda_: int
+    generations: int
+
+    @property
+    def total(self) -> int:
+        return self.mu + self.generations * self.lambda_
+
+
+class _Status:
+    """The workers line under the bars: re-rendered from ``text`` on every refresh."""
+
+    def __init__(self) -> None:
+        self.text = "workers idle"
+
+    def __rich__(self) -> Text:
+        return Text(self.text, style="dim")
+
+
+def _fmt(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.4g}"
+
+
+class RunView(DriverProgress):
+    """Draws the driver's progress events.
+
+    Args:
+        console: the stderr console.
+        runs: the runs to show, by id.
+        live: draw bars (a terminal) or print lines (anything else); default: whether
+            ``console`` is a terminal.
+    """
+
+    def __init__(self, console: Console, runs: dict[int, RunInfo], live: bool | None = None):
+        self.console = console
+        self.runs = runs
+        self.live = console.is_terminal if live is None else live
+        self._tasks: dict[int, TaskID] = {}
+        self._generation: dict[int, int] = {}
+        self._submitted: set[tuple[int, int, int]] = set()
+        self._cma = ""
+        self._bars: Progress | None = None
+        self._live: Live | None = None
+        self._status = _Status()
+
+    # -- lifetime of the display ---------------------------------------------------------------
+    def __enter__(self) -> RunView:
+        if self.live:
+            self._bars = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TextColumn("eta"),
+                TimeRemainingColumn(),
+                console=self.console,
+            )
+            for run_id, info in self.runs.items():
+                self._tasks[run_id] = self._bars.add_task(info.label, total=info.total)
+            self._live = Live(
+                Group(self._bars, self._status), console=self.console, refresh_per_second=4
+            )
+            self._live.start()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        if self._live is not None:
+            self._live.stop()
+            self._live = None
+        self._bars = None
+
+    def _line(self, text: str) -> None:
+        if self._live is not None:
+            self._live.console.print(text, markup=False, highlight=False)
+        else:
+            self.console.print(text, markup=False, highlight=False)
+
+    def _describe(self, run_id: int) -> None:
+        if self._bars is None or run_id not in self._tasks:
+            return
+        info = self.runs[run_id]
+        g = self._generation.get(run_id, 0)
+        self._bars.update(
+            self._tasks[run_id], description=f"{info.label} · gen {g}/{info.generations}"
+        )
+
+    def _workers_line(self) -> None:
+        n = len(self._submitted)
+        text = f"{n} lifetime{'s' if n != 1 else ''} in flight" if n else "workers idle"
+        if n and self._cma:
+            text += f" · {self._cma}"
+        self._status.text = text
+
+    # -- driver events -------------------------------------------------------------------------
+    def run_started(self, run_id: int, label: str, generation: int, generations: int) -> None:
+        self._generation[run_id] = generation
+        self._describe(run_id)
+        if not self.live:
+            self._line(f"{self.runs[run_id].label}: starting at generation {generation}")
+
+    def generation_started(self, run_id: int, generation: int, todo: int, total: int) -> None:
+        info = self.runs[run_id]
+        self._generation[run_id] = generation
+        base = 0 if generation == 0 else info.mu + (generation - 1) * info.lambda_
+        if self._bars is not None and run_id in self._tasks:
+            self._bars.update(self._tasks[run_id], completed=base + total - todo)
+        self._describe(run_id)
+
+    def individual_submitted(self, run_id: int, generation: int, slot: int) -> None:
+        self._submitted.add((run_id, generation, slot))
+        self._workers_line()
+
+    def individual_done(
+        self, run_id: int, generation: int, slot: int, status: str, fitness: float | None
+    ) -> None:
+        self._submitted.discard((run_id, generation, slot))
+        if self._bars is not None and run_id in self._tasks:
+            self._bars.advance(self._tasks[run_id])
+        self._workers_line()
+
+    def lifetime_progress(self, event: ProgressEvent) -> None:
+        self._cma = (
+            f"CMA gen {event.generation}/{event.total} of run {event.run_id} "
+            f"g{event.key.generation} slot {event.key.slot}"
+        )
+        self._workers_line()
+
+    def generation_done(
+        self, run_id: int, generation: int, best: float | None, mean: float | None
+    ) -> None:
+        if not self.live:
+            info = self.runs[run_id]
+            self._line(
+                f"{info.label}: generation {generation}/{info.generations} done, "
+                f"best {_fmt(best)}, mean {_fmt(mean)}"
+            )
+
+    def run_finished(self, run_id: int, status: str, message: str | None) -> None:
+        label = self.runs[run_id].label if run_id in self.runs else f"run {run_id}"
+        if status != "done" or not self.live:
+            self._line(f"{label}: {status}" + (f" ({message})" if message else ""))
+
+    def message(self, text: str) -> None:
+        self._line(text)

@@ -1,0 +1,250 @@
+"""``lamarckctl stats``: the paper's statistical tests on an experiment's store (SPEC §9).
+
+Each command prints a table on stdout (or JSON with ``--json``); notes, such as a test that
+cannot be computed because a group has too few runs, go to stderr. A test that cannot be computed
+is not an error: its row shows its n and "n/a", and the command exits 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import typer
+
+from lamarckctl.cli.dataopts import EXPERIMENT, JSON, UNFINISHED, load_data, note_left_out
+from lamarckctl.errors import ConfigError
+
+if TYPE_CHECKING:
+    from lamarckctl.analysis.comparisons import MannWhitneyComparison, WelchComparison
+    from lamarckctl.analysis.summary import SummaryRow
+    from lamarckctl.analysis.tidy import AnalysisData
+
+app = typer.Typer(help="The paper's statistical tests.", no_args_is_help=True)
+
+_METRIC_HELP = "Per-run value compared: final-mean-fitness or final-max-fitness."
+_GROUP_HELP = "CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: all offspring)."
+
+# (header, value of a row) for each table kind; numbers right-aligned.
+Column = tuple[str, Callable[["SummaryRow"], str]]
+
+
+def _columns(kind: str) -> list[Column]:
+    from lamarckctl.analysis.summary import fmt, fmt_p
+
+    groups: list[Column] = [("a", lambda r: r.a), ("b", lambda r: r.b)]
+    p: Column = ("p", lambda r: fmt_p(r.p))
+    if kind == "welch":
+        return [
+            *groups,
+            ("mean a", lambda r: fmt(r.center_a)),
+            ("n a", lambda r: str(r.n_a)),
+            ("mean b", lambda r: fmt(r.center_b)),
+            ("n b", lambda r: str(r.n_b)),
+            ("t", lambda r: fmt(r.statistic)),
+            ("df", lambda r: fmt(r.df)),
+            p,
+        ]
+    if kind == "mann-whitney":
+        return [
+            *groups,
+            ("median a", lambda r: fmt(r.center_a)),
+            ("n a", lambda r: str(r.n_a)),
+            ("median b", lambda r: fmt(r.center_b)),
+            ("n b", lambda r: str(r.n_b)),
+            ("U", lambda r: fmt(r.statistic, 6)),
+            ("r", lambda r: fmt(r.effect, 3)),
+            p,
+        ]
+    return [
+        ("test", lambda r: "Welch t" if r.test == "welch" else "Mann–Whitney U"),
+        ("measure", lambda r: r.measure),
+        *groups,
+        ("n a", lambda r: str(r.n_a)),
+        ("n b", lambda r: str(r.n_b)),
+        ("statistic", lambda r: fmt(r.statistic)),
+        p,
+    ]
+
+
+def print_table(table: Any) -> None:
+    """Print a rich table on stdout: fitted to a terminal, at its natural width into a pipe."""
+    from rich.console import Console
+    from rich.measure import Measurement
+
+    from lamarckctl.cli.console import out
+
+    if out.is_terminal:
+        out.print(table)
+        return
+    # A file or pipe has no width, and rich's default of 80 columns would cut condition names.
+    wide = Console(width=1000, highlight=False)
+    width = Measurement.get(wide, wide.options, table).maximum
+    Console(width=width, highlight=False, soft_wrap=True).print(table)
+
+
+def _print_rows(
+    rows: Sequence[SummaryRow], kind: str, as_json: bool, extra: dict[str, Any], title: str
+) -> None:
+    """Print test rows as a table on stdout with their notes on stderr, or as JSON."""
+    from lamarckctl.cli.console import err, print_json
+
+    if as_json:
+        print_json({**extra, "tests": [r.to_dict() for r in rows]})
+        return
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    columns = _columns(kind)
+    for header, _ in columns:
+        numeric = header not in ("a", "b", "test", "measure")
+        table.add_column(header, justify="right" if numeric else "left")
+    for r in rows:
+        table.add_row(*(value(r) for _, value in columns))
+    print_table(table)
+    for r in rows:
+        if r.note:
+            prefix = "note: " if r.p is None else ""
+            err.print(f"{prefix}{r.a} vs {r.b}: {r.note}", markup=False)
+
+
+def _pair(a: str | None, b: str | None) -> bool:
+    """Whether a pair of groups was given; only one of the two is a usage error."""
+    if (a is None) != (b is None):
+        raise ConfigError("give both --a and --b, or neither for the paper's comparisons")
+    return a is not None
+
+
+def _extra(data: AnalysisData, **more: Any) -> dict[str, Any]:
+    runs = sum(r.analysed for r in data.runs)
+    return {"experiment": data.experiment, "runs_analysed": runs, **more}
+
+
+@app.command("welch")
+def welch_cmd(
+    ctx: typer.Context,
+    metric: str = typer.Option("final-mean-fitness", "--metric", "-m", help=_METRIC_HELP),
+    a: str | None = typer.Option(None, "--a", help="First condition, e.g. lamarck,no-novelty."),
+    b: str | None = typer.Option(None, "--b", help="Second condition, e.g. darwin,no-novelty."),
+    as_json: bool = JSON,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """Welch's t-test (two-sided) of a per-run final-generation fitness between conditions.
+
+    Without --a/--b: the paper's four comparisons, Lamarck vs Darwin without and with
+    novelty, then no novelty vs novelty for each inheritance.
+    """
+    from lamarckctl.analysis.comparisons import METRICS, paper_welch, welch_test
+    from lamarckctl.analysis.conditions import parse_condition
+    from lamarckctl.analysis.summary import welch_row
+
+    if metric not in METRICS:
+        raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
+    pair = _pair(a, b)
+    cond_a = parse_condition(a, "--a") if pair and a else None
+    cond_b = parse_condition(b, "--b") if pair and b else None
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    comps: tuple[WelchComparison, ...]
+    if cond_a is not None and cond_b is not None:
+        comps = (welch_test(data, cond_a, cond_b, metric),)
+    else:
+        comps = paper_welch(data, metric)
+    rows = [welch_row(c) for c in comps]
+    title = f"Welch's t-test, two-sided, on {metric} (one value per run)"
+    _print_rows(rows, "welch", as_json, _extra(data, metric=metric), title)
+
+
+@app.command("mannwhitney")
+def mannwhitney_cmd(
+    ctx: typer.Context,
+    a: str | None = typer.Option(None, "--a", help=_GROUP_HELP),
+    b: str | None = typer.Option(None, "--b", help=_GROUP_HELP),
+    as_json: bool = JSON,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """Mann–Whitney U (two-sided) on the initial fitness of two groups of offspring.
+
+    A group is a condition, optionally only its more similar (:more, donor distance <= the
+    median of all offspring) or less similar (:less) offspring. Without --a/--b: the paper's
+    similarity tests, more vs less similar within each condition, then no novelty vs novelty
+    within each inheritance and similarity group.
+    """
+    from lamarckctl.analysis.comparisons import mann_whitney_test, paper_similarity, parse_group
+    from lamarckctl.analysis.summary import mann_whitney_row
+
+    pair = _pair(a, b)
+    group_a = parse_group(a, "--a") if pair and a else None
+    group_b = parse_group(b, "--b") if pair and b else None
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    comps: tuple[MannWhitneyComparison, ...]
+    if group_a is not None and group_b is not None:
+        comps = (mann_whitney_test(data, group_a, group_b),)
+    else:
+        comps = paper_similarity(data)
+    median = comps[0].median_distance if comps else None
+    rows = [mann_whitney_row(c) for c in comps]
+    title = (
+        "Mann–Whitney U, two-sided, on initial fitness "
+        f"(similarity split at median distance {_num(median)})"
+    )
+    _print_rows(rows, "mann-whitney", as_json, _extra(data, median_distance=median), title)
+
+
+@app.command("capped")
+def capped_cmd(
+    ctx: typer.Context,
+    inheritance: str | None = typer.Option(
+        None, "--inheritance", "-i", help="darwin or lamarck (default: both)."
+    ),
+    as_json: bool = JSON,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """The capped comparison: initial fitness of a pure condition vs its novelty condition.
+
+    Offspring of the pure condition whose locomotion fitness exceeds the maximum of the
+    novelty condition's offspring are dropped first (Mann–Whitney U, two-sided).
+    """
+    from lamarckctl.analysis.comparisons import capped_test
+    from lamarckctl.analysis.conditions import INHERITANCES
+    from lamarckctl.analysis.summary import capped_row
+
+    if inheritance is not None and inheritance not in INHERITANCES:
+        raise ConfigError(
+            f"--inheritance {inheritance!r} is unknown; use one of {', '.join(INHERITANCES)}"
+        )
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    comps = [capped_test(data, inh) for inh in ([inheritance] if inheritance else INHERITANCES)]
+    rows = [capped_row(c) for c in comps]
+    caps = {c.pure.inheritance: {"cap": c.cap, "dropped": c.n_dropped} for c in comps}
+    title = "Capped comparison: Mann–Whitney U, two-sided, on initial fitness"
+    _print_rows(rows, "mann-whitney", as_json, _extra(data, caps=caps), title)
+
+
+@app.command("summary")
+def summary_cmd(
+    ctx: typer.Context,
+    as_json: bool = JSON,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """Every test of the paper's results section in one table, with n and p."""
+    from lamarckctl.analysis.comparisons import similarity_median
+    from lamarckctl.analysis.summary import summarize
+
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    rows = summarize(data)
+    extra = _extra(data, median_distance=similarity_median(data))
+    _print_rows(rows, "summary", as_json, extra, f"Results of experiment {data.experiment}")
+
+
+def _num(value: float | None) -> str:
+    from lamarckctl.analysis.summary import fmt
+
+    return fmt(value)

@@ -1,0 +1,341 @@
+"""The experiment config: every default of the specification as a validated key (SPEC §1–7, §10).
+
+A config is a tree of frozen pydantic models, one section per concept (``body``, ``evolution``,
+``learning``, ``episode``, ``novelty``, ``store``, ``workers``). Unknown keys are errors, and every
+error names its key: ``config: evolution.mu: must be > 0, got -3``. Presets
+(:mod:`lamarckctl.presets`) change only counts, never the algorithm. A config is read from TOML,
+written back as commented TOML (``lamarckctl init --write-config``), and stored with its
+experiment as JSON.
+
+A *condition* (inheritance × objective) is not part of the config: every experiment runs any of
+the four, chosen per run (:mod:`lamarckctl.analysis.conditions`). The body limits (25 parts,
+12 hinges, 4 hinges to be viable) are constants of :mod:`lamarckctl.body.modules`, not keys.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from lamarckctl.errors import ConfigError
+
+__all__ = [
+    "BodySettings",
+    "EvolutionSettings",
+    "LearningSettings",
+    "EpisodeConfig",
+    "NoveltySettings",
+    "StoreSettings",
+    "WorkerSettings",
+    "ExperimentConfig",
+    "config_from_mapping",
+    "load_config",
+    "config_to_toml",
+    "config_from_json",
+    "merge",
+]
+
+
+class _Section(BaseModel):
+    # frozen: a config is a value; forbid: a misspelt key is an error, never silently ignored.
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, populate_by_name=True, validate_default=True
+    )
+
+
+class BodySettings(_Section):
+    """The initial population of random bodies (SPEC §1.4)."""
+
+    init_depths: tuple[int, ...] = Field(
+        default=(2, 3, 4),
+        min_length=1,
+        description="depths (levels, core = 1) of the initial bodies",
+    )
+    init_per_depth: int = Field(
+        default=10,
+        gt=0,
+        description="initial bodies per depth; len(init_depths) × this = evolution.mu",
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> BodySettings:
+        bad = [d for d in self.init_depths if d < 1]
+        if bad:
+            raise ValueError(f"init_depths: every depth must be >= 1, got {bad[0]}")
+        return self
+
+
+class EvolutionSettings(_Section):
+    """The (mu + lambda) loop (SPEC §7)."""
+
+    mu: int = Field(default=30, gt=0, description="population size: survivors per generation")
+    lambda_: int = Field(default=30, gt=0, alias="lambda", description="offspring per generation")
+    n_mutation: int = Field(
+        default=24, ge=0, description="offspring made by mutation of one parent"
+    )
+    n_crossover: int = Field(
+        default=6, ge=0, description="offspring made by crossover (then mutation)"
+    )
+    generations: int = Field(
+        default=50, ge=0, description="generations after the initial population"
+    )
+    tournament_size: int = Field(
+        default=3, gt=0, description="contestants per selection tournament"
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> EvolutionSettings:
+        if self.n_mutation + self.n_crossover != self.lambda_:
+            raise ValueError(
+                f"n_crossover: n_mutation + n_crossover must equal lambda ({self.lambda_}), "
+                f"got {self.n_mutation} + {self.n_crossover}"
+            )
+        if self.tournament_size > self.mu:
+            raise ValueError(
+                f"tournament_size: must be <= mu ({self.mu}), got {self.tournament_size}"
+            )
+        return self
+
+
+class LearningSettings(_Section):
+    """Lifetime learning with CMA-ES (SPEC §5)."""
+
+    budget: int = Field(
+        default=1000, gt=0, description="episodes per lifetime (initial fitness excluded)"
+    )
+    popsize: int = Field(default=20, ge=2, description="CMA-ES population per generation")
+    sigma0: float = Field(default=0.5, gt=0, description="initial step size of a default start")
+    engine: Literal["fast", "cmaes"] = Field(
+        default="fast",
+        description="fast: O(n^2) per sample, same updates; cmaes: the library as is",
+    )
+    eig: Literal["lazy", "every"] = Field(
+        default="lazy", description="eigendecomposition of C: every generation or the lazy rule"
+    )
+    start_mean: Literal["zero", "random"] = Field(
+        default="zero",
+        description="mean of a default start: 0, or uniform in [-1, 1] per individual",
+    )
+
+    @model_validator(mode="after")
+    def _check(self) -> LearningSettings:
+        if self.budget < self.popsize:
+            raise ValueError(f"budget: must be >= popsize ({self.popsize}), got {self.budget}")
+        return self
+
+
+class EpisodeConfig(_Section):
+    """One simulated episode and its fitness (SPEC §2–4)."""
+
+    settle_steps: int = Field(
+        default=2500, ge=0, description="physics steps with ctrl = 0 before control"
+    )
+    active_steps: int = Field(default=15000, gt=0, description="physics steps under the controller")
+    control_every: int = Field(
+        default=100, gt=0, description="physics steps between controller updates"
+    )
+    clearance_m: float = Field(
+        default=0.01, ge=0, description="height of the lowest point at spawn"
+    )
+    contact_limit: int = Field(
+        default=200, ge=0, description="more hinge-floor contacts: fitness -1"
+    )
+    contact_cost: float = Field(
+        default=0.005, ge=0, description="fitness cost per hinge-floor contact"
+    )
+    joint_velocity_inputs: bool = Field(
+        default=False, description="add joint velocities to the controller inputs (2h + 9 inputs)"
+    )
+
+
+class NoveltySettings(_Section):
+    """Morphological novelty (SPEC §7.1)."""
+
+    k: int = Field(
+        default=1, gt=0, description="novelty = mean distance to the k nearest other entries"
+    )
+
+
+class StoreSettings(_Section):
+    """What the store keeps (see docs/store.md)."""
+
+    covariance: Literal["all", "parents", "none"] = Field(
+        default="all", description="covariances kept: all, those of donors and members, or none"
+    )
+    codec: Literal["triu-delta-f32-zlib", "triu-delta-f32", "dense-f64"] = Field(
+        default="triu-delta-f32-zlib", description="covariance encoding (see docs/store.md)"
+    )
+
+
+class WorkerSettings(_Section):
+    """Where lifetimes run; never changes the results (SPEC §11)."""
+
+    backend: Literal["inline", "process"] = Field(
+        default="process", description="inline: in the driver; process: a local process pool"
+    )
+    n_workers: int | None = Field(
+        default=None, gt=0, description="worker processes; unset = one per CPU core"
+    )
+
+
+class ExperimentConfig(_Section):
+    """The whole experiment config; every key has the specification's value as its default."""
+
+    body: BodySettings = Field(default_factory=BodySettings)
+    evolution: EvolutionSettings = Field(default_factory=EvolutionSettings)
+    learning: LearningSettings = Field(default_factory=LearningSettings)
+    episode: EpisodeConfig = Field(default_factory=EpisodeConfig)
+    novelty: NoveltySettings = Field(default_factory=NoveltySettings)
+    store: StoreSettings = Field(default_factory=StoreSettings)
+    workers: WorkerSettings = Field(default_factory=WorkerSettings)
+
+    @model_validator(mode="after")
+    def _check(self) -> ExperimentConfig:
+        n_init = len(self.body.init_depths) * self.body.init_per_depth
+        if n_init != self.evolution.mu:
+            raise ValueError(
+                f"body.init_per_depth: len(init_depths) × init_per_depth must equal "
+                f"evolution.mu ({self.evolution.mu}), got {n_init}"
+            )
+        return self
+
+    @property
+    def n_individuals(self) -> int:
+        """Individuals of one run: the initial population and every offspring."""
+        return self.evolution.mu + self.evolution.generations * self.evolution.lambda_
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-able form, with the TOML key names (``lambda``, not ``lambda_``)."""
+        return self.model_dump(mode="json", by_alias=True)
+
+
+# -- building, loading, writing -------------------------------------------------------------------
+def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """``base`` with ``override`` laid over it, section by section (neither is changed)."""
+    out = dict(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+_KEYED = re.compile(r"^[a-z_]+(\.[a-z_]+)*: ")
+
+
+def _describe(error: dict[str, Any]) -> str:
+    loc = ".".join(str(p) for p in error["loc"]) or "config"
+    kind = error["type"]
+    ctx = error.get("ctx") or {}
+    given = error.get("input")
+    if kind == "extra_forbidden":
+        return f"{loc}: unknown key; see `lamarckctl init --write-config` for the valid keys"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(kind, "<=")
+        bound = next(iter(ctx.values()))
+        return f"{loc}: must be {op} {bound}, got {given!r}"
+    if kind == "literal_error":
+        return f"{loc}: must be {ctx.get('expected', 'one of the allowed values')}, got {given!r}"
+    if kind == "value_error":
+        # Our validators start their message with the key they check ("n_crossover: ...").
+        text = str(ctx.get("error", error["msg"]))
+        if _KEYED.match(text):
+            return f"{loc}.{text}" if error["loc"] else text
+        return f"{loc}: {text}"
+    msg = str(error["msg"]).rstrip(".")
+    return f"{loc}: {msg[0].lower() + msg[1:] if msg else kind}, got {given!r}"
+
+
+def config_from_mapping(data: dict[str, Any], preset: str = "paper") -> ExperimentConfig:
+    """Validate ``data`` laid over ``preset``; raises :class:`ConfigError` naming the key.
+
+    Args:
+        data: sections and keys as in the TOML file (a missing key keeps the preset's value).
+        preset: ``paper``, ``demo`` or ``test`` (see :mod:`lamarckctl.presets`).
+    """
+    from lamarckctl.presets import preset_mapping
+
+    merged = merge(preset_mapping(preset), data)
+    try:
+        return ExperimentConfig.model_validate(merged)
+    except ValidationError as exc:
+        errors = exc.errors()
+        first = _describe(errors[0])  # type: ignore[arg-type]
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise ConfigError(f"config: {first}{more}") from None
+
+
+def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentConfig:
+    """Read a TOML config file (or none) over a preset; raises :class:`ConfigError`.
+
+    Args:
+        path: the TOML file; None gives the preset itself.
+        preset: the preset the file's keys override.
+    """
+    if path is None:
+        return config_from_mapping({}, preset)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"config: cannot read {path}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config: {path} is not valid TOML ({exc})") from None
+    return config_from_mapping(data, preset)
+
+
+def config_from_json(data: dict[str, Any]) -> ExperimentConfig:
+    """Rebuild a config stored with an experiment (keys absent there take today's defaults)."""
+    try:
+        return ExperimentConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(
+            f"stored config: {_describe(exc.errors()[0])}"  # type: ignore[arg-type]
+        ) from None
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML form for {value!r}")
+
+
+def config_to_toml(config: ExperimentConfig, header: str | None = None) -> str:
+    """The config as TOML, every key with a comment saying what it means.
+
+    ``n_workers`` unset is written commented out (TOML has no null). The output loads back to
+    an equal config with :func:`load_config`.
+    """
+    lines: list[str] = []
+    if header:
+        lines.extend(f"# {line}".rstrip() for line in header.splitlines())
+        lines.append("")
+    data = config.to_dict()
+    for section_name in ExperimentConfig.model_fields:
+        section_model = type(getattr(config, section_name))
+        doc = (section_model.__doc__ or "").strip().splitlines()[0]
+        lines.append(f"[{section_name}]  # {doc}")
+        values = data[section_name]
+        for name, info in section_model.model_fields.items():
+            key = info.alias or name
+            comment = f"  # {info.description}" if info.description else ""
+            value = values[key]
+            if value is None:
+                # TOML has no null: show the key with an example value, commented out.
+                lines.append(f"# {key} = 2{comment}")
+            else:
+                lines.append(f"{key} = {_toml_value(value)}{comment}")
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"

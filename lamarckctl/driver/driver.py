@@ -1,0 +1,226 @@
+"""The driver: several runs sharing one set of workers, with heartbeats and clean interrupts.
+
+The driver is the only code that talks to both the store and the workers (STYLE). It claims
+every run it drives (a second driver on the same run is refused), keeps the workers busy with
+lifetimes from all its runs — a run waiting at its generation boundary does not idle the
+workers while other runs have work — commits each result as it arrives, and sends a heartbeat.
+Ctrl-C stops it cleanly: lifetimes in flight are lost, everything committed stays, and every run
+it held is left ``interrupted`` for ``lamarckctl resume``.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future
+from dataclasses import dataclass
+from functools import partial
+from typing import TypeVar
+
+from lamarckctl.config import ExperimentConfig, config_from_json
+from lamarckctl.driver.interrupts import Interrupts
+from lamarckctl.driver.progress import NullProgress, Progress
+from lamarckctl.driver.run_loop import RunLoop
+from lamarckctl.errors import LamarckError, RunStateError
+from lamarckctl.store.api import Store
+from lamarckctl.store.records import RunRecord, RunStatus
+from lamarckctl.workers.base import Workers
+from lamarckctl.workers.tasks import LifetimeResult
+
+__all__ = ["Driver", "RunOutcome", "holder_is_gone", "HEARTBEAT_S", "STALE_AFTER_S"]
+
+T = TypeVar("T")
+
+#: Seconds between heartbeats of a held run.
+HEARTBEAT_S = 10.0
+#: A heartbeat older than this means the driver holding the run is dead.
+STALE_AFTER_S = 120.0
+
+
+@dataclass(frozen=True)
+class RunOutcome:
+    """How a run left the driver.
+
+    Attributes:
+        run_id: the run.
+        status: ``done``, ``interrupted``, ``failed`` or ``skipped`` (held by another driver).
+        message: why, when it is not done.
+    """
+
+    run_id: int
+    status: str
+    message: str | None = None
+
+
+def holder_is_gone(run: RunRecord, host: str | None = None) -> bool:
+    """True when a ``running`` run's driver is known dead: same host and its process is gone.
+
+    A driver killed with SIGKILL leaves its run ``running``; on the same machine its pid tells
+    at once that nobody holds it any more (elsewhere, the heartbeat ages out).
+    """
+    if run.status is not RunStatus.RUNNING or run.driver_pid is None:
+        return False
+    if run.driver_host != (host or socket.gethostname()):
+        return False
+    if run.driver_pid == os.getpid():
+        return False
+    try:
+        os.kill(run.driver_pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:
+        return False
+    return False
+
+
+class Driver:
+    """Runs a set of runs to the end (or until interrupted) on the given workers.
+
+    Args:
+        store: the open store (writable).
+        workers: where lifetimes run.
+        progress: receives progress events (the CLI draws them).
+        clock: a monotonic clock in seconds (heartbeat timing).
+    """
+
+    def __init__(
+        self,
+        store: Store,
+        workers: Workers,
+        progress: Progress | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.store = store
+        self.workers = workers
+        self.progress = progress or NullProgress()
+        self._clock = clock
+        self._host = socket.gethostname()
+        self._pid = os.getpid()
+
+    def _config(self, run: RunRecord, cache: dict[int, ExperimentConfig]) -> ExperimentConfig:
+        if run.experiment_id not in cache:
+            exp = self.store.get_experiment(run.experiment_id)
+            cache[run.experiment_id] = config_from_json(exp.config)
+        return cache[run.experiment_id]
+
+    def _claim(self, run_id: int) -> RunRecord:
+        run = self.store.get_run(run_id)
+        stale = 0.0 if holder_is_gone(run, self._host) else STALE_AFTER_S
+        return self.store.claim_run(run_id, self._host, self._pid, stale_after_s=stale)
+
+    def run(self, run_ids: Sequence[int]) -> list[RunOutcome]:
+        """Drive the runs until each is done, failed, or the driver is interrupted.
+
+        A run another live driver holds is skipped (with a message) when several runs are
+        asked for, and refused with :class:`RunStateError` when it is the only one.
+
+        Returns:
+            One outcome per run, in the order given.
+
+        Raises:
+            KeyboardInterrupt: Ctrl-C; every held run was released as ``interrupted``.
+            LamarckError: the workers broke down; held runs were released as ``interrupted``.
+        """
+        outcomes: dict[int, RunOutcome] = {}
+        configs: dict[int, ExperimentConfig] = {}
+        loops: list[RunLoop] = []
+        with Interrupts() as intr:
+            try:
+                for run_id in run_ids:
+                    try:
+                        run = self._claim(run_id)
+                    except RunStateError as exc:
+                        if len(run_ids) == 1:
+                            raise
+                        outcomes[run_id] = RunOutcome(run_id, "skipped", str(exc))
+                        self.progress.message(f"skipping run {run_id}: {exc}")
+                        continue
+                    loop = RunLoop(
+                        self.store, run, self._config(run, configs), self.progress, intr.critical
+                    )
+                    loops.append(loop)
+                for loop in loops:
+                    self._guarded(loop, loop.begin, outcomes)
+                self._drive(loops, outcomes)
+            except BaseException as exc:
+                reason = "stopped by Ctrl-C" if isinstance(exc, KeyboardInterrupt) else str(exc)
+                for loop in loops:
+                    if loop.run_id not in outcomes:
+                        outcomes[loop.run_id] = self._release(loop, "interrupted", reason)
+                raise
+        return [outcomes[r] for r in run_ids if r in outcomes]
+
+    def _guarded(
+        self, loop: RunLoop, step: Callable[[], T], outcomes: dict[int, RunOutcome]
+    ) -> T | None:
+        """Run one step of a run; a failure of that run ends it (``failed``), not the driver."""
+        if loop.run_id in outcomes:
+            return None
+        try:
+            value = step()
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except Exception as exc:  # noqa: BLE001 - one run's error must not stop the others
+            message = str(exc) if isinstance(exc, LamarckError) else f"{type(exc).__name__}: {exc}"
+            outcomes[loop.run_id] = self._release(loop, "failed", message)
+            return None
+        if loop.finished:
+            outcomes[loop.run_id] = self._release(loop, "done", None)
+        return value
+
+    def _release(self, loop: RunLoop, status: str, message: str | None) -> RunOutcome:
+        try:
+            self.store.release_run(loop.run_id, status, message)
+        except RunStateError as exc:  # another driver took the run over: it is theirs now
+            message = str(exc)
+        self.progress.run_finished(loop.run_id, status, message)
+        return RunOutcome(loop.run_id, status, message)
+
+    def _drive(self, loops: list[RunLoop], outcomes: dict[int, RunOutcome]) -> None:
+        in_flight: dict[Future[LifetimeResult], RunLoop] = {}
+        # A few queued beyond the workers' capacity, so a worker never waits for the driver.
+        target = self.workers.capacity + max(1, self.workers.capacity // 2)
+        last_beat = self._clock()
+        turn = 0
+        while True:
+            active = [lp for lp in loops if lp.run_id not in outcomes]
+            if not active:
+                return
+            # Fill the workers round-robin across runs.
+            while len(in_flight) < target:
+                ready = [lp for lp in active if lp.has_pending and lp.run_id not in outcomes]
+                if not ready:
+                    break
+                loop = ready[turn % len(ready)]
+                turn += 1
+                task = self._guarded(loop, loop.next_task, outcomes)
+                if task is not None:
+                    in_flight[self.workers.submit(task)] = loop
+                    self.progress.individual_submitted(
+                        loop.run_id, task.key.generation, task.key.slot
+                    )
+            if not in_flight:
+                stuck = [lp for lp in active if lp.run_id not in outcomes]
+                for lp in stuck:  # nothing to run and not finished: a bug, never silent
+                    outcomes[lp.run_id] = self._release(
+                        lp, "failed", "internal error: the run has nothing to do but is not done"
+                    )
+                return
+            for future in self.workers.completed(list(in_flight), timeout=1.0):
+                loop = in_flight.pop(future)
+                try:
+                    result = future.result()
+                except Exception as exc:  # the back end lost the task (a worker process died)
+                    raise LamarckError(
+                        f"a worker failed ({type(exc).__name__}: {exc}); "
+                        "the runs are resumable with `lamarckctl resume`"
+                    ) from exc
+                self._guarded(loop, partial(loop.accept, result), outcomes)
+            now = self._clock()
+            if now - last_beat >= HEARTBEAT_S:
+                last_beat = now
+                for lp in loops:
+                    if lp.run_id not in outcomes:
+                        self._guarded(lp, partial(self.store.heartbeat, lp.run_id), outcomes)

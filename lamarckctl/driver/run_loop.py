@@ -1,0 +1,377 @@
+"""One run's evolution, step by step, between the store and the workers (SPEC §6–7, §11).
+
+A :class:`RunLoop` turns the run's state in the store into lifetime tasks, and lifetime
+results back into store writes: one transaction per finished individual, one per generation
+boundary. It never keeps anything the store does not have: the generation in progress, the
+population it descends from and every donor's learned state are read from the store, so a
+resumed run continues exactly where the stored one stopped and inherits exactly what an
+uninterrupted run would have (every random draw is derived from the seed, so replanning a
+generation gives the same individuals).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
+from typing import Any
+
+import numpy as np
+
+from lamarckctl.analysis.conditions import Condition
+from lamarckctl.body.descriptors import descriptors
+from lamarckctl.body.tree import Body
+from lamarckctl.brain.layout import BrainLayout
+from lamarckctl.config import ExperimentConfig
+from lamarckctl.driver.progress import NullProgress, Progress
+from lamarckctl.errors import ConfigError, RunStateError
+from lamarckctl.evolve import (
+    Contestant,
+    Key,
+    Plan,
+    combined_fitness,
+    inherit,
+    initial_plans,
+    make_offspring,
+    novelty_scores,
+    select_survivors,
+)
+from lamarckctl.learn.state import CmaState
+from lamarckctl.sim.settings import EpisodeSettings
+from lamarckctl.store.api import Store
+from lamarckctl.store.records import (
+    IndividualRecord,
+    IndividualStatus,
+    LearningCurve,
+    NewIndividual,
+    NewParentLink,
+    Phase,
+    PopulationEntry,
+    RunRecord,
+)
+from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask
+
+__all__ = ["RunLoop", "locomotion_value"]
+
+Critical = Callable[[], AbstractContextManager[None]]
+
+
+def locomotion_value(rec: IndividualRecord) -> float:
+    """The locomotion fitness selection uses: 0 for a non-viable body, -inf for a failure.
+
+    A failed lifetime has no fitness; ranking it below every real one means it can never
+    survive while a real one competes, and never becomes a parent or a donor.
+    """
+    if rec.status is IndividualStatus.FAILED or rec.fitness is None:
+        return -math.inf
+    return float(rec.fitness)
+
+
+class RunLoop:
+    """Drives one run: plans generations, builds tasks, commits results and boundaries.
+
+    Args:
+        store: the open store; this process must have claimed the run.
+        run: the run's record.
+        config: the experiment's resolved config.
+        progress: receives progress events.
+        critical: makes a store write uninterruptible by Ctrl-C (see ``driver.interrupts``).
+    """
+
+    def __init__(
+        self,
+        store: Store,
+        run: RunRecord,
+        config: ExperimentConfig,
+        progress: Progress | None = None,
+        critical: Critical | None = None,
+    ) -> None:
+        self.store = store
+        self.run = run
+        self.config = config
+        self.condition = Condition(run.inheritance.value, run.novelty)
+        self.progress = progress or NullProgress()
+        self._critical: Critical = critical or nullcontext
+        self._episode = EpisodeSettings(**config.episode.model_dump())
+        self.generation = -1
+        self.finished = False
+        self._plans: dict[int, Plan] = {}
+        self._pending: deque[Plan] = deque()
+        self._in_flight: set[int] = set()
+        self._committed: dict[int, int] = {}  # slot -> individual id, this generation
+        self._parents: dict[Key, IndividualRecord] = {}  # P(g-1) by key
+
+    @property
+    def run_id(self) -> int:
+        return self.run.id
+
+    @property
+    def label(self) -> str:
+        return f"run {self.run.id} ({self.condition.label}, seed {self.run.seed})"
+
+    # -- starting ------------------------------------------------------------------------------
+    def begin(self) -> None:
+        """Pick up the run where the store has it: the generation after the last committed."""
+        if self.store.cov_codec != self.config.store.codec:
+            raise ConfigError(
+                f"{self.label}: its experiment stores covariances as {self.config.store.codec}, "
+                f"but the store was opened with {self.store.cov_codec}"
+            )
+        last = self.store.last_complete_generation(self.run.id)
+        generations = self.config.evolution.generations
+        self.progress.run_started(
+            self.run.id, self.condition.label, 0 if last is None else last + 1, generations
+        )
+        if last is not None and last >= generations:
+            self.finished = True
+            return
+        self._start_generation(0 if last is None else last + 1)
+
+    def _start_generation(self, g: int) -> None:
+        self.generation = g
+        ev = self.config.evolution
+        if g == 0:
+            self._parents = {}
+            plans = initial_plans(
+                self.run.seed, self.config.body.init_depths, self.config.body.init_per_depth
+            )
+        else:
+            members = self.store.population(self.run.id, g - 1)
+            records = [self.store.get_individual(e.individual_id) for e in members]
+            self._parents = {Key(r.generation, r.slot): r for r in records}
+            selection = self._selection_values(members, records)
+            contestants = [
+                Contestant(Key(r.generation, r.slot), v)
+                for r, v in zip(records, selection, strict=True)
+            ]
+            bodies = {Key(r.generation, r.slot): Body.from_json(r.genotype) for r in records}
+            plans = make_offspring(
+                g,
+                contestants,
+                bodies,
+                self.run.seed,
+                ev.n_mutation,
+                ev.n_crossover,
+                ev.tournament_size,
+            )
+        self._plans = {p.key.slot: p for p in plans}
+        self._pending.clear()
+        self._in_flight.clear()
+        self._committed = {}
+        for rec in self.store.individuals(self.run.id, generation=g):
+            plan = self._plans.get(rec.slot)
+            if plan is None or plan.body.hash != rec.genotype_hash:
+                raise RunStateError(
+                    f"{self.label}: the stored individual {rec.id} (generation {g}, slot "
+                    f"{rec.slot}) is not what this lamarckctl plans there; the store was written "
+                    "by another version or config, so it cannot be resumed"
+                )
+            self._committed[rec.slot] = rec.id
+        todo = [p for p in plans if p.key.slot not in self._committed]
+        self.progress.generation_started(self.run.id, g, len(todo), len(plans))
+        for plan in todo:
+            if plan.body.viable:
+                self._pending.append(plan)
+            else:
+                # Non-viable: fitness 0 without learning or simulation (SPEC §1.2).
+                with self._critical():
+                    self._commit(plan, None)
+        self._maybe_close_generation()
+
+    def _selection_values(
+        self, members: list[PopulationEntry], records: list[IndividualRecord]
+    ) -> list[float]:
+        if not self.condition.novelty:
+            return [locomotion_value(r) for r in records]
+        out = []
+        for e, r in zip(members, records, strict=True):
+            loc = locomotion_value(r)
+            out.append(loc if math.isinf(loc) or e.combined_fitness is None else e.combined_fitness)
+        return out
+
+    # -- tasks ---------------------------------------------------------------------------------
+    @property
+    def has_pending(self) -> bool:
+        return bool(self._pending)
+
+    @property
+    def in_flight(self) -> int:
+        return len(self._in_flight)
+
+    def next_task(self) -> LifetimeTask | None:
+        """The next lifetime to run, or None; its start state is read from the store now."""
+        if not self._pending:
+            return None
+        plan = self._pending.popleft()
+        self._in_flight.add(plan.key.slot)
+        return LifetimeTask(
+            run_id=self.run.id,
+            key=plan.key,
+            body_json=plan.body.to_json(),
+            start_state=self._start_state(plan),
+            learning=self.config.learning,
+            episode=self._episode,
+            root_seed=self.run.seed,
+        )
+
+    def _start_state(self, plan: Plan) -> CmaState | None:
+        """Lamarckian: the donor's final state from the store, mapped (SPEC §6); else None."""
+        if self.condition.inheritance != "lamarck" or plan.donor is None:
+            return None
+        donor = self._parents[plan.donor]
+        if donor.status is not IndividualStatus.OK or not donor.viable:
+            return None  # no learned distribution: the default start (SPEC §6)
+        state = self.store.get_cma_state(donor.id, Phase.FINAL)
+        if state is None:
+            return None
+        return inherit(
+            plan.body,
+            Body.from_json(donor.genotype),
+            state,
+            mode="lamarck",
+            sigma0=self.config.learning.sigma0,
+            joint_velocity_inputs=self.config.episode.joint_velocity_inputs,
+        )
+
+    def requeue(self, slot: int) -> None:
+        """Put an in-flight lifetime back in the queue (its worker was lost)."""
+        self._in_flight.discard(slot)
+        self._pending.appendleft(self._plans[slot])
+
+    # -- results -------------------------------------------------------------------------------
+    def accept(self, result: LifetimeResult) -> None:
+        """Commit one finished lifetime; closes the generation when it was the last one."""
+        slot = result.key.slot
+        if result.key.generation != self.generation or slot not in self._in_flight:
+            return  # a stale result (e.g. from before a failure of this run): ignore it
+        self._in_flight.discard(slot)
+        with self._critical():
+            self._commit(self._plans[slot], result)
+        if result.status == "failed":
+            self.progress.message(
+                f"{self.label}: individual g{self.generation} slot {slot} failed: {result.reason}"
+            )
+        self._maybe_close_generation()
+
+    def _commit(self, plan: Plan, result: LifetimeResult | None) -> None:
+        body = plan.body
+        viable = body.viable
+        n_params = (
+            BrainLayout(body.n_hinges, self.config.episode.joint_velocity_inputs).n_params
+            if viable
+            else 0
+        )
+        links = [
+            NewParentLink(
+                parent_id=self._parents[link.parent].id,
+                role=link.role,
+                donor=link.donor,
+                tree_edit_distance=link.tree_distance,
+                descriptor_distance=link.descriptor_distance,
+            )
+            for link in plan.parents
+        ]
+        common: dict[str, Any] = dict(
+            run_id=self.run.id,
+            generation=plan.key.generation,
+            slot=plan.key.slot,
+            origin=plan.origin,
+            genotype=body.to_json(),
+            genotype_hash=body.hash,
+            n_modules=body.n_modules,
+            n_hinges=body.n_hinges,
+            n_params=n_params,
+            descriptors=descriptors(body),
+            viable=viable,
+            parents=links,
+        )
+        if result is None:
+            new = NewIndividual(**common, status=IndividualStatus.NONVIABLE, fitness=0.0)
+        elif not result.ok:
+            new = NewIndividual(
+                **common, status=IndividualStatus.FAILED, reason=result.reason, wall_s=result.wall_s
+            )
+        else:
+            new = NewIndividual(
+                **common,
+                status=IndividualStatus.OK,
+                initial_fitness=result.initial_fitness,
+                fitness=result.fitness,
+                contacts=result.contacts,
+                height_penalty=result.height_penalty,
+                wall_s=result.wall_s,
+                start_state=result.start_state,
+                final_state=result.final_state,
+                curve=LearningCurve(result.curve_best, result.curve_mean),
+                best_params=result.best_params,
+            )
+        self._committed[plan.key.slot] = self.store.add_individual(new)
+        status = new.status.value if hasattr(new.status, "value") else str(new.status)
+        self.progress.individual_done(
+            self.run.id, plan.key.generation, plan.key.slot, status, new.fitness
+        )
+
+    # -- generation boundary -------------------------------------------------------------------
+    def _maybe_close_generation(self) -> None:
+        if self._pending or self._in_flight or len(self._committed) < len(self._plans):
+            return
+        with self._critical():
+            self._close_generation()
+        if self.generation >= self.config.evolution.generations:
+            self.finished = True
+        else:
+            self._start_generation(self.generation + 1)
+
+    def _close_generation(self) -> None:
+        """Novelty for P(g-1) ∪ O(g) against the archive, survivors, one atomic commit (§7)."""
+        g = self.generation
+        offspring = self.store.individuals(self.run.id, generation=g)
+        parents = list(self._parents.values())
+        candidates = parents + offspring
+        archive_entries = self.store.archive(self.run.id)
+        rows = {e.individual_id: i for i, e in enumerate(archive_entries)}
+        vectors = [np.asarray(e.descriptors) for e in archive_entries]
+        for rec in offspring:
+            rows[rec.id] = len(vectors)
+            vectors.append(np.asarray(rec.descriptors))
+        archive = np.vstack(vectors)
+        novelty = novelty_scores(archive, [rows[c.id] for c in candidates], self.config.novelty.k)
+        loc = np.array([locomotion_value(c) for c in candidates])
+        combined = combined_fitness(loc, novelty)
+        selection = combined if self.condition.novelty else loc
+        by_key = {Key(c.generation, c.slot): i for i, c in enumerate(candidates)}
+        survivors = select_survivors(
+            [
+                Contestant(Key(c.generation, c.slot), float(selection[i]))
+                for i, c in enumerate(candidates)
+            ],
+            self.config.evolution.mu,
+        )
+        entries = []
+        for rank, s in enumerate(survivors):
+            i = by_key[s.key]
+            comb = (
+                float(combined[i])
+                if self.condition.novelty and math.isfinite(combined[i])
+                else None
+            )
+            entries.append(
+                PopulationEntry(
+                    individual_id=candidates[i].id,
+                    rank=rank,
+                    novelty=float(novelty[i]),
+                    combined_fitness=comb,
+                )
+            )
+        self.store.commit_generation(self.run.id, g, entries, [r.id for r in offspring])
+        if self.config.store.covariance != "all":
+            self.store.prune_covariances(self.run.id, self.config.store.covariance)
+        fit = [locomotion_value(candidates[by_key[s.key]]) for s in survivors]
+        real = [f for f in fit if math.isfinite(f)]
+        self.progress.generation_done(
+            self.run.id,
+            g,
+            max(real) if real else None,
+            float(np.mean(real)) if real else None,
+        )

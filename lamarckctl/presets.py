@@ -1,0 +1,49 @@
+"""Named starting points for a config: ``paper``, ``demo`` and ``test`` (SPEC §10).
+
+A preset is a set of overrides of the specification's defaults. Presets change only counts —
+generations, mu, lambda, learning budget, CMA-ES population, episode lengths — never the
+algorithm, so a demo or test run exercises exactly the code of a paper-scale run.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+from lamarckctl.errors import ConfigError
+
+__all__ = ["PRESETS", "preset_mapping", "PRESET_HELP"]
+
+PRESETS: dict[str, dict[str, Any]] = {
+    # The paper's scale: every key at the specification's default.
+    "paper": {},
+    # A real but small experiment: all four conditions of two seeds in a few minutes on 2 cores.
+    "demo": {
+        "body": {"init_per_depth": 2},
+        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 5},
+        "learning": {"budget": 40, "popsize": 8},
+        "episode": {"settle_steps": 250, "active_steps": 1500},
+    },
+    # Seconds: for tests and trying the commands out.
+    "test": {
+        "body": {"init_per_depth": 2},
+        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 2},
+        "learning": {"budget": 8, "popsize": 4},
+        "episode": {"settle_steps": 50, "active_steps": 300},
+    },
+}
+
+#: One line per preset, for help texts and docs.
+PRESET_HELP: dict[str, str] = {
+    "paper": "the paper's scale (mu = lambda = 30, 50 generations, 1000 episodes of 17 500 steps)",
+    "demo": "a small real experiment: minutes on 2 cores",
+    "test": "seconds: tiny populations, budgets and episodes",
+}
+
+
+def preset_mapping(name: str) -> dict[str, Any]:
+    """The overrides of preset ``name`` (a fresh copy); raises :class:`ConfigError`."""
+    try:
+        return copy.deepcopy(PRESETS[name])
+    except KeyError:
+        raise ConfigError(f"preset {name!r} is unknown; use one of {', '.join(PRESETS)}") from None

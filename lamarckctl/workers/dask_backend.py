@@ -1,0 +1,394 @@
+"""The Dask back end: lifetimes on a ``dask.distributed`` cluster (extra ``lamarckctl[dask]``).
+
+``--cluster tcp://HOST:8786`` connects to a running scheduler (a SLURM allocation, a lab
+server); ``--cluster local:N`` starts a :class:`~distributed.LocalCluster` of N single-threaded
+worker processes on this machine; ``--cluster PATH.json`` reads the address from a scheduler file
+(``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version, and nothing else:
+a task carries its body, start state, settings and seed, and a result is plain data. The store
+never leaves the driver.
+
+Faults: a worker that dies mid-lifetime is noticed by the scheduler, which runs the task again
+elsewhere (``distributed.scheduler.allowed-failures``); should the scheduler give up
+(:class:`~distributed.KilledWorker`), the task is submitted again a few more times from here.
+Lifetimes are pure functions of their task, so a rerun gives the same result. A scheduler that
+disappears cancels every future; :meth:`DaskWorkers.completed` then raises
+:class:`~lamarckctl.errors.WorkersError` and the driver stops with the runs resumable.
+
+This module imports ``distributed``; nothing in the default install imports it (the factory
+imports it only for ``--cluster``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import queue as queue_mod
+import time
+import uuid
+import warnings
+from collections.abc import Collection
+from concurrent.futures import Future
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import distributed
+import numpy as np
+from distributed import Client, LocalCluster
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from lamarckctl import __version__
+from lamarckctl.errors import ConfigError, WorkersError
+from lamarckctl.evolve.selection import Key
+from lamarckctl.workers.base import ProgressSink, Workers
+from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask, ProgressEvent
+
+__all__ = ["ClusterSpec", "DaskWorkers", "PinThreadsPlugin", "parse_cluster"]
+
+#: Worker environment of a local cluster: BLAS and OpenMP hold one thread from the start.
+_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+_PLUGIN_NAME = "lamarckctl-pin-threads"
+# Why a dask future stopped without a result, as the driver's message says it.
+_LOST = "lost the connection to the Dask scheduler"
+
+# Seconds between two readings of the cluster's size.
+_THREADS_EVERY_S = 5.0
+
+_Pending = tuple[Future[LifetimeResult], LifetimeTask, int, "distributed.Future"]
+
+
+@dataclass(frozen=True)
+class ClusterSpec:
+    """Where the Dask workers are, parsed from ``--cluster``.
+
+    Attributes:
+        kind: ``local`` (start a LocalCluster), ``address`` (connect to a running scheduler) or
+            ``file`` (a scheduler file written by ``dask scheduler --scheduler-file``).
+        n_workers: worker processes of a local cluster; None otherwise.
+        target: the scheduler address or the scheduler file path; None for a local cluster.
+    """
+
+    kind: Literal["local", "address", "file"]
+    n_workers: int | None = None
+    target: str | None = None
+
+    def __str__(self) -> str:
+        return f"local:{self.n_workers}" if self.kind == "local" else str(self.target)
+
+
+def parse_cluster(text: str) -> ClusterSpec:
+    """Parse a ``--cluster`` value: ``local:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
+
+    Raises:
+        ConfigError: anything else, or a local cluster of fewer than one worker.
+    """
+    value = text.strip()
+    if value.startswith("local:"):
+        count = value.removeprefix("local:")
+        if not count.isdigit() or int(count) < 1:
+            raise ConfigError(
+                f"--cluster: local:N needs a worker count N of at least 1, got {text!r}"
+            )
+        return ClusterSpec("local", n_workers=int(count))
+    if "://" in value and value.split("://", 1)[1]:
+        return ClusterSpec("address", target=value)
+    if value.endswith(".json"):
+        return ClusterSpec("file", target=value)
+    raise ConfigError(
+        f"--cluster: expected local:N, a scheduler address like tcp://HOST:8786 or a "
+        f"scheduler file ending in .json, got {text!r}"
+    )
+
+
+class PinThreadsPlugin(WorkerPlugin):
+    """Holds BLAS and OpenMP to one thread in every worker and checks its lamarckctl version.
+
+    Registered on the cluster when the driver connects; the scheduler also runs it on workers
+    that join later. A worker with another lamarckctl version could compute different results,
+    so it refuses to set up and the driver stops with a clear message.
+    """
+
+    idempotent = False  # a newer driver's plugin replaces an older one
+
+    def __init__(self, version: str) -> None:
+        self.version = version
+
+    def setup(self, worker: Any) -> None:
+        from lamarckctl.workers.process import pin_threads
+
+        if __version__ != self.version:
+            raise RuntimeError(
+                f"worker {worker.address} runs lamarckctl {__version__}, the driver "
+                f"{self.version}: install the same version on every worker"
+            )
+        pin_threads()
+
+
+def _run_task(task: LifetimeTask, topic: str | None) -> LifetimeResult:
+    """Run one lifetime on a worker, sending CMA progress to the driver under ``topic``."""
+    from threadpoolctl import threadpool_limits
+
+    from lamarckctl.workers.lifetime import run_lifetime
+
+    worker = None
+    with contextlib.suppress(ValueError):  # not on a worker (a direct call)
+        worker = distributed.get_worker()
+
+    def report(event: ProgressEvent) -> None:
+        if worker is None or topic is None:
+            return
+        msg = [event.run_id, event.key.generation, event.key.slot, event.generation,
+               event.total, float(event.best)]  # fmt: skip
+        with contextlib.suppress(Exception):  # progress is best effort, never a failure
+            worker.log_event(topic, msg)
+
+    # OpenMP's limit is per thread: hold it in the task's own thread too, so the arithmetic is
+    # the same as in the process and inline back ends.
+    with threadpool_limits(limits=1):
+        return run_lifetime(task, on_progress=report)
+
+
+def _noop(x: int) -> int:
+    """A trivial task, for measuring Dask's round-trip overhead."""
+    return x
+
+
+class DaskWorkers(Workers):
+    """Lifetimes as Dask futures on a local or remote cluster.
+
+    Args:
+        cluster: the ``--cluster`` value (see :func:`parse_cluster`), or a parsed spec.
+        on_progress: receives CMA-generation progress of running lifetimes.
+        connect_timeout_s: how long to wait for the scheduler (and, for a local cluster, for its
+            workers to start).
+        max_resubmits: how often a task the scheduler gave up on (its workers kept dying) is
+            submitted again before the run stops.
+
+    Raises:
+        ConfigError: a malformed ``--cluster`` value.
+        WorkersError: no scheduler answered at the address, or a worker refused to set up.
+    """
+
+    name = "dask"
+
+    def __init__(
+        self,
+        cluster: str | ClusterSpec,
+        on_progress: ProgressSink | None = None,
+        connect_timeout_s: float = 30.0,
+        max_resubmits: int = 2,
+    ) -> None:
+        self.spec = cluster if isinstance(cluster, ClusterSpec) else parse_cluster(cluster)
+        self.max_resubmits = max_resubmits
+        self._cluster: LocalCluster | None = None
+        self._client = self._connect(connect_timeout_s)
+        # Our own topic, so drivers sharing a cluster never see each other's progress.
+        self._topic = f"lamarckctl-progress-{self._client.id}"
+        self._events: queue_mod.SimpleQueue[Any] = queue_mod.SimpleQueue()
+        self._done: queue_mod.SimpleQueue[distributed.Future] = queue_mod.SimpleQueue()
+        # dask key -> (our future, the task, attempts so far, the dask future). Holding the dask
+        # future matters: the client releases (cancels) a task once nothing references it.
+        self._pending: dict[str, _Pending] = {}
+        self._closed = False
+        self._threads = (0, -np.inf)  # (threads last seen, when)
+        if on_progress is not None:
+            self._client.subscribe_topic(self._topic, self._events.put)
+        super().__init__(capacity=1, on_progress=on_progress)
+
+    # -- connection -------------------------------------------------------------------------
+    def _connect(self, timeout_s: float) -> Client:
+        spec = self.spec
+        try:
+            if spec.kind == "local":
+                assert spec.n_workers is not None
+                self._cluster = LocalCluster(
+                    n_workers=spec.n_workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                    env=_THREAD_ENV,
+                )
+                client = Client(self._cluster, timeout=timeout_s)
+                client.wait_for_workers(spec.n_workers, timeout=timeout_s)
+            elif spec.kind == "file":
+                if not os.path.exists(str(spec.target)):
+                    raise ConfigError(
+                        f"--cluster: scheduler file {spec.target} does not exist; start "
+                        f"`dask scheduler --scheduler-file {spec.target}` first"
+                    )
+                client = Client(scheduler_file=spec.target, timeout=timeout_s)
+            else:
+                client = Client(spec.target, timeout=timeout_s)
+        except (OSError, TimeoutError) as exc:
+            self._close_cluster()
+            raise WorkersError(
+                f"--cluster: no Dask scheduler answered at {spec} within {timeout_s:g} s "
+                f"({type(exc).__name__}); start it or check the address"
+            ) from None
+        try:
+            client.register_plugin(PinThreadsPlugin(__version__), name=_PLUGIN_NAME)
+        except Exception as exc:
+            client.close()
+            self._close_cluster()
+            raise WorkersError(f"--cluster: a Dask worker could not set up: {exc}") from None
+        return client
+
+    def _close_cluster(self) -> None:
+        if self._cluster is not None:
+            with contextlib.suppress(Exception):
+                self._cluster.close()
+            self._cluster = None
+
+    @property
+    def client(self) -> Client:
+        """The Dask client (for tests and benchmarks; the driver never needs it)."""
+        return self._client
+
+    def n_threads(self) -> int:
+        """Worker threads the scheduler knows of now (0 while no worker has joined)."""
+        return int(sum(self._client.nthreads().values()))
+
+    @property  # type: ignore[override]
+    def capacity(self) -> int:
+        """Lifetimes that run at once: the cluster's worker threads, at least 1.
+
+        Read from the scheduler at most every few seconds, so the driver keeps a cluster that
+        grows (workers joining from queued SLURM jobs) busy too.
+        """
+        threads, when = self._threads
+        now = time.monotonic()
+        if now - when >= _THREADS_EVERY_S and self._client.status == "running":
+            with contextlib.suppress(Exception):  # keep the last value while it cannot be read
+                threads = self.n_threads()
+            self._threads = (threads, now)
+        return max(1, threads)
+
+    @capacity.setter
+    def capacity(self, _value: int) -> None:
+        pass  # the base class sets a fixed capacity; ours follows the cluster
+
+    def worker_pids(self) -> dict[str, int]:
+        """Process id of each worker, by worker address (for fault tests)."""
+        return {k: int(v) for k, v in self._client.run(os.getpid).items()}
+
+    def round_trip_s(self, n: int = 50) -> float:
+        """Mean seconds to submit a trivial task and get its result back, one at a time."""
+        self._client.submit(_noop, -1, pure=False).result()  # warm the connection
+        t0 = time.perf_counter()
+        for i in range(n):
+            self._client.submit(_noop, i, pure=False).result()
+        return (time.perf_counter() - t0) / n
+
+    # -- the Workers interface -------------------------------------------------------------
+    def submit(self, task: LifetimeTask) -> Future[LifetimeResult]:
+        if self._closed:
+            raise RuntimeError("submit on closed DaskWorkers")
+        future: Future[LifetimeResult] = Future()
+        self._send(future, task, attempt=0)
+        return future
+
+    def _send(self, future: Future[LifetimeResult], task: LifetimeTask, attempt: int) -> None:
+        # A readable key for the dashboard; the random suffix keeps keys unique across drivers.
+        key = f"lifetime-r{task.run_id}-{task.key}-{uuid.uuid4().hex[:12]}"
+        topic = self._topic if self.on_progress is not None else None
+        with warnings.catch_warnings():
+            # An inherited start state is big (C is n x n: 38 MB at n = 2172) and travels in the
+            # task on purpose: the scheduler can then rerun it anywhere if its worker dies.
+            warnings.filterwarnings("ignore", message="Sending large graph", category=UserWarning)
+            dask_future = self._client.submit(_run_task, task, topic, key=key, pure=False)
+        self._pending[key] = (future, task, attempt, dask_future)
+        dask_future.add_done_callback(self._done.put)
+
+    def completed(
+        self, futures: Collection[Future[LifetimeResult]], timeout: float | None = None
+    ) -> list[Future[LifetimeResult]]:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            self._settle(block_s=0.0)
+            self._drain_events()
+            done = [f for f in futures if f.done()]
+            if done or not futures:
+                return done
+            step = 0.25 if deadline is None else min(0.25, deadline - time.monotonic())
+            if step <= 0:
+                return []
+            self._settle(block_s=step)
+
+    def _settle(self, block_s: float) -> None:
+        """Turn finished Dask futures into results, waiting up to ``block_s`` for the first."""
+        try:
+            first = self._done.get(timeout=block_s) if block_s > 0 else self._done.get_nowait()
+        except queue_mod.Empty:
+            return
+        batch = [first]
+        with contextlib.suppress(queue_mod.Empty):
+            while True:
+                batch.append(self._done.get_nowait())
+        for dask_future in batch:
+            self._settle_one(dask_future)
+
+    def _settle_one(self, dask_future: distributed.Future) -> None:
+        entry = self._pending.pop(str(dask_future.key), None)
+        if entry is None:
+            return
+        future, task, attempt, _ = entry
+        if future.cancelled():
+            return
+        status = dask_future.status
+        if status == "cancelled":
+            raise WorkersError(
+                f"{_LOST} at {self.spec}; its runs stay resumable: start the cluster again "
+                f"and run `lamarckctl resume`"
+            )
+        if status == "finished":
+            try:
+                result = dask_future.result()
+            except (OSError, distributed.client.FutureCancelledError):
+                raise WorkersError(
+                    f"{_LOST} at {self.spec} while fetching a result; its runs stay "
+                    f"resumable: start the cluster again and run `lamarckctl resume`"
+                ) from None
+            future.set_result(result)
+            return
+        exc = dask_future.exception()
+        if isinstance(exc, distributed.KilledWorker) and attempt < self.max_resubmits:
+            # Workers kept dying under this task (preempted nodes, out of memory): try again.
+            self._send(future, task, attempt + 1)
+            return
+        if isinstance(exc, distributed.KilledWorker):
+            exc = WorkersError(
+                f"lifetime {task.key} of run {task.run_id} killed {attempt + 1} rounds of Dask "
+                f"workers; check the workers' memory and logs, then `lamarckctl resume`"
+            )
+        future.set_exception(exc if exc is not None else WorkersError("a Dask task failed"))
+
+    def _drain_events(self) -> None:
+        if self.on_progress is None:
+            return
+        while True:
+            try:
+                _, msg = self._events.get_nowait()
+            except queue_mod.Empty:
+                return
+            run_id, gen, slot, cma_gen, total, best = msg
+            self.on_progress(ProgressEvent(run_id, Key(gen, slot), cma_gen, total, best))
+
+    def close(self, cancel: bool = False) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        if cancel:
+            for future, _, _, dask_future in self._pending.values():
+                future.cancel()
+                with contextlib.suppress(Exception):
+                    dask_future.cancel()
+        else:
+            # Finish what was submitted, as the process pool does on a clean close.
+            with contextlib.suppress(WorkersError):
+                while self._pending:
+                    self.completed([entry[0] for entry in self._pending.values()])
+        self._pending.clear()
+        with contextlib.suppress(Exception):
+            self._client.close(timeout=10)
+        self._close_cluster()

@@ -1,0 +1,128 @@
+"""What a worker is given and what it gives back: one lifetime, as pure data.
+
+A :class:`LifetimeTask` says everything a lifetime needs — the body, where learning starts, the
+learning and episode settings, and the seed of its random stream — and nothing about where it
+runs. A :class:`LifetimeResult` is what the driver commits to the store. Both are frozen and
+picklable, so any back end (inline, a process pool, a cluster) can carry them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from lamarckctl.config import LearningSettings
+from lamarckctl.evolve.selection import Key
+from lamarckctl.learn.state import CmaState
+from lamarckctl.sim.settings import EpisodeSettings
+
+__all__ = ["LifetimeTask", "LifetimeResult", "ProgressEvent", "TaskId"]
+
+#: Identifies a task across runs sharing the workers: (run id, individual key).
+TaskId = tuple[int, Key]
+
+
+@dataclass(frozen=True, eq=False)
+class LifetimeTask:
+    """One individual's lifetime: learn a controller for a body and report how well it walks.
+
+    Attributes:
+        run_id: the run the individual belongs to (for routing the result back).
+        key: the individual's (birth generation, slot) in its run.
+        body_json: the body's canonical JSON.
+        start_state: where CMA-ES starts (an inherited distribution), or None for the default
+            start of SPEC §5 (mean 0 or a random mean per ``learning.start_mean``, sigma0, C = I).
+        learning: budget, population, sigma0, engine, eigendecomposition mode, start mean.
+        episode: the episode settings.
+        root_seed: the run's seed; the lifetime draws from ``(seed, generation, slot, LEARNING)``
+            and a random start mean from ``(seed, generation, slot, START_MEAN)``.
+    """
+
+    run_id: int
+    key: Key
+    body_json: str
+    start_state: CmaState | None
+    learning: LearningSettings
+    episode: EpisodeSettings
+    root_seed: int
+
+    @property
+    def task_id(self) -> TaskId:
+        return (self.run_id, self.key)
+
+
+@dataclass(frozen=True, eq=False)
+class LifetimeResult:
+    """The outcome of one lifetime.
+
+    Attributes:
+        run_id, key: which individual (copied from the task).
+        status: ``ok``, or ``failed`` when the simulation or learning broke (NaN state, compile
+            error, every episode failed); then ``reason`` says why and the numbers may be None.
+        reason: why it failed, one line; None when ok.
+        initial_fitness: fitness of the start mean, before learning (SPEC §5).
+        fitness: locomotion fitness, the best episode fitness reached.
+        best_params: the parameters (n,) that reached ``fitness``.
+        start_state: the distribution learning started from (its generator state included).
+        final_state: the distribution after the last CMA generation.
+        curve_best, curve_mean: best and mean fitness per CMA generation (G,).
+        contacts: hinge–floor contact onsets of the best episode.
+        height_penalty: the height penalty of the best episode (metres).
+        n_evals: episodes evaluated within the budget.
+        n_failed: of those, how many failed (NaN).
+        wall_s: wall-clock seconds of the whole lifetime.
+        cma_s: seconds spent in CMA-ES (ask + tell).
+    """
+
+    run_id: int
+    key: Key
+    status: Literal["ok", "failed"]
+    reason: str | None = None
+    initial_fitness: float | None = None
+    fitness: float | None = None
+    best_params: np.ndarray | None = None
+    start_state: CmaState | None = None
+    final_state: CmaState | None = None
+    curve_best: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    curve_mean: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    contacts: int | None = None
+    height_penalty: float | None = None
+    n_evals: int = 0
+    n_failed: int = 0
+    wall_s: float = 0.0
+    cma_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.status == "ok" and (self.fitness is None or not math.isfinite(self.fitness)):
+            raise ValueError(f"an ok lifetime needs a finite fitness, got {self.fitness!r}")
+        if self.status == "failed" and not self.reason:
+            raise ValueError("a failed lifetime needs a reason")
+
+    @property
+    def task_id(self) -> TaskId:
+        return (self.run_id, self.key)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+@dataclass(frozen=True)
+class ProgressEvent:
+    """A lifetime finished one CMA generation (for progress display only).
+
+    Attributes:
+        run_id, key: which individual.
+        generation: the CMA generation just finished (1..total).
+        total: CMA generations of the lifetime.
+        best: best fitness of that generation.
+    """
+
+    run_id: int
+    key: Key
+    generation: int
+    total: int
+    best: float

@@ -1,0 +1,60 @@
+"""``lamarckctl inspect``: every view, as a table and as JSON."""
+
+from __future__ import annotations
+
+import json
+
+from lamarckctl.body.tree import Body
+from lamarckctl.cli.main import app
+
+
+def _json(runner, db, *args):
+    res = runner.invoke(app, ["--db", str(db), "inspect", *args, "--json"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def test_inspect_runs(runner, finished_store):
+    (row,) = _json(runner, finished_store, "runs")
+    assert row["condition"] == "darwin,no-novelty" and row["seed"] == 1
+    assert row["generation"] == row["generations"] == 2
+    table = runner.invoke(app, ["--db", str(finished_store), "inspect", "runs"])
+    assert "darwin,no-novelty" in table.stdout and "2/2" in table.stdout
+
+
+def test_inspect_run_has_one_row_per_generation(runner, finished_store):
+    data = _json(runner, finished_store, "run", "1")
+    assert [g["generation"] for g in data["generations"]] == [0, 1, 2]
+    assert all(g["size"] == 4 for g in data["generations"])
+    assert data["generations"][0]["mean_parent_distance"] is None
+
+
+def test_inspect_individual_shows_parents_and_novelty_history(runner, finished_store):
+    best = _json(runner, finished_store, "run", "1")["generations"][-1]["best_individual"]
+    info = _json(runner, finished_store, "individual", str(best))
+    assert info["id"] == best and set(info["descriptors"]) >= {"branching", "symmetry"}
+    assert info["novelty_history"][-1]["generation"] == 2
+    child = _json(runner, finished_store, "individual", "5")  # the first offspring
+    assert child["origin"] == "mutation" and child["parents"][0]["donor"] is True
+    res = runner.invoke(
+        app, ["--db", str(finished_store), "inspect", "individual", "5", "--genotype"]
+    )
+    assert Body.from_dict(json.loads(res.stdout)).n_modules == child["modules"]
+
+
+def test_inspect_lineage_reaches_the_initial_population(runner, finished_store):
+    tree = _json(runner, finished_store, "lineage", "9")  # born in generation 2
+    assert tree["generation"] == 2
+    node = tree
+    while node["parents"]:
+        node = node["parents"][0]
+    assert node["generation"] == 0 and node["origin"] == "init"
+    res = runner.invoke(app, ["--db", str(finished_store), "inspect", "lineage", "9"])
+    assert res.exit_code == 0 and "init" in res.stdout
+
+
+def test_inspect_best(runner, finished_store):
+    (row,) = _json(runner, finished_store, "best")
+    assert row["run"] == 1 and row["fitness"] is not None
+    res = runner.invoke(app, ["--db", str(finished_store), "inspect", "individual", "999"])
+    assert res.exit_code == 1 and "no individual" in res.stderr.lower()

@@ -1,0 +1,186 @@
+"""``lamarckctl run`` and ``resume``: the users' examples and every bad input."""
+
+from __future__ import annotations
+
+import hashlib
+
+import pytest
+
+from lamarckctl.cli import run as run_cli
+from lamarckctl.cli.main import app
+from lamarckctl.config import load_config
+from lamarckctl.store.api import Store
+
+
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture
+def no_driving(monkeypatch):
+    """Replace the driving itself: the tests check what run decides, not evolution."""
+    calls = []
+    monkeypatch.setattr(run_cli, "_drive", lambda store, runs, *a, **k: calls.append(runs))
+    return calls
+
+
+def test_run_without_a_store_creates_one_with_the_paper_config(runner, tmp_path, no_driving):
+    db = tmp_path / "lamarckctl.db"
+    res = runner.invoke(app, ["--db", str(db), "run", "--inheritance", "lamarck", "--novelty"])
+    assert res.exit_code == 0, res.output
+    assert f"no store at {db}: created it with the paper config" in res.stderr
+    with Store.open(db, readonly=True) as st:
+        (exp,) = st.list_experiments()
+        assert exp.config == load_config().to_dict()
+        (run,) = st.list_runs()
+    assert (run.inheritance.value, run.novelty, run.seed) == ("lamarck", True, 1)
+    assert [[r.id for r in runs] for runs in no_driving] == [[run.id]]
+
+
+def test_without_a_seed_each_condition_gets_its_next_unused_one(runner, tmp_path, no_driving):
+    db = tmp_path / "s.db"
+    args = ["--db", str(db), "run", "--inheritance", "darwin", "--preset", "test"]
+    assert runner.invoke(app, args).exit_code == 0
+    assert runner.invoke(app, args).exit_code == 0
+    assert runner.invoke(app, [*args, "--novelty"]).exit_code == 0
+    with Store.open(db, readonly=True) as st:
+        seeds = [(r.novelty, r.seed) for r in st.list_runs()]
+    assert seeds == [(False, 1), (False, 2), (True, 1)]
+
+
+def test_conditions_all_and_seed_ranges_make_every_run(runner, tmp_path, no_driving):
+    db = tmp_path / "all.db"
+    res = runner.invoke(
+        app, ["--db", str(db), "run", "--conditions", "all", "--seeds", "1-2,5", "--preset", "test"]
+    )
+    assert res.exit_code == 0, res.output
+    (runs,) = no_driving
+    labels = {(r.inheritance.value, r.novelty, r.seed) for r in runs}
+    assert len(labels) == 12 and ("lamarck", True, 5) in labels
+
+
+def test_dry_run_creates_nothing(runner, tmp_path):
+    db = tmp_path / "dry.db"
+    res = runner.invoke(app, ["--db", str(db), "run", "--conditions", "all", "--dry-run", "--json"])
+    assert res.exit_code == 0, res.output
+    assert "would create store" in res.stderr
+    assert '"action": "new"' in res.stdout
+    assert not db.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--conditions", "lamarck,fast"], "error: --conditions 'lamarck,fast' is not a condition"),
+        (["--inheritance", "lamarck", "--seeds", "1-x"], "error: --seeds: '1-x' is not a seed"),
+        (["--inheritance", "baldwin"], "error: --inheritance: must be darwin or lamarck"),
+        ([], "error: say what to run: --inheritance darwin|lamarck"),
+        (["--inheritance", "darwin", "--backend", "gpu"], "error: --backend: must be one of"),
+        (["--inheritance", "darwin", "--seed", "1", "--seeds", "2"], "error: use either --seed"),
+        (["--inheritance", "darwin", "--preset", "huge"], "error: preset 'huge' is unknown"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_creates_no_store(runner, tmp_path, args, message):
+    db = tmp_path / "none.db"
+    res = runner.invoke(app, ["--db", str(db), "run", *args])
+    assert res.exit_code == 2, res.output
+    assert res.stderr.startswith(message)
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert not db.exists()
+
+
+def test_bad_input_leaves_an_existing_store_unchanged(runner, finished_store):
+    before = _digest(finished_store)
+    res = runner.invoke(
+        app, ["--db", str(finished_store), "run", "--conditions", "all,nope", "--seeds", "1"]
+    )
+    assert res.exit_code == 2
+    assert _digest(finished_store) == before
+
+
+def test_running_a_finished_run_says_so_and_exits_0(runner, finished_store):
+    with Store.open(finished_store, readonly=True) as st:
+        rows = st.count_rows()
+    res = runner.invoke(
+        app, ["--db", str(finished_store), "run", "--inheritance", "darwin", "--seed", "1"]
+    )
+    assert res.exit_code == 0, res.output
+    assert "run 1 (darwin,no-novelty, seed 1) is already done" in res.stderr
+    with Store.open(finished_store, readonly=True) as st:
+        assert st.count_rows() == rows
+    res = runner.invoke(app, ["--db", str(finished_store), "resume", "--run", "1"])
+    assert res.exit_code == 0 and "run 1 is already done" in res.stderr
+
+
+def test_commands_that_need_a_store_say_it_is_missing(runner, tmp_path):
+    db = tmp_path / "missing.db"
+    for args in (["resume"], ["inspect", "runs"], ["inspect", "best"]):
+        res = runner.invoke(app, ["--db", str(db), *args])
+        assert res.exit_code == 1, args
+        assert res.stderr.startswith(f"error: no store at {db}")
+    assert not db.exists()
+
+
+def test_resume_without_arguments_takes_every_interrupted_run(runner, tmp_path, no_driving):
+    db = tmp_path / "r.db"
+    runner.invoke(app, ["--db", str(db), "init", "--preset", "test"])
+    with Store.open(db) as st:
+        a = st.create_run(1, "darwin", False, 1)
+        b = st.create_run(1, "lamarck", True, 1)
+        st.set_run_status(b.id, "interrupted", "stopped by Ctrl-C")
+    assert runner.invoke(app, ["--db", str(db), "resume"]).exit_code == 0
+    assert runner.invoke(app, ["--db", str(db), "resume", "--all"]).exit_code == 0
+    assert [[r.id for r in runs] for runs in no_driving] == [[b.id], [a.id, b.id]]
+    nothing = runner.invoke(app, ["--db", str(db), "resume", "--run", str(a.id), "--all"])
+    assert nothing.exit_code == 2
+
+
+def test_a_run_drives_to_done_and_prints_its_summary(finished_store, runner):
+    res = runner.invoke(app, ["--db", str(finished_store), "inspect", "runs", "--json"])
+    assert res.exit_code == 0
+    assert '"status": "done"' in res.stdout and '"generation": 2' in res.stdout
+
+
+def test_a_preset_the_store_has_no_experiment_for_is_refused(runner, tmp_path):
+    db = tmp_path / "p.db"
+    assert runner.invoke(app, ["--db", str(db), "init", "--preset", "test"]).exit_code == 0
+    before = _digest(db)
+    res = runner.invoke(
+        app, ["--db", str(db), "run", "--inheritance", "darwin", "--preset", "demo"]
+    )
+    assert res.exit_code == 2
+    assert "no experiment in the store has the config asked for" in res.stderr
+    assert _digest(db) == before
+
+
+def test_ctrl_c_exits_130_and_leaves_the_run_interrupted(tmp_path, tiny_toml):
+    import signal
+    import sqlite3
+    import subprocess
+    import sys
+    import time
+
+    db = tmp_path / "c.db"
+    lamarckctl = [sys.executable, "-m", "lamarckctl", "--db", str(db)]
+    subprocess.run([*lamarckctl, "init", "--config", str(tiny_toml)], check=True)
+    proc = subprocess.Popen(
+        [*lamarckctl, "run", "--inheritance", "lamarck", "--seed", "1", "--backend", "inline"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 120
+    committed = 0
+    while committed == 0 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)  # polling the store for the first committed individual
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
+            committed = con.execute("SELECT COUNT(*) FROM individual").fetchone()[0]
+    assert proc.poll() is None, "the run ended before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "interrupted: run(s) 1 can continue with `lamarckctl resume`" in err
+    assert "Traceback" not in err
+    assert "interrupted" in out  # the summary table
+    with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
+        assert con.execute("SELECT status FROM run").fetchone()[0] == "interrupted"

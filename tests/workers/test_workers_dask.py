@@ -1,0 +1,231 @@
+"""The Dask back end on a 2-process LocalCluster: same results as inline, faults, pinning."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+
+from lamarckctl.body.examples import example  # noqa: E402
+from lamarckctl.config import LearningSettings  # noqa: E402
+from lamarckctl.errors import ConfigError, WorkersError  # noqa: E402
+from lamarckctl.evolve.selection import Key  # noqa: E402
+from lamarckctl.sim.settings import EpisodeSettings  # noqa: E402
+from lamarckctl.workers import InlineWorkers, LifetimeResult, LifetimeTask  # noqa: E402
+from lamarckctl.workers.dask_backend import (  # noqa: E402
+    ClusterSpec,
+    DaskWorkers,
+    PinThreadsPlugin,
+    parse_cluster,
+)
+
+EPISODE = EpisodeSettings(settle_steps=50, active_steps=300)
+
+
+def _task(slot: int, budget: int = 8, body: str = "spider", start=None, run_id=1) -> LifetimeTask:
+    return LifetimeTask(
+        run_id=run_id,
+        key=Key(1, slot),
+        body_json=example(body).to_json(),
+        start_state=start,
+        learning=LearningSettings(budget=budget, popsize=4),
+        episode=EPISODE,
+        root_seed=11,
+    )
+
+
+def _collect(workers: DaskWorkers, futures: list) -> list[LifetimeResult]:
+    pending = set(futures)
+    while pending:
+        for future in workers.completed(pending, timeout=30):
+            pending.discard(future)
+    return [f.result() for f in futures]
+
+
+def _inline(tasks: list[LifetimeTask]) -> list[LifetimeResult]:
+    """The reference: the same tasks on the inline back end (BLAS pinned as in a worker)."""
+    with InlineWorkers() as inline:
+        futures = [inline.submit(t) for t in tasks]
+        while not all(f.done() for f in futures):
+            inline.completed([f for f in futures if not f.done()])
+    return [f.result() for f in futures]
+
+
+def _pools() -> list[int]:
+    """Thread counts of the BLAS/OpenMP pools loaded in this process (runs on a worker)."""
+    import numpy  # noqa: F401  (make sure BLAS is loaded)
+    from threadpoolctl import threadpool_info
+
+    return [int(p["num_threads"]) for p in threadpool_info()]
+
+
+def _same(a: LifetimeResult, b: LifetimeResult) -> bool:
+    return (
+        a.task_id == b.task_id
+        and a.status == b.status
+        and a.fitness == b.fitness
+        and a.initial_fitness == b.initial_fitness
+        and np.array_equal(a.best_params, b.best_params)
+        and np.array_equal(a.curve_best, b.curve_best)
+        and np.array_equal(a.curve_mean, b.curve_mean)
+        and a.contacts == b.contacts
+        and a.final_state is not None
+        and b.final_state is not None
+        and a.final_state.equals(b.final_state)
+    )
+
+
+@pytest.fixture(scope="module")
+def events() -> list:
+    return []
+
+
+@pytest.fixture(scope="module")
+def cluster(events: list):
+    workers = DaskWorkers("local:2", on_progress=events.append)
+    yield workers
+    workers.close(cancel=True)
+
+
+# -- the --cluster value ---------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("text", "spec"),
+    [
+        ("local:2", ClusterSpec("local", n_workers=2)),
+        (" local:16 ", ClusterSpec("local", n_workers=16)),
+        ("tcp://10.0.0.5:8786", ClusterSpec("address", target="tcp://10.0.0.5:8786")),
+        ("tls://head:8786", ClusterSpec("address", target="tls://head:8786")),
+        ("run/scheduler.json", ClusterSpec("file", target="run/scheduler.json")),
+    ],
+)
+def test_parse_cluster_accepts_the_three_forms(text: str, spec: ClusterSpec) -> None:
+    assert parse_cluster(text) == spec
+
+
+@pytest.mark.parametrize("text", ["local:0", "local:", "local:two", "head:8786", "tcp://", ""])
+def test_parse_cluster_rejects_anything_else_naming_the_option(text: str) -> None:
+    with pytest.raises(ConfigError, match="--cluster"):
+        parse_cluster(text)
+
+
+def test_a_worker_with_another_version_refuses_to_set_up() -> None:
+    with pytest.raises(RuntimeError, match="same version"):
+        PinThreadsPlugin("0.0.0-other").setup(SimpleNamespace(address="tcp://w:1"))
+
+
+def test_no_scheduler_at_the_address_is_a_workers_error() -> None:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(WorkersError, match=f"no Dask scheduler answered at tcp://127.0.0.1:{port}"):
+        DaskWorkers(f"tcp://127.0.0.1:{port}", connect_timeout_s=1.0)
+
+
+# -- a 2-process LocalCluster ----------------------------------------------------------------
+def test_capacity_is_one_lifetime_per_worker_process(cluster: DaskWorkers) -> None:
+    assert cluster.capacity == 2
+    assert len(set(cluster.worker_pids().values())) == 2
+
+
+def test_blas_is_pinned_to_one_thread_in_every_worker(cluster: DaskWorkers) -> None:
+    per_worker = cluster.client.run(_pools)
+    assert len(per_worker) == 2
+    assert all(threads and set(threads) == {1} for threads in per_worker.values())
+    env = cluster.client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
+    assert set(env.values()) == {"1"}
+
+
+def test_results_equal_those_computed_in_this_process(cluster: DaskWorkers, events: list) -> None:
+    (first,) = _inline([_task(0)])
+    # An inherited start (a learned distribution), as a Lamarckian offspring gets.
+    tasks = [_task(0), _task(1, body="gecko"), _task(2, start=first.final_state)]
+    got = _collect(cluster, [cluster.submit(t) for t in tasks])
+    want = [first, *_inline(tasks[1:])]
+    assert all(r.ok for r in got)
+    assert [_same(a, b) for a, b in zip(got, want, strict=True)] == [True, True, True]
+    # The inherited start really was used: it differs from a default start.
+    assert got[2].fitness != got[0].fitness or not np.array_equal(
+        got[2].best_params, got[0].best_params
+    )
+    seen = {(e.run_id, e.key) for e in events}
+    assert {t.task_id for t in tasks} <= seen
+    assert {e.total for e in events if e.key == Key(1, 1)} == {2}
+
+
+def test_a_worker_killed_mid_lifetime_changes_nothing(cluster: DaskWorkers, events: list) -> None:
+    events.clear()
+    # Ten CMA generations each: long enough to be caught mid-lifetime.
+    tasks = [_task(slot, budget=40, body="snake", run_id=2) for slot in range(3)]
+    futures = [cluster.submit(t) for t in tasks]
+    # A progress event means that lifetime is running now, on some worker.
+    deadline = time.monotonic() + 60
+    while not events and time.monotonic() < deadline:
+        cluster.completed(futures, timeout=0.1)
+    assert events, "no lifetime started"
+    running = events[0].key
+    prefix = f"lifetime-r2-{running}-"
+    where = [w for w, keys in cluster.client.processing().items() if any(
+        str(k).startswith(prefix) for k in keys)]  # fmt: skip
+    assert len(where) == 1
+    victim = cluster.worker_pids()[where[0]]
+    os.kill(victim, signal.SIGKILL)
+
+    got = _collect(cluster, futures)
+    want = _inline(tasks)
+    assert [_same(a, b) for a, b in zip(got, want, strict=True)] == [True] * 3
+    # The killed lifetime ran again from its start: its first CMA generation was reported twice.
+    assert sum(1 for e in events if e.key == running and e.generation == 1) >= 2
+    cluster.client.wait_for_workers(2, timeout=60)
+    assert victim not in cluster.worker_pids().values()
+    # The replacement worker got the pinning plugin too.
+    assert all(set(threads) == {1} for threads in cluster.client.run(_pools).values())
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_a_lost_scheduler_stops_with_a_workers_error(tmp_path: Path) -> None:
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    bindir = Path(sys.executable).parent
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = subprocess.Popen(
+        [bindir / "dask", "scheduler", "--host", "127.0.0.1", "--port", str(port),
+         "--no-dashboard"], **quiet)  # fmt: skip
+    worker = subprocess.Popen(
+        [bindir / "dask", "worker", address, "--nthreads", "1", "--no-dashboard"], **quiet
+    )
+    try:
+        events: list = []
+        workers = DaskWorkers(address, on_progress=events.append, connect_timeout_s=60)
+        workers.client.wait_for_workers(1, timeout=60)
+        futures = [workers.submit(_task(slot, budget=24, run_id=3)) for slot in range(2)]
+        deadline = time.monotonic() + 60
+        while not events and time.monotonic() < deadline:
+            workers.completed(futures, timeout=0.1)
+        assert events, "no lifetime started"
+        scheduler.kill()
+        scheduler.wait(timeout=30)
+        with pytest.raises(WorkersError, match="lost the connection to the Dask scheduler"):
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                workers.completed(futures, timeout=0.5)
+        workers.close(cancel=True)
+        assert not any(f.done() and not f.cancelled() for f in futures)
+    finally:
+        for proc in (worker, scheduler):
+            proc.kill()
+            proc.wait(timeout=30)
