@@ -8,7 +8,7 @@ written back as commented TOML (``lamarckctl init --write-config``), and stored 
 experiment as JSON.
 
 A *condition* (inheritance × objective) is not part of the config: every experiment runs any of
-the four, chosen per run (:mod:`lamarckctl.analysis.conditions`). The body limits (25 parts,
+the four, chosen per run (:mod:`lamarckctl.conditions`). The body limits (25 parts,
 12 hinges, 4 hinges to be viable) are constants of :mod:`lamarckctl.body.modules`, not keys.
 """
 
@@ -107,7 +107,9 @@ class LearningSettings(_Section):
     budget: int = Field(
         default=1000, gt=0, description="episodes per lifetime (initial fitness excluded)"
     )
-    popsize: int = Field(default=20, ge=2, description="CMA-ES population per generation")
+    # Fewer than 4 candidates (learn.params.MIN_POPSIZE) break CMA-ES's default constants:
+    # refuse them here, not in every lifetime of a run. A literal keeps CMA-ES out of imports.
+    popsize: int = Field(default=20, ge=4, description="CMA-ES population per generation")
     sigma0: float = Field(default=0.5, gt=0, description="initial step size of a default start")
     engine: Literal["fast", "cmaes"] = Field(
         default="fast",

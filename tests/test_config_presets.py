@@ -113,6 +113,10 @@ def test_a_file_overrides_only_its_keys(tmp_path):
         ({"evolution": {"mu": 12}}, "config: body.init_per_depth: len(init_depths)"),
         ({"learning": {"budget": 10}}, "config: learning.budget: must be >= popsize (20)"),
         ({"learning": {"sigma0": 0}}, "config: learning.sigma0: must be > 0"),
+        (
+            {"learning": {"budget": 30, "popsize": 3}},
+            "config: learning.popsize: must be >= 4, got 3",
+        ),
         ({"body": {"init_depths": [0, 3]}}, "config: body.init_depths: every depth must be >= 1"),
         ({"workers": {"n_workers": 0}}, "config: workers.n_workers: must be > 0, got 0"),
         (
@@ -148,3 +152,12 @@ def test_configs_are_frozen_values():
     with pytest.raises(Exception):  # noqa: B017 - pydantic's frozen-instance error
         cfg.evolution.mu = 3  # type: ignore[misc]
     assert cfg == ExperimentConfig() and hash(cfg.evolution) == hash(ExperimentConfig().evolution)
+
+
+def test_the_smallest_popsize_is_the_learners():
+    from lamarckctl.config import LearningSettings
+    from lamarckctl.learn.params import MIN_POPSIZE
+
+    assert LearningSettings(budget=MIN_POPSIZE, popsize=MIN_POPSIZE).popsize == MIN_POPSIZE
+    with pytest.raises(ValueError, match="popsize"):
+        LearningSettings(budget=MIN_POPSIZE, popsize=MIN_POPSIZE - 1)

@@ -119,18 +119,7 @@ def repair_collisions(body: Body) -> Body:
             placed.extend(candidates)
             kept.add(cpath)
             queue.append((cpath, child, cframe))
-    if not dropped:
-        return body
-    return Body(_prune(body.root, (), kept))
-
-
-def _prune(node: Node, path: Path, kept: set[Path]) -> Node:
-    kids = tuple(
-        (face, _prune(child, (*path, face), kept))
-        for face, child in node.children
-        if (*path, face) in kept
-    )
-    return Node(node.type, node.rotation, kids)
+    return body.keep(kept) if dropped else body
 
 
 def find_collisions(body: Body) -> list[tuple[Path, Path, float]]:

@@ -49,18 +49,7 @@ def enforce_part_limits(
             cpath = (*path, face)
             kept.add(cpath)
             queue.append((cpath, child))
-    if parts == body.n_modules:
-        return body
-    return Body(_keep(body.root, (), kept))
-
-
-def _keep(node: Node, path: Path, kept: set[Path]) -> Node:
-    kids = tuple(
-        (face, _keep(child, (*path, face), kept))
-        for face, child in node.children
-        if (*path, face) in kept
-    )
-    return Node(node.type, node.rotation, kids)
+    return body if parts == body.n_modules else body.keep(kept)
 
 
 def apply_limits(body: Body) -> Body:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -252,6 +252,23 @@ class Body:
             return node.with_child(face, rebuild(child, rest[1:]))
 
         return Body(rebuild(self.root, path))
+
+    def keep(self, kept: Collection[Path]) -> Body:
+        """A new body with only the modules whose paths are in ``kept`` (the core always stays).
+
+        A module not in ``kept`` goes with its whole subtree, whatever ``kept`` says about the
+        paths below it. The limits (collision repair, part caps) prune bodies this way.
+        """
+
+        def prune(node: Node, path: Path) -> Node:
+            kids = tuple(
+                (face, prune(child, (*path, face)))
+                for face, child in node.children
+                if (*path, face) in kept
+            )
+            return Node(node.type, node.rotation, kids)
+
+        return Body(prune(self.root, ()))
 
     @property
     def n_modules(self) -> int:

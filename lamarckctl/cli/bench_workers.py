@@ -1,20 +1,22 @@
 """``lamarckctl bench workers``: lifetimes per second on the process pool and on Dask.
 
 Measured side by side in one run, on this machine: the same batch of short lifetimes (the
-``spider`` body, CMA-ES population 20, a small budget, shortened episodes) on the process pool
-and on a Dask ``LocalCluster``, each with 1 and then 2 worker processes. For every back end and
-worker count:
+``spider`` body, CMA-ES population 20, a small budget, shortened episodes) on four pools started
+together: the process pool and a Dask ``LocalCluster``, each with 1 and with 2 worker processes.
+Each pool first runs one lifetime per worker (imports, MuJoCo's first compile); then the batch
+runs on every pool in turn, for a few rounds in alternating order so that a change in the
+machine's load hits every pool alike. Per back end and worker count:
 
-- ``lifetimes_per_s``: the batch's lifetimes over its wall time, once the workers are started
-  and warm (each has run one lifetime first: imports, MuJoCo's first compile);
-- ``efficiency`` (at 2 workers): ``throughput(2) / (2 · throughput(1))``, 1.0 being perfect.
+- ``lifetimes_per_s``: the batch's lifetimes over its median wall time;
+- ``efficiency``: ``throughput(2 workers) / (2 · throughput(1 worker))``, 1.0 being perfect.
 
-And for Dask: ``round_trip_s``, the mean time to submit a trivial task and get its result
-back, and ``overhead_share`` = round trip / the mean lifetime of the batch: what Dask adds per
-lifetime. A paper-scale lifetime is minutes long (``bench learn``), so its share there is far
-smaller. ``identical`` checks that every back end computed the same fitnesses.
+For Dask, its cost per lifetime two ways: ``round_trip_s``, the mean time to submit a trivial
+task and get its result back, and ``extra_s_per_lifetime``, the measured difference in wall time
+per lifetime to the process pool at 1 worker; each also as a share of the mean lifetime. A
+paper-scale lifetime is minutes long (``bench learn``), so the shares there are far smaller.
+``identical`` checks that every pool computed the same fitnesses.
 
-``--quick`` uses fewer and shorter lifetimes (about a minute in all).
+``--quick`` uses fewer and shorter lifetimes and two rounds (about a minute in all).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import os
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import typer
 
@@ -31,29 +34,30 @@ __all__ = ["workers_bench", "WorkersBench", "BenchPlan", "bench_tasks", "time_ba
 
 @dataclass(frozen=True)
 class BenchPlan:
-    """How many lifetimes, and how long each."""
+    """How many lifetimes, how long each, and how many rounds of the four pools."""
 
     n_tasks: int
     budget: int
     settle_steps: int
     active_steps: int
+    rounds: int = 3
 
 
-FULL = BenchPlan(n_tasks=12, budget=40, settle_steps=500, active_steps=1500)
-QUICK = BenchPlan(n_tasks=6, budget=40, settle_steps=250, active_steps=750)
+FULL = BenchPlan(n_tasks=8, budget=40, settle_steps=500, active_steps=1500, rounds=3)
+QUICK = BenchPlan(n_tasks=4, budget=40, settle_steps=250, active_steps=750, rounds=2)
 POPSIZE = 20
 
 
 @dataclass(frozen=True)
 class WorkersBench:
-    """The throughput of one back end with one worker count."""
+    """The throughput of one back end with one worker count (median over the rounds)."""
 
     backend: str
     workers: int
     lifetimes: int
     wall_s: float
     lifetimes_per_s: float
-    mean_lifetime_s: float
+    round_walls_s: list[float]
 
 
 def bench_tasks(plan: BenchPlan, body_name: str = "spider") -> list:  # -> list[LifetimeTask]
@@ -85,15 +89,18 @@ def time_batch(workers, tasks: list, clock: Callable[[], float] = time.perf_coun
     return wall, [f.result() for f in futures]
 
 
-def _measure(name: str, workers, n: int, tasks: list, warm: list) -> tuple[WorkersBench, list]:
-    time_batch(workers, warm)  # one lifetime per worker: imports and first compiles
-    wall, results = time_batch(workers, tasks)
-    mean = sum(r.wall_s for r in results) / len(results)
-    return WorkersBench(name, n, len(tasks), wall, len(tasks) / wall, mean), results
+def _pools(dask_workers):  # -> list of (backend, n, workers)
+    """The pools to compare, started: process pool and Dask, with 1 and 2 workers each."""
+    from lamarckctl.workers.process import ProcessWorkers
 
-
-def _fitnesses(results: list) -> list[float | None]:
-    return [r.fitness for r in results]
+    pools = []
+    for backend in ("process", "dask"):
+        if backend == "dask" and dask_workers is None:
+            continue
+        for n in (1, 2):
+            pool = ProcessWorkers(n) if backend == "process" else dask_workers(f"local:{n}")
+            pools.append((backend, n, pool))
+    return pools
 
 
 @dataclass(frozen=True)
@@ -107,56 +114,93 @@ class _Row:
         return self.two.lifetimes_per_s / (2 * self.one.lifetimes_per_s)
 
 
+def _median(values: list[float]) -> float:
+    ordered = sorted(values)
+    mid = len(ordered) // 2
+    return ordered[mid] if len(ordered) % 2 else (ordered[mid - 1] + ordered[mid]) / 2
+
+
 def workers_bench(
     json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
     quick: bool = typer.Option(False, "--quick", help="Fewer, shorter lifetimes (about a minute)."),
 ) -> None:
     """Lifetimes per second with 1 and 2 workers: process pool and Dask, side by side."""
     from lamarckctl.cli.console import err, out, print_json
-    from lamarckctl.workers.process import ProcessWorkers
 
     plan = QUICK if quick else FULL
     tasks = bench_tasks(plan)
     warm = bench_tasks(BenchPlan(2, POPSIZE, plan.settle_steps, plan.active_steps))
+    dask_workers: Any = None
     try:
         from lamarckctl.workers.dask_backend import DaskWorkers
+
+        dask_workers = DaskWorkers
     except ImportError:
-        DaskWorkers = None  # noqa: N806
         err.print("Dask is not installed (pip install 'lamarckctl[dask]'): process pool only")
 
-    rows: list[_Row] = []
-    reference: list[float | None] | None = None
+    err.print(f"starting the pools; then {plan.rounds} rounds of {len(tasks)} lifetimes each")
+    pools = _pools(dask_workers)
+    walls: dict[tuple[str, int], list[float]] = {(b, n): [] for b, n, _ in pools}
+    lifetimes: list[float] = []
     identical = True
+    reference: list[float | None] | None = None
     round_trip = None
-    for backend in ("process", "dask"):
-        if backend == "dask" and DaskWorkers is None:
-            continue
-        measured = []
-        for n in (1, 2):
-            err.print(f"{backend}, {n} worker(s): {len(tasks)} lifetimes ...", markup=False)
-            pool = ProcessWorkers(n) if backend == "process" else DaskWorkers(f"local:{n}")
-            try:
-                bench, results = _measure(backend, pool, n, tasks, warm[:n])
-                if backend == "dask" and n == 1:
-                    round_trip = pool.round_trip_s()
-            finally:
-                pool.close()
-            measured.append(bench)
-            fit = _fitnesses(results)
-            reference = reference if reference is not None else fit
-            identical = identical and fit == reference
-        rows.append(_Row(backend, measured[0], measured[1]))
+    try:
+        for _, n, pool in pools:
+            time_batch(pool, warm[:n])  # one lifetime per worker: imports, first compiles
+        for r in range(plan.rounds):
+            # Alternate the order, so a drift in the machine's load hits every pool alike.
+            for backend, n, pool in pools if r % 2 == 0 else pools[::-1]:
+                err.print(f"round {r + 1}: {backend}, {n} worker(s)", markup=False)
+                wall, results = time_batch(pool, tasks)
+                walls[(backend, n)].append(wall)
+                fit = [res.fitness for res in results]
+                reference = reference if reference is not None else fit
+                identical = identical and fit == reference
+                if (backend, n) == ("process", 1):
+                    lifetimes.extend(res.wall_s for res in results)
+        for backend, n, pool in pools:
+            if (backend, n) == ("dask", 1):
+                round_trip = pool.round_trip_s()
+    finally:
+        for _, _, pool in pools:
+            pool.close()
 
-    lifetime = rows[0].one.mean_lifetime_s
+    lifetime = sum(lifetimes) / len(lifetimes)
+    rows = []
+    for backend in dict.fromkeys(b for b, _, _ in pools):
+        one, two = (
+            WorkersBench(
+                backend,
+                n,
+                len(tasks),
+                _median(walls[(backend, n)]),
+                len(tasks) / _median(walls[(backend, n)]),
+                walls[(backend, n)],
+            )
+            for n in (1, 2)
+        )
+        rows.append(_Row(backend, one, two))
     dask_info = None
     if round_trip is not None:
+        process, dask_row = rows
+        extra = (dask_row.one.wall_s - process.one.wall_s) / len(tasks)
         dask_info = {
             "round_trip_s": round_trip,
-            "overhead_share": round_trip / lifetime,
-            "throughput_vs_process_1": rows[1].one.lifetimes_per_s / rows[0].one.lifetimes_per_s,
-            "throughput_vs_process_2": rows[1].two.lifetimes_per_s / rows[0].two.lifetimes_per_s,
+            "round_trip_share": round_trip / lifetime,
+            "extra_s_per_lifetime": extra,
+            "extra_share": extra / lifetime,
+            "throughput_vs_process_1": dask_row.one.lifetimes_per_s / process.one.lifetimes_per_s,
+            "throughput_vs_process_2": dask_row.two.lifetimes_per_s / process.two.lifetimes_per_s,
         }
-    meta = {"quick": quick, "cpu_count": os.cpu_count(), "plan": asdict(plan), "popsize": POPSIZE}
+    meta = {
+        "quick": quick,
+        "cpu_count": os.cpu_count(),
+        "load_average": list(os.getloadavg()),
+        "plan": asdict(plan),
+        "popsize": POPSIZE,
+        "mean_lifetime_s": lifetime,
+    }
     if json_out:
         print_json(
             {
@@ -172,22 +216,26 @@ def workers_bench(
         return
     from rich.table import Table
 
-    table = Table(title=f"bench workers ({'quick' if quick else 'full'}, {len(tasks)} lifetimes)")
-    for col in ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency", "lifetime s"):
+    table = Table(
+        title=f"bench workers ({'quick' if quick else 'full'}: {len(tasks)} lifetimes of "
+        f"{lifetime:.2f} s, median of {plan.rounds} rounds)"
+    )
+    for col in ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency"):
         table.add_column(col, justify="left" if col == "back end" else "right")
-    for r in rows:
+    for row in rows:
         table.add_row(
-            r.backend,
-            f"{r.one.lifetimes_per_s:.3f}",
-            f"{r.two.lifetimes_per_s:.3f}",
-            f"{r.efficiency:.2f}",
-            f"{r.one.mean_lifetime_s:.2f}",
+            row.backend,
+            f"{row.one.lifetimes_per_s:.3f}",
+            f"{row.two.lifetimes_per_s:.3f}",
+            f"{row.efficiency:.2f}",
         )
     out.print(table)
     if dask_info is not None:
         out.print(
-            f"dask round trip {dask_info['round_trip_s'] * 1000:.1f} ms = "
-            f"{dask_info['overhead_share']:.2%} of a {lifetime:.2f} s lifetime",
+            f"dask: round trip of a trivial task {dask_info['round_trip_s'] * 1000:.1f} ms "
+            f"({dask_info['round_trip_share']:.2%} of a lifetime); measured extra time per "
+            f"lifetime vs the process pool {dask_info['extra_s_per_lifetime'] * 1000:+.0f} ms "
+            f"({dask_info['extra_share']:+.1%})",
             markup=False,
         )
     out.print(f"identical results on every back end: {'yes' if identical else 'NO'}", markup=False)

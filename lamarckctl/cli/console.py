@@ -10,8 +10,9 @@ from rich.console import Console
 
 __all__ = ["out", "err", "print_json", "fail"]
 
-#: Data (tables, JSON) goes to stdout.
-out = Console(highlight=False, soft_wrap=True)
+#: Data (tables, JSON) goes to stdout. Into a file or pipe rich would assume 80 columns and
+#: squeeze wide tables; there, tables print at their natural width instead.
+out = Console(highlight=False, soft_wrap=True, width=None if sys.stdout.isatty() else 1000)
 #: Progress, logs and messages go to stderr.
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 

@@ -34,7 +34,8 @@ def _store(ctx: typer.Context) -> Iterator[Store]:
     path = db_path(ctx)
     if not path.exists():
         raise StoreError(
-            f"no store at {path}; create one with `lamarckctl init` or `lamarckctl run`"
+            f"no store at {path}; create one with `lamarckctl --db {path} init` "
+            "(or `lamarckctl run ...`, which creates it)"
         )
     with Store.open(path, readonly=True) as store:
         yield store

@@ -180,14 +180,16 @@ class Driver:
 
     def _drive(self, loops: list[RunLoop], outcomes: dict[int, RunOutcome]) -> None:
         in_flight: dict[Future[LifetimeResult], RunLoop] = {}
-        # A few queued beyond the workers' capacity, so a worker never waits for the driver.
-        target = self.workers.capacity + max(1, self.workers.capacity // 2)
         last_beat = self._clock()
         turn = 0
         while True:
             active = [lp for lp in loops if lp.run_id not in outcomes]
             if not active:
                 return
+            # A few queued beyond the workers' capacity, so a worker never waits for the driver.
+            # Read every round: a cluster's capacity grows as its workers join.
+            capacity = self.workers.capacity
+            target = capacity + max(1, capacity // 2)
             # Fill the workers round-robin across runs.
             while len(in_flight) < target:
                 ready = [lp for lp in active if lp.has_pending and lp.run_id not in outcomes]

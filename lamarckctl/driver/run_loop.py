@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from lamarckctl.analysis.conditions import Condition
 from lamarckctl.body.descriptors import descriptors
 from lamarckctl.body.tree import Body
 from lamarckctl.brain.layout import BrainLayout
+from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.errors import ConfigError, RunStateError
@@ -233,11 +233,6 @@ class RunLoop:
             sigma0=self.config.learning.sigma0,
             joint_velocity_inputs=self.config.episode.joint_velocity_inputs,
         )
-
-    def requeue(self, slot: int) -> None:
-        """Put an in-flight lifetime back in the queue (its worker was lost)."""
-        self._in_flight.discard(slot)
-        self._pending.appendleft(self._plans[slot])
 
     # -- results -------------------------------------------------------------------------------
     def accept(self, result: LifetimeResult) -> None:

@@ -14,7 +14,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Literal
 
-from lamarckctl.analysis.conditions import Condition
+from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
 from lamarckctl.errors import ConfigError, StoreError

@@ -32,6 +32,7 @@ import numpy as np
 
 from lamarckctl.body.tree import Body
 from lamarckctl.brain.layout import BrainLayout
+from lamarckctl.conditions import INHERITANCES
 from lamarckctl.errors import ConfigError
 from lamarckctl.learn.state import CmaState, default_state
 
@@ -45,7 +46,8 @@ __all__ = [
 ]
 
 InheritanceMode = Literal["darwin", "lamarck"]
-INHERITANCE_MODES: tuple[str, ...] = ("darwin", "lamarck")
+#: The inheritance modes: the conditions' inheritances, one list for the whole package.
+INHERITANCE_MODES: tuple[str, ...] = INHERITANCES
 
 
 def choose_donor(child: Body, parent_a: Body, parent_b: Body) -> Literal["a", "b"]:

@@ -22,7 +22,9 @@ class Key(NamedTuple):
     """An individual's place in its run: the generation it was born in and its slot there.
 
     Slots are 0..mu-1 in the initial population and 0..lambda-1 among a generation's offspring
-    (mutation offspring first, then crossover offspring). Keys order like individual ids.
+    (mutation offspring first, then crossover offspring). Keys stand in for SPEC §7's "lower
+    individual id" in ties: store ids follow the order in which lifetimes finished, which
+    depends on the workers, while keys follow birth order alone (SPEC §11).
     """
 
     generation: int

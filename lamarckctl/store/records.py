@@ -126,13 +126,14 @@ class CovariancePolicy(StrEnum):
 
 
 def _floats(values: Any, n: int, what: str) -> tuple[float, ...]:
+    if hasattr(values, "as_dict"):  # lamarckctl.body.descriptors.Descriptors
+        # By name, not by position: the columns can never silently swap two descriptors.
+        values = values.as_dict()
     if isinstance(values, Mapping):
         missing = [k for k in DESCRIPTOR_COLUMNS if k not in values]
         if missing:
             raise ValueError(f"{what}: missing {', '.join(missing)}")
         values = [values[k] for k in DESCRIPTOR_COLUMNS]
-    elif hasattr(values, "as_array"):  # lamarckctl.body.descriptors.Descriptors
-        values = values.as_array()
     out = tuple(float(v) for v in np.asarray(values, dtype=float).reshape(-1))
     if len(out) != n:
         raise ValueError(f"{what}: expected {n} values, got {len(out)}")

@@ -32,8 +32,10 @@ from concurrent.futures import Future
 from dataclasses import dataclass
 from typing import Any, Literal
 
+import dask
 import distributed
 import numpy as np
+from dask.utils import parse_timedelta
 from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -116,15 +118,19 @@ class PinThreadsPlugin(WorkerPlugin):
     def setup(self, worker: Any) -> None:
         from lamarckctl.workers.process import pin_threads
 
-        if __version__ != self.version:
-            raise RuntimeError(
-                f"worker {worker.address} runs lamarckctl {__version__}, the driver "
-                f"{self.version}: install the same version on every worker"
-            )
+        _check_version(self.version, worker.address)
         pin_threads()
 
 
-def _run_task(task: LifetimeTask, topic: str | None) -> LifetimeResult:
+def _check_version(driver_version: str, where: str) -> None:
+    if __version__ != driver_version:
+        raise RuntimeError(
+            f"worker {where} runs lamarckctl {__version__}, the driver {driver_version}: "
+            f"install the same version on every worker"
+        )
+
+
+def _run_task(task: LifetimeTask, topic: str | None, driver_version: str) -> LifetimeResult:
     """Run one lifetime on a worker, sending CMA progress to the driver under ``topic``."""
     from threadpoolctl import threadpool_limits
 
@@ -133,6 +139,8 @@ def _run_task(task: LifetimeTask, topic: str | None) -> LifetimeResult:
     worker = None
     with contextlib.suppress(ValueError):  # not on a worker (a direct call)
         worker = distributed.get_worker()
+    # Again here: a worker that joined after a failed plugin setup would still take tasks.
+    _check_version(driver_version, worker.address if worker is not None else "here")
 
     def report(event: ProgressEvent) -> None:
         if worker is None or topic is None:
@@ -160,7 +168,7 @@ class DaskWorkers(Workers):
         cluster: the ``--cluster`` value (see :func:`parse_cluster`), or a parsed spec.
         on_progress: receives CMA-generation progress of running lifetimes.
         connect_timeout_s: how long to wait for the scheduler (and, for a local cluster, for its
-            workers to start).
+            workers to start); None = Dask's ``distributed.comm.timeouts.connect`` (30 s).
         max_resubmits: how often a task the scheduler gave up on (its workers kept dying) is
             submitted again before the run stops.
 
@@ -175,12 +183,16 @@ class DaskWorkers(Workers):
         self,
         cluster: str | ClusterSpec,
         on_progress: ProgressSink | None = None,
-        connect_timeout_s: float = 30.0,
+        connect_timeout_s: float | None = None,
         max_resubmits: int = 2,
     ) -> None:
         self.spec = cluster if isinstance(cluster, ClusterSpec) else parse_cluster(cluster)
         self.max_resubmits = max_resubmits
         self._cluster: LocalCluster | None = None
+        if connect_timeout_s is None:
+            connect_timeout_s = float(
+                parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"))
+            )
         self._client = self._connect(connect_timeout_s)
         # Our own topic, so drivers sharing a cluster never see each other's progress.
         self._topic = f"lamarckctl-progress-{self._client.id}"
@@ -190,9 +202,10 @@ class DaskWorkers(Workers):
         # future matters: the client releases (cancels) a task once nothing references it.
         self._pending: dict[str, _Pending] = {}
         self._closed = False
+        self._lost: str | None = None  # why the scheduler is gone, once it is
         self._threads = (0, -np.inf)  # (threads last seen, when)
-        if on_progress is not None:
-            self._client.subscribe_topic(self._topic, self._events.put)
+        # Always listen: the driver may set ``on_progress`` after construction.
+        self._client.subscribe_topic(self._topic, self._events.put)
         super().__init__(capacity=1, on_progress=on_progress)
 
     # -- connection -------------------------------------------------------------------------
@@ -201,11 +214,17 @@ class DaskWorkers(Workers):
         try:
             if spec.kind == "local":
                 assert spec.n_workers is not None
+                # The scheduler and nannies of a local cluster live in this process: keep their
+                # INFO chatter off the progress display (warnings, e.g. a restarted worker, stay).
+                quiet = logging.getLogger("distributed")
+                quiet.setLevel(max(quiet.getEffectiveLevel(), logging.WARNING))
                 self._cluster = LocalCluster(
                     n_workers=spec.n_workers,
                     threads_per_worker=1,
                     processes=True,
-                    dashboard_address=None,
+                    # Any free port: the scheduler serves HTTP (health, and the dashboard when
+                    # bokeh is installed) even without a dashboard, by default on 8787.
+                    dashboard_address=":0",
                     silence_logs=logging.ERROR,
                     env=_THREAD_ENV,
                 )
@@ -291,12 +310,13 @@ class DaskWorkers(Workers):
     def _send(self, future: Future[LifetimeResult], task: LifetimeTask, attempt: int) -> None:
         # A readable key for the dashboard; the random suffix keeps keys unique across drivers.
         key = f"lifetime-r{task.run_id}-{task.key}-{uuid.uuid4().hex[:12]}"
-        topic = self._topic if self.on_progress is not None else None
         with warnings.catch_warnings():
             # An inherited start state is big (C is n x n: 38 MB at n = 2172) and travels in the
             # task on purpose: the scheduler can then rerun it anywhere if its worker dies.
             warnings.filterwarnings("ignore", message="Sending large graph", category=UserWarning)
-            dask_future = self._client.submit(_run_task, task, topic, key=key, pure=False)
+            dask_future = self._client.submit(
+                _run_task, task, self._topic, __version__, key=key, pure=False
+            )
         self._pending[key] = (future, task, attempt, dask_future)
         dask_future.add_done_callback(self._done.put)
 
@@ -307,6 +327,7 @@ class DaskWorkers(Workers):
         while True:
             self._settle(block_s=0.0)
             self._drain_events()
+            self._check_connection()
             done = [f for f in futures if f.done()]
             if done or not futures:
                 return done
@@ -328,6 +349,16 @@ class DaskWorkers(Workers):
         for dask_future in batch:
             self._settle_one(dask_future)
 
+    def _check_connection(self) -> None:
+        """Raise once the scheduler is known to be gone (every later call raises too)."""
+        if self._lost is None and self._client.status in ("closing", "closed"):
+            self._lost = f"{_LOST} at {self.spec}"
+        if self._lost is not None:
+            raise WorkersError(
+                f"{self._lost}; the runs stay resumable: start the cluster again and run "
+                f"`lamarckctl resume`"
+            )
+
     def _settle_one(self, dask_future: distributed.Future) -> None:
         entry = self._pending.pop(str(dask_future.key), None)
         if entry is None:
@@ -337,18 +368,17 @@ class DaskWorkers(Workers):
             return
         status = dask_future.status
         if status == "cancelled":
-            raise WorkersError(
-                f"{_LOST} at {self.spec}; its runs stay resumable: start the cluster again "
-                f"and run `lamarckctl resume`"
-            )
+            # Only the client cancels our futures, and only when the scheduler is gone.
+            self._lost = f"{_LOST} at {self.spec}"
+            self._pending[str(dask_future.key)] = entry  # cancelled with the rest at close
+            return
         if status == "finished":
             try:
                 result = dask_future.result()
             except (OSError, distributed.client.FutureCancelledError):
-                raise WorkersError(
-                    f"{_LOST} at {self.spec} while fetching a result; its runs stay "
-                    f"resumable: start the cluster again and run `lamarckctl resume`"
-                ) from None
+                self._lost = f"{_LOST} at {self.spec} while fetching a result"
+                self._pending[str(dask_future.key)] = entry
+                return
             future.set_result(result)
             return
         exc = dask_future.exception()
@@ -364,13 +394,13 @@ class DaskWorkers(Workers):
         future.set_exception(exc if exc is not None else WorkersError("a Dask task failed"))
 
     def _drain_events(self) -> None:
-        if self.on_progress is None:
-            return
         while True:
             try:
                 _, msg = self._events.get_nowait()
             except queue_mod.Empty:
                 return
+            if self.on_progress is None:
+                continue
             run_id, gen, slot, cma_gen, total, best = msg
             self.on_progress(ProgressEvent(run_id, Key(gen, slot), cma_gen, total, best))
 
@@ -378,7 +408,7 @@ class DaskWorkers(Workers):
         if self._closed:
             return
         self._closed = True
-        if cancel:
+        if cancel or self._lost is not None:
             for future, _, _, dask_future in self._pending.values():
                 future.cancel()
                 with contextlib.suppress(Exception):

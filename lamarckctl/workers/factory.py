@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 from lamarckctl.errors import ConfigError
 from lamarckctl.workers.base import ProgressSink, Workers
 
@@ -57,7 +59,12 @@ def check_cluster(cluster: str, backend: str | None = None, n_workers: int | Non
         raise ConfigError(
             "--workers: not used with --cluster (the cluster has its own workers; use local:N)"
         )
-    _dask_backend().parse_cluster(cluster)
+    spec = _dask_backend().parse_cluster(cluster)
+    if spec.kind == "file" and not os.path.exists(str(spec.target)):
+        raise ConfigError(
+            f"--cluster: scheduler file {spec.target} does not exist; start "
+            f"`dask scheduler --scheduler-file {spec.target}` first"
+        )
 
 
 def _dask_backend():  # -> the lamarckctl.workers.dask_backend module

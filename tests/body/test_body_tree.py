@@ -96,3 +96,16 @@ def test_replace_returns_a_new_body_and_leaves_the_input_alone():
     cut = body.replace((Face.FRONT, Face.FRONT), None)
     assert cut.n_modules == 2
     assert body.to_json() == before
+
+
+def test_keep_drops_every_module_not_kept_with_its_subtree():
+    # FRONT brick with a LEFT hinge under it, and a RIGHT hinge on the core.
+    body = Body(
+        Node(C, 0, ((Face.FRONT, Node(B, 0, ((Face.LEFT, Node(H)),))), (Face.RIGHT, Node(H))))
+    )
+    assert body.keep(set(body.paths())) == body
+    assert body.keep({()}) == Body.core_only()
+    # Dropping the FRONT brick takes its hinge even though the hinge's path is listed.
+    kept = body.keep({(), (Face.FRONT, Face.LEFT), (Face.RIGHT,)})
+    assert kept == Body(Node(C, 0, ((Face.RIGHT, Node(H)),)))
+    assert body.keep({(), (Face.FRONT,)}).paths() == [(), (Face.FRONT,)]

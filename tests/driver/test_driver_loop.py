@@ -7,11 +7,15 @@ import os
 import signal
 import socket
 
+import numpy as np
 import pytest
 from drivertools import TINY, drive, make_store, snapshot
 
+from lamarckctl.body import Body
+from lamarckctl.config import config_from_json
 from lamarckctl.driver import Driver, NullProgress
 from lamarckctl.errors import RunStateError
+from lamarckctl.evolve import inherit
 from lamarckctl.store.api import Store
 from lamarckctl.workers import FAULT_ENV, InlineWorkers, ProcessWorkers
 
@@ -49,6 +53,14 @@ def test_a_failed_lifetime_is_recorded_and_the_run_goes_on(tmp_path, monkeypatch
             assert bad.status.value == "failed"
             assert "injected failure" in bad.reason
             assert bad.fitness is None and st.get_cma_state(bad.id, "final") is None
+        # Darwinian: every lifetime, offspring included, starts from mean 0, sigma0, C = I.
+        sigma0 = config_from_json(st.get_experiment("tiny").config).learning.sigma0
+        for ind in by_key.values():
+            start = st.get_cma_state(ind.id, "start")
+            if ind.status.value != "ok":
+                continue
+            assert not start.mean.any() and start.sigma == sigma0
+            np.testing.assert_array_equal(start.cov, np.eye(ind.n_params))
         failed = {i.id for i in by_key.values() if i.status.value == "failed"}
         assert failed, "the fault hook should have failed at least one viable lifetime"
         # A failure ranks below everything else: it survives only if P_0 has nobody better.
@@ -166,3 +178,40 @@ def test_a_store_opened_with_another_codec_than_the_experiments_is_refused(tmp_p
     with Store.open(path, cov_codec="dense-f64") as st, InlineWorkers() as pool:
         (again,) = Driver(st, pool).run([run_id])
     assert again.status == "done"
+
+
+def test_lamarckian_offspring_start_from_their_donors_stored_final_state(reference_store):
+    with Store.open(reference_store, readonly=True) as st:
+        cfg = config_from_json(st.get_experiment("tiny").config)
+        jv = cfg.episode.joint_velocity_inputs
+        for run in st.list_runs():
+            assert run.inheritance.value == "lamarck"
+            carried = 0
+            for ind in st.individuals(run.id):
+                start = st.get_cma_state(ind.id, "start")
+                if ind.status.value != "ok":
+                    assert start is None
+                    continue
+                if ind.generation == 0:  # the initial population: the default start
+                    assert not start.mean.any() and start.sigma == cfg.learning.sigma0
+                    continue
+                links = st.parents(ind.id)
+                (donor_link,) = [p for p in links if p.donor]
+                # A crossover child's donor is the parent nearer in tree edit distance.
+                assert all(donor_link.tree_edit_distance <= p.tree_edit_distance for p in links)
+                donor = st.get_individual(donor_link.parent_id)
+                final = st.get_cma_state(donor.id, "final") if donor.status.value == "ok" else None
+                want = inherit(
+                    Body.from_json(ind.genotype),
+                    Body.from_json(donor.genotype),
+                    final,
+                    mode="lamarck",
+                    sigma0=cfg.learning.sigma0,
+                    joint_velocity_inputs=jv,
+                )
+                np.testing.assert_array_equal(start.mean, want.mean)
+                assert start.sigma == want.sigma
+                np.testing.assert_allclose(start.cov, want.cov, rtol=0, atol=1e-6)
+                carried += bool(final is not None and start.mean.any())
+            # The donors' learned means really reached their offspring.
+            assert carried > 0, f"run {run.id}: no offspring inherited a learned mean"

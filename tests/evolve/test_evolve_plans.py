@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
+from lamarckctl.body.descriptors import descriptors
 from lamarckctl.body.distance import tree_edit_distance
 from lamarckctl.body.operators import crossover, mutate, random_tree
-from lamarckctl.evolve.inheritance import choose_donor
 from lamarckctl.evolve.plans import initial_plans, make_offspring
-from lamarckctl.evolve.selection import Contestant, Key
+from lamarckctl.evolve.selection import Contestant, Key, tournaments
 from lamarckctl.seeding import Purpose, rng_for
 
 
@@ -39,6 +39,10 @@ def test_offspring_slots_origins_and_streams(p0):
     plans = make_offspring(3, pop, bodies, 7, n_mutation=5, n_crossover=2, tournament_size=3)
     assert [p.key for p in plans] == [Key(3, s) for s in range(7)]
     assert [p.origin for p in plans] == ["mutation"] * 5 + ["crossover"] * 2
+    # The 5 + 2 x 2 tournaments of the generation's stream, in order: mutation parents, then
+    # the crossover pairs A, B.
+    winners = tournaments(pop, 9, 3, rng_for(7, 3, 0, Purpose.SELECTION))
+    assert [link.parent for p in plans for link in p.parents] == [w.key for w in winners]
     for p in plans[:5]:
         (link,) = p.parents
         assert link.role == "mutation" and link.donor and p.donor == link.parent
@@ -51,8 +55,11 @@ def test_offspring_slots_origins_and_streams(p0):
         assert a.donor != b.donor
         rng = rng_for(7, 3, p.key.slot, Purpose.CROSSOVER)
         assert p.body == crossover(bodies[a.parent], bodies[b.parent], rng)
-        side = choose_donor(p.body, bodies[a.parent], bodies[b.parent])
-        assert p.donor == (a.parent if side == "a" else b.parent)
+        # The donor is the parent nearer the child in tree edit distance, A on a tie.
+        d_a = tree_edit_distance(p.body, bodies[a.parent])
+        d_b = tree_edit_distance(p.body, bodies[b.parent])
+        assert (a.tree_distance, b.tree_distance) == (d_a, d_b)
+        assert p.donor == (a.parent if d_a <= d_b else b.parent)
 
 
 def test_offspring_are_reproducible_and_leave_the_parents_alone(p0):
@@ -87,5 +94,9 @@ def test_offspring_need_a_generation_of_one_or_more(p0):
 def test_descriptor_distance_is_recorded(p0):
     pop, bodies = _population(p0)
     plans = make_offspring(2, pop, bodies, 7, 5, 1, 3)
-    dists = [link.descriptor_distance for p in plans for link in p.parents]
-    assert all(d >= 0 for d in dists) and np.isfinite(dists).all()
+    for p in plans:
+        child = descriptors(p.body).as_array()
+        for link in p.parents:
+            parent = descriptors(bodies[link.parent]).as_array()
+            assert link.descriptor_distance == pytest.approx(np.sqrt(((child - parent) ** 2).sum()))
+    assert any(link.descriptor_distance > 0 for p in plans for link in p.parents)

@@ -214,6 +214,19 @@ def test_nonviable_individual_has_no_arrays(store: Store, run_id: int) -> None:
         store.best_params(999)
 
 
+def test_a_descriptor_value_is_stored_by_name(store: Store, run_id: int) -> None:
+    from lamarckctl.body import DESCRIPTOR_NAMES, descriptors, example
+
+    assert DESCRIPTOR_COLUMNS == DESCRIPTOR_NAMES
+    d = descriptors(example("spider"))
+    iid = store.add_individual(_individual(run_id, descriptors=d))
+    stored = store.get_individual(iid).descriptor_dict()
+    assert stored == d.as_dict()
+    assert stored["branching"] == pytest.approx(1 / 3) and stored["size"] == pytest.approx(17 / 25)
+    row = store.query("SELECT branching, size FROM individual WHERE id = ?", [iid]).rows[0]
+    assert tuple(row) == pytest.approx((1 / 3, 17 / 25))
+
+
 def test_individual_checks(store: Store, run_id: int) -> None:
     a = store.add_individual(_individual(run_id))
     with pytest.raises(StoreError, match="already has individual"):

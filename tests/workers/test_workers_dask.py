@@ -26,6 +26,7 @@ from lamarckctl.workers.dask_backend import (  # noqa: E402
     ClusterSpec,
     DaskWorkers,
     PinThreadsPlugin,
+    _run_task,
     parse_cluster,
 )
 
@@ -118,9 +119,11 @@ def test_parse_cluster_rejects_anything_else_naming_the_option(text: str) -> Non
         parse_cluster(text)
 
 
-def test_a_worker_with_another_version_refuses_to_set_up() -> None:
+def test_a_worker_with_another_version_refuses_to_set_up_and_to_run() -> None:
     with pytest.raises(RuntimeError, match="same version"):
         PinThreadsPlugin("0.0.0-other").setup(SimpleNamespace(address="tcp://w:1"))
+    with pytest.raises(RuntimeError, match="same version"):
+        _run_task(_task(0), None, "0.0.0-other")
 
 
 def test_no_scheduler_at_the_address_is_a_workers_error() -> None:
@@ -145,6 +148,29 @@ def test_blas_is_pinned_to_one_thread_in_every_worker(cluster: DaskWorkers) -> N
     assert set(env.values()) == {"1"}
 
 
+def test_the_shared_contract_holds_on_a_local_cluster(cluster: DaskWorkers) -> None:
+    """tests/workers/test_workers_backends.py's contract, on Dask: results and progress."""
+    from test_workers_backends import CFG, EPISODE, _same  # the shared contract's values
+
+    from lamarckctl.evolve import initial_plans
+
+    viable = [p for p in initial_plans(5, (4,), 6) if p.body.viable][:3]
+    tasks = [
+        LifetimeTask(8, p.key, p.body.to_json(), None, CFG.learning, EPISODE, root_seed=5)
+        for p in viable
+    ]
+    got_events: list = []
+    cluster.on_progress, previous = got_events.append, cluster.on_progress
+    try:
+        results = _collect(cluster, [cluster.submit(t) for t in tasks])
+    finally:
+        cluster.on_progress = previous
+    assert all(_same(a, b) for a, b in zip(results, _inline(tasks), strict=True))
+    assert {(e.key, e.generation) for e in got_events} == {
+        (t.key, g) for t in tasks for g in (1, 2)
+    }
+
+
 def test_results_equal_those_computed_in_this_process(cluster: DaskWorkers, events: list) -> None:
     (first,) = _inline([_task(0)])
     # An inherited start (a learned distribution), as a Lamarckian offspring gets.
@@ -162,6 +188,7 @@ def test_results_equal_those_computed_in_this_process(cluster: DaskWorkers, even
     assert {e.total for e in events if e.key == Key(1, 1)} == {2}
 
 
+@pytest.mark.slow  # tests/driver/test_driver_dask.py kills a worker mid-run by default
 def test_a_worker_killed_mid_lifetime_changes_nothing(cluster: DaskWorkers, events: list) -> None:
     events.clear()
     # Ten CMA generations each: long enough to be caught mid-lifetime.
@@ -197,6 +224,7 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+@pytest.mark.slow  # tests/driver/test_driver_dask.py loses a scheduler mid-run by default
 def test_a_lost_scheduler_stops_with_a_workers_error(tmp_path: Path) -> None:
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -229,3 +257,48 @@ def test_a_lost_scheduler_stops_with_a_workers_error(tmp_path: Path) -> None:
         for proc in (worker, scheduler):
             proc.kill()
             proc.wait(timeout=30)
+
+
+@pytest.mark.slow  # a cluster start of its own
+def test_capacity_follows_a_cluster_that_grows(monkeypatch: pytest.MonkeyPatch) -> None:
+    from lamarckctl.workers import dask_backend
+
+    monkeypatch.setattr(dask_backend, "_THREADS_EVERY_S", 0.0)
+    workers = DaskWorkers("local:1")
+    try:
+        assert workers.capacity == 1
+        workers._cluster.scale(2)  # as an adaptive cluster or a queued SLURM job would
+        workers.client.wait_for_workers(2, timeout=60)
+        assert workers.capacity == 2
+        assert set(workers.client.run(_pools).keys()) == set(workers.worker_pids())
+        assert all(set(t) == {1} for t in workers.client.run(_pools).values())
+    finally:
+        workers.close()
+
+
+@pytest.mark.slow  # a cluster start of its own
+def test_a_task_the_scheduler_gives_up_on_is_submitted_again() -> None:
+    import dask
+
+    # No reruns by the scheduler: the first worker death is a KilledWorker for the driver.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        events: list = []
+        workers = DaskWorkers("local:2", on_progress=events.append)
+    try:
+        tasks = [_task(slot, budget=40, body="snake", run_id=4) for slot in range(2)]
+        futures = [workers.submit(t) for t in tasks]
+        deadline = time.monotonic() + 60
+        while not events and time.monotonic() < deadline:
+            workers.completed(futures, timeout=0.1)
+        assert events, "no lifetime started"
+        running = events[0].key
+        prefix = f"lifetime-r4-{running}-"
+        where = [w for w, keys in workers.client.processing().items() if any(
+            str(k).startswith(prefix) for k in keys)]  # fmt: skip
+        assert len(where) == 1
+        os.kill(workers.worker_pids()[where[0]], signal.SIGKILL)
+        got = _collect(workers, futures)
+    finally:
+        workers.close()
+    assert [_same(a, b) for a, b in zip(got, _inline(tasks), strict=True)] == [True, True]
+    assert sum(1 for e in events if e.key == running and e.generation == 1) >= 2
