@@ -124,6 +124,18 @@ def count_onsets(touch: np.ndarray, before: np.ndarray) -> np.ndarray:
     return first.sum(axis=1, dtype=np.int64) + later.sum(axis=(1, 2), dtype=np.int64)
 
 
+def _keep_mujoco_log_off_disk() -> None:
+    """Stop MuJoCo appending its warnings to ``MUJOCO_LOG.TXT`` in the working directory.
+
+    An unstable candidate is data here (NaN fitness, counted by the learner); a run should not
+    leave log files in the user's directory. Warnings still reach stderr.
+    """
+    cfg = mujoco.MjLogConfig.get()
+    if cfg.logto_file:
+        cfg.logto_file = False
+        cfg.set()
+
+
 class _Lane:
     """A batch of k simulations with its bound state views and record buffers."""
 
@@ -171,6 +183,7 @@ class EpisodeRunner:
             raise ConfigError(f"n_threads must be an integer >= 1, got {n_threads!r}")
         self.body = body
         self.n_threads = n_threads
+        _keep_mujoco_log_off_disk()
         self.compiled: CompiledBody = build_model(body, self.settings.clearance_m)
         self.layout = BrainLayout(body.n_hinges, self.settings.joint_velocity_inputs)
         self.height_penalty = height_penalty(

@@ -173,7 +173,7 @@ def test_joint_velocity_inputs_variant_runs_and_matches_reference() -> None:
 
 
 def test_unstable_candidates_get_nan_fitness(tmp_path, monkeypatch) -> None:
-    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to MUJOCO_LOG.TXT here
+    monkeypatch.chdir(tmp_path)  # where MuJoCo would append its warnings to MUJOCO_LOG.TXT
     runner = EpisodeRunner(example("snake"), SHORT)
     # A servo this stiff at this time step makes MuJoCo report a bad acceleration. The batch
     # copies the model on the first evaluation, so the change only affects the active phase.
@@ -181,6 +181,7 @@ def test_unstable_candidates_get_nan_fitness(tmp_path, monkeypatch) -> None:
     runner.compiled.model.actuator_biasprm[:, 1] = -1e12
     batch = runner.evaluate(_params(runner, 2, scale=3.0, seed=10))
     assert batch.failed.all() and np.isnan(batch.displacement).all()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 def test_bad_arguments_are_rejected(snake: EpisodeRunner) -> None:
