@@ -86,6 +86,10 @@ class EvolutionSettings(_Section):
     tournament_size: int = Field(
         default=3, gt=0, description="contestants per selection tournament"
     )
+    nonviable: Literal["last", "zero"] = Field(
+        default="last",
+        description="non-viable bodies rank below every viable one (last) or by fitness 0 (zero)",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> EvolutionSettings:
@@ -293,7 +297,11 @@ def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentCo
 
 
 def config_from_json(data: dict[str, Any]) -> ExperimentConfig:
-    """Rebuild a config stored with an experiment (keys absent there take today's defaults)."""
+    """Rebuild a config stored with an experiment (keys absent there take today's defaults).
+
+    A key whose default would change what an older experiment means is written into the
+    stored configs by the migration that introduces it (``evolution.nonviable``: 0003).
+    """
     try:
         return ExperimentConfig.model_validate(data)
     except ValidationError as exc:

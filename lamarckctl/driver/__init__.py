@@ -7,7 +7,7 @@ a command asks for. Progress goes to a :class:`Progress` (the CLI draws it).
 
 from lamarckctl.driver.driver import HEARTBEAT_S, STALE_AFTER_S, Driver, RunOutcome, holder_is_gone
 from lamarckctl.driver.progress import NullProgress, Progress
-from lamarckctl.driver.run_loop import RunLoop, locomotion_value
+from lamarckctl.driver.run_loop import RunLoop, standing
 
 __all__ = [
     "HEARTBEAT_S",
@@ -18,5 +18,5 @@ __all__ = [
     "RunLoop",
     "RunOutcome",
     "holder_is_gone",
-    "locomotion_value",
+    "standing",
 ]

@@ -11,7 +11,6 @@ generation gives the same individuals).
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext
@@ -27,15 +26,16 @@ from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.errors import ConfigError, RunStateError
 from lamarckctl.evolve import (
-    Contestant,
+    Candidate,
     Key,
     Plan,
-    combined_fitness,
+    Standing,
+    SurvivorSettings,
+    close_generation,
+    contestant,
     inherit,
     initial_plans,
     make_offspring,
-    novelty_scores,
-    select_survivors,
 )
 from lamarckctl.learn.state import CmaState
 from lamarckctl.sim.settings import EpisodeSettings
@@ -52,20 +52,28 @@ from lamarckctl.store.records import (
 )
 from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask
 
-__all__ = ["RunLoop", "locomotion_value"]
+__all__ = ["RunLoop", "standing"]
 
 Critical = Callable[[], AbstractContextManager[None]]
 
 
-def locomotion_value(rec: IndividualRecord) -> float:
-    """The locomotion fitness selection uses: 0 for a non-viable body, -inf for a failure.
+def standing(rec: IndividualRecord) -> Standing:
+    """Where a stored individual stands in selection (SPEC §7): viable, non-viable or failed.
 
-    A failed lifetime has no fitness; ranking it below every real one means it can never
-    survive while a real one competes, and never becomes a parent or a donor.
+    A failed lifetime has no fitness; it ranks below every other individual, so it can never
+    survive while another competes, and never becomes a parent or a donor.
     """
     if rec.status is IndividualStatus.FAILED or rec.fitness is None:
-        return -math.inf
-    return float(rec.fitness)
+        return Standing.FAILED
+    if rec.status is IndividualStatus.NONVIABLE:
+        return Standing.NONVIABLE
+    return Standing.VIABLE
+
+
+def _candidate(rec: IndividualRecord) -> Candidate:
+    return Candidate(
+        Key(rec.generation, rec.slot), standing(rec), rec.fitness, tuple(rec.descriptors)
+    )
 
 
 class RunLoop:
@@ -94,6 +102,12 @@ class RunLoop:
         self.progress = progress or NullProgress()
         self._critical: Critical = critical or nullcontext
         self._episode = EpisodeSettings(**config.episode.model_dump())
+        self._selection = SurvivorSettings(
+            mu=config.evolution.mu,
+            novelty=run.novelty,
+            k=config.novelty.k,
+            nonviable=config.evolution.nonviable,
+        )
         self.generation = -1
         self.finished = False
         self._plans: dict[int, Plan] = {}
@@ -140,10 +154,16 @@ class RunLoop:
             members = self.store.population(self.run.id, g - 1)
             records = [self.store.get_individual(e.individual_id) for e in members]
             self._parents = {Key(r.generation, r.slot): r for r in records}
-            selection = self._selection_values(members, records)
+            # Tournaments rank P(g-1) by the scores it was selected with (SPEC §7).
             contestants = [
-                Contestant(Key(r.generation, r.slot), v)
-                for r, v in zip(records, selection, strict=True)
+                contestant(
+                    Key(r.generation, r.slot),
+                    standing(r),
+                    r.fitness,
+                    e.combined_fitness,
+                    self._selection,
+                )
+                for e, r in zip(members, records, strict=True)
             ]
             bodies = {Key(r.generation, r.slot): Body.from_json(r.genotype) for r in records}
             plans = make_offspring(
@@ -178,17 +198,6 @@ class RunLoop:
                 with self._critical():
                     self._commit(plan, None)
         self._maybe_close_generation()
-
-    def _selection_values(
-        self, members: list[PopulationEntry], records: list[IndividualRecord]
-    ) -> list[float]:
-        if not self.condition.novelty:
-            return [locomotion_value(r) for r in records]
-        out = []
-        for e, r in zip(members, records, strict=True):
-            loc = locomotion_value(r)
-            out.append(loc if math.isinf(loc) or e.combined_fitness is None else e.combined_fitness)
-        return out
 
     # -- tasks ---------------------------------------------------------------------------------
     @property
@@ -319,51 +328,42 @@ class RunLoop:
             self._start_generation(self.generation + 1)
 
     def _close_generation(self) -> None:
-        """Novelty for P(g-1) ∪ O(g) against the archive, survivors, one atomic commit (§7)."""
+        """Score P(g-1) ∪ O(g), select P(g) (:func:`close_generation`), commit it atomically."""
         g = self.generation
         offspring = self.store.individuals(self.run.id, generation=g)
         parents = list(self._parents.values())
         candidates = parents + offspring
-        archive_entries = self.store.archive(self.run.id)
-        rows = {e.individual_id: i for i, e in enumerate(archive_entries)}
-        vectors = [np.asarray(e.descriptors) for e in archive_entries]
-        for rec in offspring:
-            rows[rec.id] = len(vectors)
-            vectors.append(np.asarray(rec.descriptors))
-        archive = np.vstack(vectors)
-        novelty = novelty_scores(archive, [rows[c.id] for c in candidates], self.config.novelty.k)
-        loc = np.array([locomotion_value(c) for c in candidates])
-        combined = combined_fitness(loc, novelty)
-        selection = combined if self.condition.novelty else loc
-        by_key = {Key(c.generation, c.slot): i for i, c in enumerate(candidates)}
-        survivors = select_survivors(
+        ids = {Key(c.generation, c.slot): c.id for c in candidates}
+        taken = set(ids.values())
+        others = np.array(
             [
-                Contestant(Key(c.generation, c.slot), float(selection[i]))
-                for i, c in enumerate(candidates)
+                e.descriptors
+                for e in self.store.archive(self.run.id)
+                if e.individual_id not in taken
             ],
-            self.config.evolution.mu,
+            dtype=float,
         )
-        entries = []
-        for rank, s in enumerate(survivors):
-            i = by_key[s.key]
-            comb = (
-                float(combined[i])
-                if self.condition.novelty and math.isfinite(combined[i])
-                else None
+        outcome = close_generation(
+            [_candidate(r) for r in parents],
+            [_candidate(r) for r in offspring],
+            others,
+            self._selection,
+        )
+        entries = [
+            PopulationEntry(
+                individual_id=ids[s.key],
+                rank=rank,
+                novelty=s.novelty,
+                combined_fitness=s.combined,
             )
-            entries.append(
-                PopulationEntry(
-                    individual_id=candidates[i].id,
-                    rank=rank,
-                    novelty=float(novelty[i]),
-                    combined_fitness=comb,
-                )
-            )
+            for rank, s in enumerate(outcome.survivors)
+        ]
         self.store.commit_generation(self.run.id, g, entries, [r.id for r in offspring])
         if self.config.store.covariance != "all":
             self.store.prune_covariances(self.run.id, self.config.store.covariance)
-        fit = [locomotion_value(candidates[by_key[s.key]]) for s in survivors]
-        real = [f for f in fit if math.isfinite(f)]
+        by_key = {Key(c.generation, c.slot): c for c in candidates}
+        fit = [by_key[s.key].fitness for s in outcome.survivors]
+        real = [float(f) for f in fit if f is not None]
         self.progress.generation_done(
             self.run.id,
             g,

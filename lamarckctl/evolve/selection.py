@@ -1,9 +1,15 @@
 """Parent selection by tournament and (mu + lambda) survivor selection (SPEC §7).
 
-Both orderings use the same total order: higher selection fitness first, ties broken by the
-lower individual key — the individual's place in its run, (birth generation, slot). The key is
-derived from the seed alone, so selection never depends on scheduling, on the number of workers
-or on the order in which results reached the store.
+Both orderings use the same total order. First the individual's *standing*: viable bodies,
+then non-viable ones, then failed lifetimes (SPEC §1.2, §7 step 4). Within a standing, higher
+selection fitness first, ties broken by the lower individual key — the individual's place in its
+run, (birth generation, slot). The key is derived from the seed alone, so selection never
+depends on scheduling, on the number of workers or on the order in which results reached the
+store.
+
+Under the paper's literal rule (``evolution.nonviable = "zero"``) a non-viable body competes as
+a viable one with fitness 0; :func:`lamarckctl.evolve.generation.contestant` builds contestants
+under either rule, so this module only ever sorts.
 """
 
 from __future__ import annotations
@@ -11,11 +17,20 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Key", "Contestant", "rank_key", "tournament", "tournaments", "select_survivors"]
+__all__ = [
+    "Key",
+    "Standing",
+    "Contestant",
+    "rank_key",
+    "tournament",
+    "tournaments",
+    "select_survivors",
+]
 
 
 class Key(NamedTuple):
@@ -34,6 +49,18 @@ class Key(NamedTuple):
         return f"g{self.generation}s{self.slot}"
 
 
+class Standing(IntEnum):
+    """Where an individual stands before fitness is compared: lower values rank first.
+
+    ``VIABLE``: learned and evaluated; ``NONVIABLE``: too few hinges, never simulated (its
+    recorded fitness is 0); ``FAILED``: its lifetime broke and it has no fitness.
+    """
+
+    VIABLE = 0
+    NONVIABLE = 1
+    FAILED = 2
+
+
 @dataclass(frozen=True)
 class Contestant:
     """An individual as selection sees it.
@@ -42,19 +69,21 @@ class Contestant:
         key: its place in the run.
         fitness: its selection fitness: locomotion fitness, or locomotion × novelty when the
             run selects on novelty; ``-inf`` for an individual whose lifetime failed.
+        standing: the tier it is ranked in before fitness is compared.
     """
 
     key: Key
     fitness: float
+    standing: Standing = Standing.VIABLE
 
     def __post_init__(self) -> None:
         if math.isnan(self.fitness):
             raise ValueError(f"selection fitness of {self.key} is NaN; record it as failed")
 
 
-def rank_key(c: Contestant) -> tuple[float, Key]:
-    """Sort key of the selection order: best fitness first, then the lower key."""
-    return (-c.fitness, c.key)
+def rank_key(c: Contestant) -> tuple[int, float, Key]:
+    """Sort key of the selection order: standing, then best fitness, then the lower key."""
+    return (int(c.standing), -c.fitness, c.key)
 
 
 def tournament(

@@ -126,9 +126,14 @@ def test_ctrl_c_leaves_runs_interrupted_and_resume_finishes_them_identically(tmp
     assert snapshot(path) == reference
 
 
-def _locomotion(row) -> float:
-    status, fitness = row[4], row[10]
-    return -math.inf if status == "failed" else float.fromhex(fitness)
+def _selection_order(row) -> tuple[int, float]:
+    """SPEC §7 restated: viable by fitness (best first), then non-viable, then failed."""
+    status, fitness = row[3], row[10]
+    if status == "failed":
+        return (2, 0.0)
+    if status == "nonviable":
+        return (1, 0.0)
+    return (0, -float.fromhex(fitness))
 
 
 def test_generation_boundaries_hold_the_mu_best_with_novelty_recorded(reference):
@@ -150,7 +155,7 @@ def test_generation_boundaries_hold_the_mu_best_with_novelty_recorded(reference)
     for g in (1, 2):
         prev = [key for _, key, _, _ in plain_run["populations"][g - 1]]
         cands = prev + [k for k in inds if k[0] == g]
-        best = sorted(cands, key=lambda k: (-_locomotion(inds[k]), k))[:mu]
+        best = sorted(cands, key=lambda k: (*_selection_order(inds[k]), k))[:mu]
         assert [key for _, key, _, _ in plain_run["populations"][g]] == best
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import shutil
 import sqlite3
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lamarckctl.config import config_from_json, config_from_mapping
 from lamarckctl.errors import SchemaVersionError, StoreError
 from lamarckctl.store import (
     Store,
@@ -115,7 +117,17 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     assert current_revision(path).state == "current"
     assert check_store(path) == []
     after = _dump(path)
-    assert {t: after[t] for t in before} == before  # every old row, unchanged
+    # Every old row unchanged, but for the rule older stores ran under, now written out (0003).
+    configs = [json.loads(row[2]) for row in after["experiment"]]
+    assert [c["evolution"]["nonviable"] for c in configs] == ["zero"]
+    for c, old_row in zip(configs, before["experiment"], strict=True):
+        del c["evolution"]["nonviable"]
+        assert c == json.loads(old_row[2])
+    strip = {t: rows for t, rows in after.items() if t != "experiment"}
+    assert strip == {t: rows for t, rows in before.items() if t != "experiment"}
+    assert [r[:2] + r[3:] for r in after["experiment"]] == [
+        r[:2] + r[3:] for r in before["experiment"]
+    ]
     mod = _fixture_module()
     with Store.open(path, readonly=True) as st:
         run = st.get_run(1)
@@ -212,3 +224,16 @@ def test_a_corrupt_store_gets_a_one_line_error(tmp_path: Path) -> None:
     assert str(exc.value) == (
         f"{path} is corrupt (database disk image is malformed); restore it from a backup"
     )
+
+
+def test_an_experiment_stored_before_the_nonviable_rule_keeps_the_literal_rule(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / "store-0002.db", path)
+    upgrade_store(path)
+    with Store.open(path) as st:
+        old = config_from_json(st.get_experiment("fixture").config)
+        assert old.evolution.nonviable == "zero"  # it ran with 0 competing as a number
+        new = st.create_experiment("new", config_from_mapping({}, "test").to_dict())
+        assert config_from_json(new.config).evolution.nonviable == "last"
