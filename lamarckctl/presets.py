@@ -18,11 +18,13 @@ PRESETS: dict[str, dict[str, Any]] = {
     # The paper's scale: every key at the specification's default.
     "paper": {},
     # A real but small experiment: all four conditions of two seeds in a few minutes on 2 cores.
+    # 4 s episodes and 6 CMA-ES generations per lifetime: long enough for learned gaits to
+    # move the core forward, so fitness rises from generation 0 to the last (docs/config.md).
     "demo": {
         "body": {"init_per_depth": 2},
         "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 5},
-        "learning": {"budget": 40, "popsize": 8},
-        "episode": {"settle_steps": 250, "active_steps": 1500},
+        "learning": {"budget": 48, "popsize": 8},
+        "episode": {"settle_steps": 250, "active_steps": 2000},
     },
     # Seconds: for tests and trying the commands out.
     "test": {

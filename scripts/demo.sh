@@ -4,10 +4,13 @@
 #   scripts/demo.sh [DB]      (default DB: demo/lamarckctl.db; an old one is replaced)
 #
 # All four conditions (Darwinian/Lamarckian × with/without novelty), two seeds each, so that
-# Welch's test has two runs per group; then the runs table and the paper's four comparisons.
+# Welch's test has two runs per group; then the runs table, fitness at generation 0 against the
+# last generation per condition, the paper's four comparisons, its figures and the HTML report
+# (written next to the store).
 set -euo pipefail
 
 DB="${1:-demo/lamarckctl.db}"
+OUT="$(dirname "$DB")"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
 if [ ! -x "$LAMARCKCTL" ]; then
@@ -23,7 +26,15 @@ SECONDS=0
 echo
 "$LAMARCKCTL" --db "$DB" inspect runs
 echo
+echo "Locomotion fitness of the population, generation 0 against the last (mean over seeds):"
+"$LAMARCKCTL" --db "$DB" query "$(cat "$HERE/evolution.sql")"
+echo
 "$LAMARCKCTL" --db "$DB" stats welch
+"$LAMARCKCTL" --db "$DB" plot all -o "$OUT/figures" >/dev/null
+"$LAMARCKCTL" --db "$DB" report -o "$OUT/report" >/dev/null
 
 echo
-echo "demo finished in ${SECONDS} s; the store is $DB (try: lamarckctl --db $DB inspect best)"
+echo "demo finished in ${SECONDS} s"
+echo "  store:   $DB (try: lamarckctl --db $DB inspect best)"
+echo "  figures: $OUT/figures/"
+echo "  report:  $OUT/report/index.html"
