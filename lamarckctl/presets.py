@@ -26,6 +26,22 @@ PRESETS: dict[str, dict[str, Any]] = {
         "learning": {"budget": 48, "popsize": 8},
         "episode": {"settle_steps": 250, "active_steps": 2000},
     },
+    # The replication study (docs/replication.md): the paper's algorithm and CMA-ES population
+    # at a scale whose 20 runs (4 conditions × 5 seeds) take about 2 hours on 2 cores. Chosen
+    # from the pilot study: 5 s episodes, 6 CMA-ES generations of 20 per lifetime.
+    "replication": {
+        "body": {"init_per_depth": 4},
+        "evolution": {
+            "mu": 12,
+            "lambda": 12,
+            "n_mutation": 10,
+            "n_crossover": 2,
+            "generations": 12,
+        },
+        "learning": {"budget": 120, "popsize": 20},
+        "episode": {"settle_steps": 1000, "active_steps": 2500},
+        "store": {"covariance": "parents"},
+    },
     # Seconds: for tests and trying the commands out.
     "test": {
         "body": {"init_per_depth": 2},
@@ -39,6 +55,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 PRESET_HELP: dict[str, str] = {
     "paper": "the paper's scale (mu = lambda = 30, 50 generations, 1000 episodes of 17 500 steps)",
     "demo": "a small real experiment: minutes on 2 cores",
+    "replication": "the replication study: 4 conditions × 5 seeds in about 2 hours on 2 cores",
     "test": "seconds: tiny populations, budgets and episodes",
 }
 

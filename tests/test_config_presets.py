@@ -30,6 +30,9 @@ COUNT_KEYS = {
     ("episode", "settle_steps"),
     ("episode", "active_steps"),
 }
+#: Keys a preset may also set because they never change what a run computes: what the store
+#: keeps (a driver test checks every retention policy inherits the same states).
+NEUTRAL_KEYS = {("store", "covariance")}
 
 
 def test_the_defaults_are_the_specification():
@@ -57,7 +60,7 @@ def test_the_codecs_are_those_the_store_knows():
     assert set(allowed.__args__) == set(COV_CODECS)
 
 
-@pytest.mark.parametrize("name", ["demo", "test"])
+@pytest.mark.parametrize("name", ["demo", "replication", "test"])
 def test_presets_change_only_counts(name):
     paper, other = load_config(preset="paper").to_dict(), load_config(preset=name).to_dict()
     changed = {
@@ -66,8 +69,14 @@ def test_presets_change_only_counts(name):
         for key, value in values.items()
         if other[section][key] != value
     }
-    assert changed and changed <= COUNT_KEYS
+    assert changed and changed <= COUNT_KEYS | NEUTRAL_KEYS
+    assert changed & COUNT_KEYS
     assert PRESETS["paper"] == {}
+
+
+def test_the_selection_rule_defaults_to_viable_first():
+    for name in PRESETS:
+        assert load_config(preset=name).evolution.nonviable == "last"
 
 
 def test_episode_keys_match_the_simulators_settings():
@@ -79,7 +88,7 @@ def test_episode_keys_match_the_simulators_settings():
     assert EpisodeSettings(**ExperimentConfig().episode.model_dump()) == EpisodeSettings()
 
 
-@pytest.mark.parametrize("name", ["paper", "demo", "test"])
+@pytest.mark.parametrize("name", list(PRESETS))
 def test_toml_and_json_round_trip(name, tmp_path):
     cfg = load_config(preset=name)
     text = config_to_toml(cfg, header="a header\nof two lines")

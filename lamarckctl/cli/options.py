@@ -33,7 +33,10 @@ JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
 PRESET = typer.Option(
     None,
     "--preset",
-    help="Config preset: paper (the paper's scale), demo (minutes on 2 cores) or test (seconds).",
+    help=(
+        "Config preset: paper (the paper's scale), demo (minutes on 2 cores), replication "
+        "(the replication study, about 2 hours on 2 cores) or test (seconds)."
+    ),
     show_default=False,
 )
 CONFIG = typer.Option(

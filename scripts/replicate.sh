@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The replication campaign (docs/replication.md): all four conditions × SEEDS seeds at the
+# `replication` preset, then its results as small files for the repository.
+#
+#   scripts/replicate.sh [DB] [SEEDS] [OUT]
+#
+#   DB     the store (default: replication/lamarckctl.db); kept between calls
+#   SEEDS  a seed range (default: 1-5)
+#   OUT    where the results go (default: docs/replication)
+#
+# Rerunning the script continues the campaign where it stopped: `run` continues interrupted
+# runs of the same seeds and skips finished ones, so a killed campaign loses only the lifetimes
+# in flight. When every run is done it writes OUT/runs.csv (one row per run), OUT/summary.json
+# (`stats summary --json` with the paired tests), OUT/costs.json and the paper's figures.
+set -euo pipefail
+
+DB="${1:-replication/lamarckctl.db}"
+SEEDS="${2:-1-5}"
+OUT="${3:-docs/replication}"
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
+if [ ! -x "$LAMARCKCTL" ]; then
+    LAMARCKCTL="lamarckctl"
+fi
+L() { "$LAMARCKCTL" --db "$DB" "$@"; }
+
+mkdir -p "$(dirname "$DB")" "$OUT"
+if [ ! -e "$DB" ]; then
+    L init --preset replication --name replication
+fi
+SECONDS=0
+L run --conditions all --seeds "$SEEDS" --preset replication --experiment replication
+echo "campaign: this call ran ${SECONDS} s" >&2
+
+L query --csv "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+L stats summary --experiment replication --json > "$OUT/summary.json"
+L query --json "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
+L plot all --experiment replication -o "$OUT" >/dev/null
+echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2
