@@ -28,17 +28,19 @@ PRESETS: dict[str, dict[str, Any]] = {
     },
     # The replication study (docs/replication.md): the paper's algorithm and CMA-ES population
     # at a scale whose 20 runs (4 conditions × 5 seeds) take about 2 hours on 2 cores. Chosen
-    # from the pilot study: 5 s episodes, 6 CMA-ES generations of 20 per lifetime.
+    # by the pilot study: with 20 CMA-ES generations of 20 per lifetime, the final mean (what a
+    # Lamarckian child inherits) scores close to the best controller; with fewer it scores
+    # below 0 in most lifetimes, so Lamarckian children would inherit noise.
     "replication": {
-        "body": {"init_per_depth": 4},
+        "body": {"init_per_depth": 3},
         "evolution": {
-            "mu": 12,
-            "lambda": 12,
-            "n_mutation": 10,
+            "mu": 9,
+            "lambda": 9,
+            "n_mutation": 7,
             "n_crossover": 2,
-            "generations": 12,
+            "generations": 5,
         },
-        "learning": {"budget": 120, "popsize": 20},
+        "learning": {"budget": 400, "popsize": 20},
         "episode": {"settle_steps": 1000, "active_steps": 2500},
         "store": {"covariance": "parents"},
     },
