@@ -1,9 +1,10 @@
 """One SQL statement run read-only, for ``lamarckctl query`` and ``Store.query``.
 
-On SQLite three locks are in place: the file is opened ``mode=ro`` by a read-only store; the
-connection runs with ``PRAGMA query_only``; and an authorizer admits only reads (SELECT, reading
-columns, functions, recursive CTEs and introspection pragmas) while the statement is prepared, so
-a write is refused before anything runs, with a message that says why. Parameters are bound by
+On SQLite three locks are in place: a read-only store opens the file ``mode=ro`` (a store at
+rest also ``immutable``: see :mod:`lamarckctl.store.schema`); the connection runs with ``PRAGMA
+query_only``; and an authorizer admits only reads (SELECT, reading columns, functions, recursive
+CTEs and introspection pragmas) while the statement is prepared, so a write is refused before
+anything runs, with a message that says why. Parameters are bound by
 the driver (``:name`` placeholders), never formatted into the SQL.
 """
 

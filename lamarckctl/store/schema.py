@@ -6,6 +6,15 @@ is never created by accident (``mode=rw``), and every connection gets the same p
 foreign keys on, a busy timeout. Transactions are begun explicitly (``BEGIN IMMEDIATE`` for
 writes) because Python's sqlite3 module would otherwise start them lazily, after the reads.
 
+Read-only opens never leave a file behind and work where nothing may be written (a read-only
+mount, a published directory). A store in WAL mode with no ``-wal`` file next to it is at rest:
+no writer has it open and the file holds every commit. SQLite would still create ``-wal`` and
+``-shm`` files to read it (and fail where it cannot), so such a store is read as ``immutable``.
+A ``-wal`` file means a driver is writing (or was killed while it was): the store is then read
+through the log with SQLite's locks (``mode=ro``), which sees every commit. Should a driver start
+while a store at rest is being read, the next read transaction notices its ``-wal`` and stops
+with a message rather than read a file that is changing under it.
+
 Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` (the top-level
 ``migrations/`` directory of the source tree); they run programmatically, no ``alembic.ini``.
 """
@@ -42,6 +51,8 @@ __all__ = [
     "check_revision",
     "describe_error",
     "raw_sqlite",
+    "read_at_rest",
+    "wal_path",
 ]
 
 VERSION_TABLE = "lamarckctl_alembic_version"
@@ -89,6 +100,7 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
     """An engine for ``target``; for SQLite files, ``create`` allows making a new file."""
     if not target.is_sqlite:
         return create_engine(target.url or "", future=True)
+    immutable: Path | None = None  # the file read as immutable (a store at rest, read-only)
     if target.memory:
 
         def connect() -> sqlite3.Connection:
@@ -100,6 +112,9 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         assert target.path is not None
         mode = "ro" if readonly else ("rwc" if create else "rw")
         uri = f"file:{quote(str(target.path.resolve()))}?mode={mode}"
+        if readonly and read_at_rest(target.path):
+            uri += "&immutable=1"
+            immutable = target.path
 
         def connect() -> sqlite3.Connection:
             return sqlite3.connect(
@@ -109,6 +124,7 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         engine = create_engine("sqlite://", creator=connect, poolclass=QueuePool)
     wal = target.path is not None and not readonly
     query_only = target.path is not None and readonly
+    label = target.label
 
     @event.listens_for(engine, "connect")
     def _pragmas(dbapi_con: sqlite3.Connection, _record: Any) -> None:
@@ -125,9 +141,35 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         # Writers take the write lock up front, so a read-then-write transaction never fails
         # half-way with SQLITE_BUSY when another process wrote in between.
         write = conn.get_execution_options().get("lamarckctl_write", False)
+        if immutable is not None and wal_path(immutable).exists():
+            raise StoreError(
+                f"a driver started writing to {label} while it was being read; "
+                "run the command again"
+            )
         conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
 
     return engine
+
+
+def wal_path(path: Path) -> Path:
+    """The write-ahead log SQLite keeps next to a store file while it is open."""
+    return path.with_name(path.name + "-wal")
+
+
+def read_at_rest(path: Path) -> bool:
+    """Whether a read-only open of ``path`` reads the file as immutable (see the module doc).
+
+    True for a SQLite file in WAL mode (header bytes 18 and 19 are 2) with no ``-wal`` file and
+    no rollback journal beside it: nothing has it open for writing, and every commit is in it.
+    """
+    if wal_path(path).exists() or path.with_name(path.name + "-journal").exists():
+        return False
+    try:
+        with path.open("rb") as f:
+            header = f.read(20)
+    except OSError:
+        return False  # SQLite's own open says what is wrong
+    return header[:16] == b"SQLite format 3\x00" and header[18:20] == b"\x02\x02"
 
 
 def raw_sqlite(conn: Connection) -> sqlite3.Connection:
@@ -235,6 +277,13 @@ def describe_error(exc: BaseException, label: str) -> StoreError:
         return StoreError(f"{label} is not a lamarckctl store (not a SQLite database)")
     if "malformed" in low or "corrupt" in low:
         return StoreError(f"{label} is corrupt ({msg}); restore it from a backup")
+    if "unable to open" in low and wal_path(Path(label)).exists():
+        return StoreError(
+            f"cannot read {label}: a driver is writing it, or was killed while it was, and its "
+            f"write-ahead log {wal_path(Path(label)).name} cannot be read here (no -shm file "
+            "beside it, and its directory is read-only); copy the store with its -wal file "
+            "to a writable place and read it there"
+        )
     if "unable to open" in low:
         return StoreError(f"cannot open {label} ({msg}); check the path and its permissions")
     if isinstance(exc, IntegrityError) or "constraint failed" in low:

@@ -1,0 +1,51 @@
+"""Fixtures shared by every test directory."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import subprocess
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+
+
+def _writable(directory: Path) -> bool:
+    probe = directory / ".write-probe"
+    try:
+        probe.write_bytes(b"")
+    except OSError:
+        return False
+    probe.unlink()
+    return True
+
+
+@pytest.fixture
+def read_only() -> Iterator[Callable[[Path], bool]]:
+    """Make a directory and its files read-only until the test ends.
+
+    Permission bits do not stop root, so as root the files and the directory are also made
+    immutable (``chattr +i``) where the file system allows it. Returns whether writing there
+    now really fails; where it does not (root without ``chattr``), a test can still check that
+    nothing was written.
+    """
+    locked: list[Path] = []
+    chattr = shutil.which("chattr") if os.geteuid() == 0 else None
+
+    def lock(directory: Path) -> bool:
+        paths = [*sorted(directory.iterdir()), directory]
+        for p in paths:
+            p.chmod(0o555 if p.is_dir() else 0o444)
+            locked.append(p)
+        if chattr is not None:
+            subprocess.run([chattr, "+i", *map(str, paths)], capture_output=True, check=False)
+        return not _writable(directory)
+
+    yield lock
+    if chattr is not None and locked:
+        subprocess.run([chattr, "-i", *map(str, locked)], capture_output=True, check=False)
+    for p in reversed(locked):
+        with contextlib.suppress(OSError):
+            p.chmod(0o755 if p.is_dir() else 0o644)

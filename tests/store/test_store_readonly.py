@@ -1,0 +1,82 @@
+"""Read-only opens of a store file: nothing left behind, the live log honoured, a late writer seen.
+
+Being root lets a process write a file whatever its permission bits, so "SQLite created nothing"
+is checked directly (the directory listing, the bytes and the mtime) rather than by permissions.
+The CLI test ``tests/cli/test_cli_readonly.py`` runs every read command on a copy whose file and
+directory are really read-only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import pytest
+
+from lamarckctl.errors import StoreError
+from lamarckctl.store import Store
+from lamarckctl.store.schema import read_at_rest, wal_path
+
+
+def _state(directory: Path) -> dict[str, tuple[str, int]]:
+    """Every file of ``directory``: its digest and mtime (ns)."""
+    return {
+        p.name: (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
+        for p in sorted(directory.iterdir())
+    }
+
+
+@pytest.fixture
+def at_rest(tmp_path: Path) -> Path:
+    """A store with one experiment, closed (in WAL mode, without a -wal file)."""
+    path = tmp_path / "store.db"
+    with Store.open(path, create=True) as st:
+        st.create_experiment("one", {"evolution": {"generations": 1}})
+    assert not wal_path(path).exists()
+    return path
+
+
+def test_reading_a_store_at_rest_creates_no_file_and_changes_no_byte(at_rest: Path):
+    before = _state(at_rest.parent)
+    assert read_at_rest(at_rest)
+    with Store.open(at_rest, readonly=True) as st:
+        assert [e.name for e in st.list_experiments()] == ["one"]
+        assert st.query("SELECT COUNT(*) AS n FROM run").rows == ((0,),)
+        assert _state(at_rest.parent) == before  # no -wal, no -shm while it is open
+    assert _state(at_rest.parent) == before
+
+
+def test_a_store_being_written_is_read_through_its_log(at_rest: Path):
+    with Store.open(at_rest) as writer:
+        # Keep the log: this commit stays in the -wal file, not in the store file yet.
+        writer.query("SELECT 1")
+        writer.create_experiment("two", {"evolution": {"generations": 1}})
+        assert wal_path(at_rest).exists()
+        assert not read_at_rest(at_rest)
+        with Store.open(at_rest, readonly=True) as reader:
+            assert [e.name for e in reader.list_experiments()] == ["one", "two"]
+
+
+def test_a_driver_starting_during_a_read_at_rest_stops_the_reader(at_rest: Path):
+    with Store.open(at_rest, readonly=True) as reader:
+        assert len(reader.list_experiments()) == 1
+        with Store.open(at_rest) as writer:
+            writer.create_experiment("two", {"evolution": {"generations": 1}})
+            with pytest.raises(StoreError, match="started writing to .* while it was being read"):
+                reader.list_experiments()
+
+
+def test_a_log_without_its_index_on_a_read_only_directory_is_explained(
+    at_rest: Path, tmp_path: Path, read_only
+):
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    with Store.open(at_rest) as writer:
+        writer.create_experiment("two", {"evolution": {"generations": 1}})
+        # A store copied while a driver writes it: the file and its log, not the log's index.
+        for name in (at_rest.name, wal_path(at_rest).name):
+            (copy / name).write_bytes((at_rest.parent / name).read_bytes())
+    if not read_only(copy):
+        pytest.skip("cannot make a directory read-only here (root without chattr)")
+    with pytest.raises(StoreError, match="write-ahead log store.db-wal cannot be read here"):
+        Store.open(copy / at_rest.name, readonly=True)
