@@ -3,12 +3,13 @@
 Every command group lives in its own module of :mod:`lamarckctl.cli` and is registered here.
 Heavy imports (mujoco, matplotlib, the store) happen inside the commands so ``--help`` is fast.
 A :class:`~lamarckctl.errors.LamarckError` raised by any command becomes one line on stderr and
-its exit code; Ctrl-C exits 130.
+its exit code; Ctrl-C exits 130 (a driver stopped by SIGTERM, 143).
 """
 
 from __future__ import annotations
 
 import os
+import signal
 from pathlib import Path
 from typing import Any
 
@@ -34,11 +35,12 @@ class LamarckGroup(TyperGroup):
 
             err.print(f"error: {exc}", markup=False)
             raise typer.Exit(exc.exit_code) from None
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             from lamarckctl.cli.console import err
 
             err.print("interrupted", markup=False)
-            raise typer.Exit(130) from None
+            # A driver stopped by SIGTERM says so (Stopped.signum); a bare Ctrl-C is SIGINT.
+            raise typer.Exit(128 + int(getattr(exc, "signum", signal.SIGINT))) from None
 
 
 app = typer.Typer(

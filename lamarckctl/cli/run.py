@@ -2,8 +2,10 @@
 
 ``run`` names runs by condition and seed (creating the store, the experiment and the runs it
 needs); ``resume`` picks up runs that stopped. Both share the workers across every run they
-drive, show progress on stderr and print a summary of the runs on stdout. Ctrl-C stops cleanly
-(exit 130): what was committed stays, and ``resume`` continues.
+drive, show progress on stderr and print a summary of the runs on stdout. Ctrl-C (exit 130) and
+SIGTERM (exit 143: a batch job's time limit, ``scancel``, ``timeout``) stop cleanly: what was
+committed stays, the runs are ``interrupted``, and ``resume`` continues. A second signal stops at
+once.
 """
 
 from __future__ import annotations
@@ -136,6 +138,7 @@ def _drive(
     from lamarckctl.cli.runview import RunInfo, RunView
     from lamarckctl.config import config_from_json
     from lamarckctl.driver import Driver
+    from lamarckctl.driver.interrupts import Interrupts, Stopped
     from lamarckctl.workers import make_workers
 
     configs: dict[int, ExperimentConfig] = {}
@@ -158,26 +161,32 @@ def _drive(
     view = RunView(err, infos)
     chosen_backend = backend or config.workers.backend
     n = workers or config.workers.n_workers
-    interrupted = False
-    with view:
-        pool = make_workers(chosen_backend, n, on_progress=view.lifetime_progress, cluster=cluster)
+    stopped: Stopped | None = None
+    # Stop signals are handled from before the workers start until they are closed, so a
+    # SIGTERM at any point stops cleanly and a second one at any point stops at once.
+    with Interrupts() as signals, view:
         try:
-            outcomes = Driver(store, pool, view).run([r.id for r in runs])
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            # Once the driver has returned, nothing in flight is wanted any more: do not wait
-            # for running lifetimes (after Ctrl-C they may have minutes to go).
-            pool.close(cancel=True)
+            pool = make_workers(
+                chosen_backend, n, on_progress=view.lifetime_progress, cluster=cluster
+            )
+            try:
+                outcomes = Driver(store, pool, view, interrupts=signals).run([r.id for r in runs])
+            finally:
+                # Once the driver has returned, nothing in flight is wanted any more: do not
+                # wait for running lifetimes (after a stop they may have minutes to go).
+                pool.close(cancel=True)
+        except KeyboardInterrupt as exc:
+            stopped = exc if isinstance(exc, Stopped) else Stopped()
     rows = _summary_rows(store, runs)
     _print_summary(rows, as_json)
-    if interrupted:
+    if stopped is not None:
         left = [str(r["run"]) for r in rows if r["status"] == "interrupted"]
         err.print(
-            f"interrupted: run(s) {', '.join(left) or '-'} can continue with `lamarckctl resume`",
+            f"interrupted by {stopped}: run(s) {', '.join(left) or '-'} can continue with "
+            "`lamarckctl resume`",
             markup=False,
         )
-        raise typer.Exit(130)
+        raise typer.Exit(128 + stopped.signum)
     failed = [o for o in outcomes if o.status == "failed"]
     if failed:
         for o in failed:

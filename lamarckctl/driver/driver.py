@@ -4,8 +4,9 @@ The driver is the only code that talks to both the store and the workers (STYLE)
 every run it drives (a second driver on the same run is refused), keeps the workers busy with
 lifetimes from all its runs — a run waiting at its generation boundary does not idle the
 workers while other runs have work — commits each result as it arrives, and sends a heartbeat.
-Ctrl-C stops it cleanly: lifetimes in flight are lost, everything committed stays, and every run
-it held is left ``interrupted`` for ``lamarckctl resume``.
+Ctrl-C or SIGTERM stops it cleanly: lifetimes in flight are lost, everything committed stays, and
+every run it held is left ``interrupted`` for ``lamarckctl resume`` (a second signal stops it at
+once; see :mod:`lamarckctl.driver.interrupts`).
 """
 
 from __future__ import annotations
@@ -15,12 +16,13 @@ import socket
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from functools import partial
 from typing import TypeVar
 
 from lamarckctl.config import ExperimentConfig, config_from_json
-from lamarckctl.driver.interrupts import Interrupts
+from lamarckctl.driver.interrupts import Interrupts, Stopped, signal_name
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.driver.run_loop import RunLoop
 from lamarckctl.errors import LamarckError, RunStateError
@@ -83,6 +85,8 @@ class Driver:
         workers: where lifetimes run.
         progress: receives progress events (the CLI draws them).
         clock: a monotonic clock in seconds (heartbeat timing).
+        interrupts: stop signals already being handled by the caller (who installed them
+            around starting and closing the workers too); None = installed for :meth:`run`.
     """
 
     def __init__(
@@ -91,11 +95,13 @@ class Driver:
         workers: Workers,
         progress: Progress | None = None,
         clock: Callable[[], float] = time.monotonic,
+        interrupts: Interrupts | None = None,
     ) -> None:
         self.store = store
         self.workers = workers
         self.progress = progress or NullProgress()
         self._clock = clock
+        self._interrupts = interrupts
         self._host = socket.gethostname()
         self._pid = os.getpid()
 
@@ -120,13 +126,17 @@ class Driver:
             One outcome per run, in the order given.
 
         Raises:
-            KeyboardInterrupt: Ctrl-C; every held run was released as ``interrupted``.
+            KeyboardInterrupt: Ctrl-C or SIGTERM (:class:`~lamarckctl.driver.interrupts.Stopped`,
+                with the signal); every held run was released as ``interrupted``.
             LamarckError: the workers broke down; held runs were released as ``interrupted``.
         """
         outcomes: dict[int, RunOutcome] = {}
         configs: dict[int, ExperimentConfig] = {}
         loops: list[RunLoop] = []
-        with Interrupts() as intr:
+        signals: AbstractContextManager[Interrupts] = (
+            Interrupts() if self._interrupts is None else nullcontext(self._interrupts)
+        )
+        with signals as intr:
             try:
                 for run_id in run_ids:
                     try:
@@ -145,7 +155,7 @@ class Driver:
                     self._guarded(loop, loop.begin, outcomes)
                 self._drive(loops, outcomes)
             except BaseException as exc:
-                reason = "stopped by Ctrl-C" if isinstance(exc, KeyboardInterrupt) else str(exc)
+                reason = _reason(exc)
                 for loop in loops:
                     if loop.run_id not in outcomes:
                         outcomes[loop.run_id] = self._release(loop, "interrupted", reason)
@@ -226,3 +236,12 @@ class Driver:
                 for lp in loops:
                     if lp.run_id not in outcomes:
                         self._guarded(lp, partial(self.store.heartbeat, lp.run_id), outcomes)
+
+
+def _reason(exc: BaseException) -> str:
+    """Why the driver stopped, as a released run's message says it."""
+    if isinstance(exc, Stopped):
+        return f"stopped by {signal_name(exc.signum)}"
+    if isinstance(exc, KeyboardInterrupt):
+        return "stopped by Ctrl-C"
+    return str(exc)

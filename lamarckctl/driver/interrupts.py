@@ -1,13 +1,22 @@
-"""Ctrl-C that never lands inside a store commit.
+"""Ctrl-C and SIGTERM that never land inside a store commit; a second one stops at once.
 
-While the driver is in a critical section (writing to the store), SIGINT only sets a flag; the
-:class:`KeyboardInterrupt` is raised when the section ends. Elsewhere it is raised at once, so a
-driver waiting on its workers stops immediately. SQLite would roll back a half-done transaction
-anyway; deferring keeps the driver's own bookkeeping in step with what was committed.
+SIGTERM is what batch schedulers (SLURM's time limit, ``scancel``), ``timeout`` and ``kill``
+send; it is treated exactly like Ctrl-C (SIGINT). While the driver is in a critical section
+(writing to the store), the first signal only sets a flag; :class:`Stopped` (a
+:class:`KeyboardInterrupt`) is raised when the section ends. Elsewhere it is raised at once, so a
+driver waiting on its workers stops immediately and leaves its runs ``interrupted``. SQLite would
+roll back a half-done transaction anyway; deferring keeps the driver's own bookkeeping in step
+with what was committed.
+
+A second signal means "now": the handler is reset to the system's default and the signal sent
+again, so the process ends by that signal on the spot (a shell sees 130 or 143). Its runs then
+stay ``running`` with a dead driver, which ``resume`` takes over like a killed one; its workers
+end with it (see :mod:`lamarckctl.workers.process`).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 from collections.abc import Iterator
@@ -15,41 +24,77 @@ from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
-__all__ = ["Interrupts"]
+__all__ = ["Interrupts", "Stopped", "SIGNALS", "signal_name"]
+
+#: The signals that stop the driver gracefully.
+SIGNALS: tuple[signal.Signals, ...] = (signal.SIGINT, signal.SIGTERM)
+
+
+def signal_name(signum: int) -> str:
+    """How messages name a stop signal: ``Ctrl-C`` for SIGINT, else ``SIGTERM`` and so on."""
+    return "Ctrl-C" if signum == signal.SIGINT else signal.Signals(signum).name
+
+
+class Stopped(KeyboardInterrupt):
+    """The driver was asked to stop by a signal.
+
+    Attributes:
+        signum: the signal (SIGINT or SIGTERM); a command exits with ``128 + signum``.
+    """
+
+    def __init__(self, signum: int = signal.SIGINT) -> None:
+        super().__init__(signal_name(signum))
+        self.signum = int(signum)
 
 
 class Interrupts:
-    """Installs a SIGINT handler for the duration of a ``with`` block (main thread only)."""
+    """Installs SIGINT and SIGTERM handlers for the duration of a ``with`` block.
+
+    Only in the main thread (Python runs signal handlers there); elsewhere the block installs
+    nothing and a signal keeps its usual effect.
+
+    Attributes:
+        signum: the first stop signal received, or None.
+    """
 
     def __init__(self) -> None:
-        self.requested = False
+        self.signum: int | None = None
         self._depth = 0
-        self._previous: Any = None
-        self._installed = False
+        self._previous: dict[int, Any] = {}
+
+    @property
+    def requested(self) -> bool:
+        """Whether a stop signal has arrived."""
+        return self.signum is not None
 
     def __enter__(self) -> Interrupts:
         if threading.current_thread() is threading.main_thread():
-            self._previous = signal.signal(signal.SIGINT, self._handle)
-            self._installed = True
+            for sig in SIGNALS:
+                self._previous[sig] = signal.signal(sig, self._handle)
         return self
 
     def __exit__(self, *_: object) -> None:
-        if self._installed:
-            signal.signal(signal.SIGINT, self._previous)
-            self._installed = False
+        for sig, previous in self._previous.items():
+            signal.signal(sig, previous)
+        self._previous = {}
 
-    def _handle(self, _signum: int, _frame: FrameType | None) -> None:
-        self.requested = True
+    def _handle(self, signum: int, _frame: FrameType | None) -> None:
+        if self.signum is not None:
+            # The second signal: stop now, by the signal itself (no cleanup, no commit).
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        self.signum = signum
         if self._depth == 0:
-            raise KeyboardInterrupt
+            raise Stopped(signum)
 
     @contextmanager
     def critical(self) -> Iterator[None]:
-        """A section Ctrl-C must not interrupt; a pending Ctrl-C is raised when it ends."""
+        """A section a stop signal must not interrupt; a pending one is raised when it ends."""
         self._depth += 1
         try:
             yield
         finally:
             self._depth -= 1
-        if self._depth == 0 and self.requested:
-            raise KeyboardInterrupt
+        if self._depth == 0 and self.signum is not None:
+            raise Stopped(self.signum)

@@ -16,7 +16,7 @@ from sqlalchemy.orm import Session
 from lamarckctl.errors import RunStateError, StoreError
 from lamarckctl.store.models import Run
 from lamarckctl.store.records import RunStatus
-from lamarckctl.store.schema import Target, guarded
+from lamarckctl.store.schema import Target, check_read, guarded
 
 __all__ = ["Clock", "StoreBase", "to_db_time", "from_db_time", "utc_now"]
 
@@ -83,6 +83,7 @@ class StoreBase:
         """A session in one read transaction (a consistent snapshot)."""
         with guarded(self.label), self._engine.connect() as conn, Session(bind=conn) as session:
             yield session
+            check_read(conn, self.label)
 
     @contextmanager
     def _write(self) -> Iterator[Session]:

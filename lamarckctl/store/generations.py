@@ -26,7 +26,7 @@ from lamarckctl.store.records import (
     PopulationEntry,
     QueryResult,
 )
-from lamarckctl.store.schema import guarded, raw_sqlite
+from lamarckctl.store.schema import check_read, guarded, raw_sqlite
 
 __all__ = ["GenerationsMixin"]
 
@@ -243,9 +243,11 @@ class GenerationsMixin(StoreBase):
         if not self._target.is_sqlite:
             return self._query_generic(sql, params)
         with guarded(self.label), self._engine.connect() as conn:
-            return run_sqlite_query(
+            result = run_sqlite_query(
                 raw_sqlite(conn), sql, params, readonly_connection=self._readonly
             )
+            check_read(conn, self.label)
+            return result
 
     def _query_generic(
         self, sql: str, params: Mapping[str, Any] | Sequence[Any] | None

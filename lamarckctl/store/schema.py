@@ -11,9 +11,11 @@ mount, a published directory). A store in WAL mode with no ``-wal`` file next to
 no writer has it open and the file holds every commit. SQLite would still create ``-wal`` and
 ``-shm`` files to read it (and fail where it cannot), so such a store is read as ``immutable``.
 A ``-wal`` file means a driver is writing (or was killed while it was): the store is then read
-through the log with SQLite's locks (``mode=ro``), which sees every commit. Should a driver start
-while a store at rest is being read, the next read transaction notices its ``-wal`` and stops
-with a message rather than read a file that is changing under it.
+through the log with SQLite's locks (``mode=ro``), which sees every commit. The choice is made
+for every connection, and a read-only store makes one per read, so a reader that stays open (a
+polling ``inspect runs``) follows a driver that starts or stops. An immutable read takes no
+lock: should a driver start and fold its log into the file during that one read, the read is
+refused (:func:`check_read`) rather than trusted.
 
 Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` (the top-level
 ``migrations/`` directory of the source tree); they run programmatically, no ``alembic.ini``.
@@ -34,7 +36,7 @@ from alembic.config import Config
 from alembic.script import ScriptDirectory
 from sqlalchemy import Connection, Engine, create_engine, event, inspect, make_url, text
 from sqlalchemy.exc import IntegrityError, StatementError
-from sqlalchemy.pool import QueuePool, StaticPool
+from sqlalchemy.pool import NullPool, QueuePool, StaticPool
 
 from lamarckctl.errors import SchemaVersionError, StoreError
 
@@ -51,6 +53,7 @@ __all__ = [
     "check_revision",
     "describe_error",
     "raw_sqlite",
+    "check_read",
     "read_at_rest",
     "wal_path",
 ]
@@ -96,11 +99,28 @@ def resolve(url_or_path: str | Path) -> Target:
     return Target(path=Path(s))
 
 
+class _ReadConnection(sqlite3.Connection):
+    """A read-only connection; one made while its store was at rest reads the file as immutable.
+
+    Attributes:
+        path: the store file.
+        stamp: the file's (mtime ns, size) when an immutable connection was made; None for one
+            that reads through the write-ahead log.
+    """
+
+    path: Path
+    stamp: tuple[int, int] | None = None
+
+
+def _stamp(path: Path) -> tuple[int, int]:
+    st = path.stat()
+    return (st.st_mtime_ns, st.st_size)
+
+
 def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engine:
     """An engine for ``target``; for SQLite files, ``create`` allows making a new file."""
     if not target.is_sqlite:
         return create_engine(target.url or "", future=True)
-    immutable: Path | None = None  # the file read as immutable (a store at rest, read-only)
     if target.memory:
 
         def connect() -> sqlite3.Connection:
@@ -108,13 +128,34 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
 
         # One connection for the engine's life: an in-memory database dies with its connection.
         engine = create_engine("sqlite://", creator=connect, poolclass=StaticPool)
+    elif readonly:
+        assert target.path is not None
+        path = target.path
+        uri = f"file:{quote(str(path.resolve()))}?mode=ro"
+
+        def connect() -> sqlite3.Connection:
+            # Decided per connection: a driver may start (or stop) writing while a reader
+            # such as a polling `inspect runs` keeps the store open.
+            stamp = _stamp(path) if path.exists() else None
+            at_rest = stamp is not None and read_at_rest(path)
+            con = sqlite3.connect(
+                uri + ("&immutable=1" if at_rest else ""),
+                uri=True,
+                timeout=BUSY_TIMEOUT_S,
+                check_same_thread=False,
+                isolation_level=None,
+                factory=_ReadConnection,
+            )
+            assert isinstance(con, _ReadConnection)
+            con.path, con.stamp = path, (stamp if at_rest else None)
+            return con
+
+        # A fresh connection for every read, so each one decides how to read (cheap in SQLite).
+        engine = create_engine("sqlite://", creator=connect, poolclass=NullPool)
     else:
         assert target.path is not None
-        mode = "ro" if readonly else ("rwc" if create else "rw")
+        mode = "rwc" if create else "rw"
         uri = f"file:{quote(str(target.path.resolve()))}?mode={mode}"
-        if readonly and read_at_rest(target.path):
-            uri += "&immutable=1"
-            immutable = target.path
 
         def connect() -> sqlite3.Connection:
             return sqlite3.connect(
@@ -124,7 +165,6 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         engine = create_engine("sqlite://", creator=connect, poolclass=QueuePool)
     wal = target.path is not None and not readonly
     query_only = target.path is not None and readonly
-    label = target.label
 
     @event.listens_for(engine, "connect")
     def _pragmas(dbapi_con: sqlite3.Connection, _record: Any) -> None:
@@ -141,14 +181,32 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         # Writers take the write lock up front, so a read-then-write transaction never fails
         # half-way with SQLITE_BUSY when another process wrote in between.
         write = conn.get_execution_options().get("lamarckctl_write", False)
-        if immutable is not None and wal_path(immutable).exists():
-            raise StoreError(
-                f"a driver started writing to {label} while it was being read; "
-                "run the command again"
-            )
         conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
 
     return engine
+
+
+def check_read(conn: Connection, label: str) -> None:
+    """Refuse what a read found if its store changed under it (call when the read is done).
+
+    A connection that read a store at rest as immutable took no lock; should a driver have
+    started writing meanwhile and folded its log into the file, the rows read may be torn.
+
+    Raises:
+        StoreError: the file changed while the connection read it.
+    """
+    raw = conn.connection.driver_connection
+    if not isinstance(raw, _ReadConnection) or raw.stamp is None:
+        return
+    try:
+        unchanged = _stamp(raw.path) == raw.stamp
+    except OSError:
+        unchanged = False
+    if not unchanged:
+        raise StoreError(
+            f"{label} changed while it was being read (a driver started writing to it); "
+            "run the command again"
+        )
 
 
 def wal_path(path: Path) -> Path:

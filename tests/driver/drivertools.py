@@ -145,3 +145,39 @@ def drive(path: Path, run_ids=None, workers=None, progress=None):
         ids = run_ids or [r.id for r in st.list_runs() if r.status.value != "done"]
         with workers or InlineWorkers() as pool:
             return Driver(st, pool, progress).run(ids)
+
+
+# -- processes, for the tests of what a driver leaves behind when it dies ------------------------
+def _process_table() -> dict[int, tuple[str, int]]:
+    """pid -> (state, parent pid) of every process, from /proc (Linux)."""
+    table = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue  # it ended while we looked
+        fields = stat[stat.rindex(")") + 2 :].split()
+        table[int(entry.name)] = (fields[0], int(fields[1]))
+    return table
+
+
+def descendants(pid: int) -> set[int]:
+    """Every living process below ``pid`` (children, their children, ...)."""
+    table = _process_table()
+    found: set[int] = set()
+    frontier = [pid]
+    while frontier:
+        parent = frontier.pop()
+        for child, (state, ppid) in table.items():
+            if ppid == parent and child not in found and state != "Z":
+                found.add(child)
+                frontier.append(child)
+    return found
+
+
+def alive(pids: set[int]) -> set[int]:
+    """The processes among ``pids`` still running (a zombie has ended: it only waits to be reaped)."""
+    table = _process_table()
+    return {p for p in pids if p in table and table[p][0] != "Z"}

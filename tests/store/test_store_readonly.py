@@ -15,7 +15,7 @@ import pytest
 
 from lamarckctl.errors import StoreError
 from lamarckctl.store import Store
-from lamarckctl.store.schema import read_at_rest, wal_path
+from lamarckctl.store.schema import check_read, make_engine, read_at_rest, resolve, wal_path
 
 
 def _state(directory: Path) -> dict[str, tuple[str, int]]:
@@ -57,13 +57,30 @@ def test_a_store_being_written_is_read_through_its_log(at_rest: Path):
             assert [e.name for e in reader.list_experiments()] == ["one", "two"]
 
 
-def test_a_driver_starting_during_a_read_at_rest_stops_the_reader(at_rest: Path):
+def test_a_reader_that_stays_open_follows_a_driver_that_starts_writing(at_rest: Path):
     with Store.open(at_rest, readonly=True) as reader:
-        assert len(reader.list_experiments()) == 1
+        assert len(reader.list_experiments()) == 1  # read as a file at rest
         with Store.open(at_rest) as writer:
             writer.create_experiment("two", {"evolution": {"generations": 1}})
-            with pytest.raises(StoreError, match="started writing to .* while it was being read"):
-                reader.list_experiments()
+            assert wal_path(at_rest).exists()
+            # The next read goes through the log, where the new commit still is.
+            assert [e.name for e in reader.list_experiments()] == ["one", "two"]
+        assert [e.name for e in reader.list_experiments()] == ["one", "two"]
+
+
+def test_a_read_at_rest_during_which_the_file_changed_is_refused(at_rest: Path):
+    engine = make_engine(resolve(at_rest), readonly=True)
+    try:
+        with engine.connect() as conn:
+            conn.exec_driver_sql("SELECT COUNT(*) FROM experiment").fetchall()
+            check_read(conn, "the store")  # nothing happened meanwhile
+            # A driver starts, commits, and folds its log into the file (here: on close).
+            with Store.open(at_rest) as writer:
+                writer.create_experiment("two", {"evolution": {"generations": 1}})
+            with pytest.raises(StoreError, match="changed while it was being read"):
+                check_read(conn, "the store")
+    finally:
+        engine.dispose()
 
 
 def test_a_log_without_its_index_on_a_read_only_directory_is_explained(
