@@ -27,7 +27,8 @@ import numpy as np
 
 from lamarckctl.analysis.conditions import CONDITIONS, Condition
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
-from lamarckctl.errors import ConfigError, StoreError
+from lamarckctl.errors import ConfigError
+from lamarckctl.store import choice as store_choice
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import ExperimentRecord, RunRecord, RunStatus
 
@@ -62,15 +63,12 @@ ORDER BY c.id
 def choose_experiment(store: Store, key: str | None) -> ExperimentRecord:
     """The experiment named (or numbered) ``key``, or by default the newest one.
 
+    The rule every command follows (:func:`lamarckctl.store.choice.choose_experiment`).
+
     Raises:
         StoreError: the store has no experiment, or none matches ``key``.
     """
-    if key is not None:
-        return store.get_experiment(int(key) if key.isdigit() else key)
-    experiments = store.list_experiments()
-    if not experiments:
-        raise StoreError(f"{store.label} has no experiment yet; create one with `lamarckctl init`")
-    return experiments[-1]
+    return store_choice.choose_experiment(store, key).experiment
 
 
 def _planned_generations(config: dict[str, Any]) -> int:

@@ -6,31 +6,46 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from lamarckctl.cli.options import EXPERIMENT, JSON
+
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
+    from lamarckctl.store.api import Store
+    from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["EXPERIMENT", "UNFINISHED", "JSON", "load_data", "note_left_out"]
+__all__ = ["EXPERIMENT", "UNFINISHED", "JSON", "load_data", "experiment_of", "note_left_out"]
 
-EXPERIMENT = typer.Option(
-    None,
-    "--experiment",
-    "-e",
-    help="Experiment name or id (default: the store's only experiment, else the newest).",
-)
 UNFINISHED = typer.Option(
     False,
     "--include-unfinished",
     help="Also analyse runs that are not done, using their last committed generation.",
 )
-JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
 
 
 def load_data(ctx: typer.Context, experiment: str | None, include_unfinished: bool) -> AnalysisData:
-    """Read the tidy analysis data of one experiment from the store chosen with ``--db``."""
-    from lamarckctl.analysis.data import load_path
-    from lamarckctl.cli.main import db_path  # here, not above: main imports this module
+    """Read the tidy analysis data of one experiment from the store chosen with ``--db``.
 
-    return load_path(db_path(ctx), experiment, include_unfinished=include_unfinished)
+    The experiment is chosen by the one rule (:mod:`lamarckctl.store.choice`); when the store
+    had a choice, a note on stderr says which one was used and how to pick another.
+    """
+    from lamarckctl.analysis.data import load
+    from lamarckctl.cli.main import db_path  # here, not above: main imports this module
+    from lamarckctl.store.api import Store
+
+    with Store.open(db_path(ctx), readonly=True) as store:
+        exp = experiment_of(store, experiment)
+        return load(store, str(exp.id), include_unfinished=include_unfinished)
+
+
+def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:
+    """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is."""
+    from lamarckctl.cli.console import err
+    from lamarckctl.store.choice import choose_experiment
+
+    chosen = choose_experiment(store, experiment)
+    if chosen.note:
+        err.print(chosen.note, markup=False)
+    return chosen.experiment
 
 
 def note_left_out(data: AnalysisData) -> None:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from lamarckctl.cli.dataopts import EXPERIMENT
+from lamarckctl.cli.dataopts import EXPERIMENT, experiment_of
 
 
 def export(
@@ -39,8 +39,8 @@ def export(
             f"--tables: {unknown[0]!r} is not a table; use some of {', '.join(TABLE_SQL)}"
         )
     with Store.open(db_path(ctx), readonly=True) as store:
-        exp, data = read_tables(store, experiment, names)
+        exp, data = read_tables(store, str(experiment_of(store, experiment).id), names)
     for path, table in zip(write_tables(data, output, fmt), data, strict=True):
         err.print(f"{table.name}: {len(table.rows)} rows", markup=False)
         out.print(str(path), markup=False)
-    err.print(f"exported experiment {exp.name!r}", markup=False)
+    err.print(f"exported experiment {exp.name!r} (id {exp.id})", markup=False)

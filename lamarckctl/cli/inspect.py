@@ -1,7 +1,8 @@
-"""``lamarckctl inspect``: look at runs, generations, individuals, lineages and the best bodies.
+"""``lamarckctl inspect``: look at experiments, runs, generations, individuals, lineages, bodies.
 
-Every command opens the store read-only, prints a table (or a tree) on stdout, and prints JSON
-instead with ``--json``.
+Every command opens the store read-only (a read-only copy will do), prints a table (or a tree)
+on stdout, and prints JSON instead with ``--json``. ``runs`` and ``best`` show one experiment,
+chosen by the rule every command follows (see ``--experiment``).
 """
 
 from __future__ import annotations
@@ -16,12 +17,13 @@ from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
     from lamarckctl.store.api import Store
-    from lamarckctl.store.records import IndividualRecord, RunRecord
+    from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
 
 __all__ = ["app"]
 
 app = typer.Typer(
-    help="Look at runs, individuals, lineages and the best bodies.", no_args_is_help=True
+    help="Look at experiments, runs, individuals, lineages and the best bodies.",
+    no_args_is_help=True,
 )
 
 
@@ -62,36 +64,68 @@ def _table(columns: list[str], rows: list[list[str]], right: set[str] | None = N
     out.print(table)
 
 
-def _experiment_runs(store: Store, experiment: str | None) -> list[RunRecord]:
-    if experiment is None:
-        return store.list_runs()
-    exp = store.get_experiment(int(experiment) if experiment.isdigit() else experiment)
-    return store.list_runs(exp.id)
+def _experiment_runs(
+    store: Store, experiment: str | None
+) -> tuple[ExperimentRecord, list[RunRecord]]:
+    """The experiment ``--experiment`` means (the one rule, said on stderr) and its runs."""
+    from lamarckctl.cli.dataopts import experiment_of
+
+    exp = experiment_of(store, experiment)
+    return exp, store.list_runs(exp.id)
+
+
+def _age(seconds: float | None) -> str:
+    """A duration the way people say it: 8s, 4m, 2h 10m, 3d 4h."""
+    if seconds is None:
+        return "-"
+    s = int(round(seconds))
+    if s < 60:
+        return f"{s}s"
+    if s < 3600:
+        return f"{s // 60}m"
+    if s < 86400:
+        return f"{s // 3600}h {s % 3600 // 60}m"
+    return f"{s // 86400}d {s % 86400 // 3600}h"
 
 
 @app.command("runs")
 def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: bool = JSON) -> None:
-    """A table of runs: condition, seed, status, generation, best and mean fitness of P_g."""
-    from lamarckctl.cli.console import print_json
+    """The runs of an experiment: status, generation, best and mean fitness of P_g.
+
+    For an unfinished run also the generation in progress and how many of its individuals
+    are committed; for a running one its driver's heartbeat age and an ETA at the pace of its
+    latest lifetimes. A running run whose driver is gone shows as dead (`resume` continues it).
+    """
+    from lamarckctl.cli.console import err, print_json
+    from lamarckctl.config import config_from_json
+    from lamarckctl.driver.watch import DEAD, watch_run
 
     with _store(ctx) as store:
+        exp, runs = _experiment_runs(store, experiment)
+        config = config_from_json(exp.config)
         rows: list[dict[str, Any]] = []
-        generations: dict[int, int] = {}
-        for r in _experiment_runs(store, experiment):
-            if r.experiment_id not in generations:
-                cfg = store.get_experiment(r.experiment_id).config
-                generations[r.experiment_id] = int(cfg["evolution"]["generations"])
+        dead: list[RunRecord] = []
+        for r in runs:
             stats = store.generation_stats(r.id)
             last = stats[-1] if stats else None
+            watch = watch_run(store, r, config)
+            if watch.status == DEAD:
+                dead.append(r)
             rows.append(
                 {
                     "run": r.id,
-                    "experiment": r.experiment_id,
+                    "experiment": exp.name,
+                    "experiment_id": exp.id,
                     "condition": _label(r),
                     "seed": r.seed,
-                    "status": r.status.value,
+                    "status": watch.status,
                     "generation": r.current_generation,
-                    "generations": generations[r.experiment_id],
+                    "generations": config.evolution.generations,
+                    "in_progress": None
+                    if watch.generation is None
+                    else {"generation": watch.generation, "done": watch.done, "of": watch.size},
+                    "heartbeat_age_s": watch.heartbeat_age_s,
+                    "eta_s": watch.eta_s,
                     "best_fitness": None if last is None else last.max_fitness,
                     "mean_fitness": None if last is None else last.mean_fitness,
                 }
@@ -99,21 +133,119 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
     if as_json:
         print_json(rows)
         return
+    running = {"running", DEAD}
     _table(
-        ["run", "condition", "seed", "status", "generation", "best", "mean"],
+        [
+            "run",
+            "experiment",
+            "condition",
+            "seed",
+            "status",
+            "generation",
+            "in progress",
+            "heartbeat",
+            "eta",
+            "best",
+            "mean",
+        ],  # fmt: skip
         [
             [
                 str(r["run"]),
+                r["experiment"],
                 r["condition"],
                 str(r["seed"]),
                 r["status"],
                 f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
+                "-"
+                if r["in_progress"] is None
+                else f"g{r['in_progress']['generation']} "
+                f"{r['in_progress']['done']}/{r['in_progress']['of']}",
+                f"{_age(r['heartbeat_age_s'])} ago" if r["status"] in running else "-",
+                _age(r["eta_s"]),
                 _num(r["best_fitness"]),
                 _num(r["mean_fitness"]),
             ]
             for r in rows
         ],
-        right={"run", "seed", "generation", "best", "mean"},
+        right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "best", "mean"},
+    )
+    for r in dead:
+        err.print(
+            f"run {r.id}: its driver ({r.driver_host} pid {r.driver_pid}) is gone; "
+            "`lamarckctl resume` continues the run",
+            markup=False,
+        )
+
+
+@app.command("experiments")
+def experiments_cmd(ctx: typer.Context, as_json: bool = JSON) -> None:
+    """The experiments of the store: name, id, preset and scale, runs by status, created."""
+    from lamarckctl.cli.console import print_json
+
+    with _store(ctx) as store:
+        counts = store.run_counts()
+        experiments = store.list_experiments()
+    rows: list[dict[str, Any]] = [
+        {
+            "id": e.id,
+            "name": e.name,
+            "preset": _preset_of(e.config),
+            "scale": _scale(e.config),
+            "runs": dict(sorted(counts.get(e.id, {}).items())),
+            "created": e.created_at.strftime("%Y-%m-%d %H:%M UTC"),
+            "default": i == len(experiments) - 1,
+        }
+        for i, e in enumerate(experiments)
+    ]
+    if as_json:
+        print_json(rows)
+        return
+    _table(
+        ["id", "name", "preset", "scale", "runs", "created"],
+        [
+            [
+                str(r["id"]) + (" *" if r["default"] else ""),
+                r["name"],
+                r["preset"],
+                r["scale"],
+                ", ".join(f"{n} {st}" for st, n in r["runs"].items()) or "none",
+                r["created"],
+            ]
+            for r in rows
+        ],
+        right={"id"},
+    )
+    if len(rows) > 1:
+        from lamarckctl.cli.console import err
+
+        err.print(
+            "* the default of --experiment (the newest); choose another by name or id",
+            markup=False,
+        )
+
+
+def _preset_of(config: dict[str, Any]) -> str:
+    """The preset whose config this is (workers aside), or ``custom``."""
+    from lamarckctl.config import config_from_json, load_config
+    from lamarckctl.driver.setup import same_science
+    from lamarckctl.presets import PRESET_HELP
+
+    cfg = config_from_json(config)
+    for name in PRESET_HELP:
+        if same_science(cfg, load_config(None, name)):
+            return name
+    return "custom"
+
+
+def _scale(config: dict[str, Any]) -> str:
+    """μ+λ, generations, and a lifetime's budget and episode length, in one short phrase."""
+    from lamarckctl.config import config_from_json
+
+    cfg = config_from_json(config)
+    ev, ep = cfg.evolution, cfg.episode
+    return (
+        f"{ev.mu}+{ev.lambda_}, {ev.generations} gen, {cfg.learning.budget} episodes of "
+        f"{ep.settle_steps}+{ep.active_steps} steps"
     )
 
 
@@ -126,6 +258,7 @@ def run_cmd(
 
     with _store(ctx) as store:
         run = store.get_run(run_id)
+        exp = store.get_experiment(run.experiment_id)
         rows: list[dict[str, Any]] = []
         for st in store.generation_stats(run_id):
             pop = store.population(run_id, st.generation)
@@ -145,6 +278,8 @@ def run_cmd(
         print_json(
             {
                 "run": run.id,
+                "experiment": exp.name,
+                "experiment_id": exp.id,
                 "condition": _label(run),
                 "seed": run.seed,
                 "status": run.status.value,
@@ -152,7 +287,11 @@ def run_cmd(
             }
         )
         return
-    err.print(f"run {run.id}: {_label(run)}, seed {run.seed}, {run.status.value}", markup=False)
+    err.print(
+        f"run {run.id} of experiment {exp.name!r}: {_label(run)}, seed {run.seed}, "
+        f"{run.status.value}",
+        markup=False,
+    )
     _table(
         ["generation", "size", "mean", "max", "novelty", "parent dist", "best id"],
         [
@@ -319,9 +458,11 @@ def best_cmd(
     from lamarckctl.cli.console import print_json
 
     with _store(ctx) as store:
-        runs = (
-            [store.get_run(run_id)] if run_id is not None else _experiment_runs(store, experiment)
-        )
+        if run_id is not None:
+            runs = [store.get_run(run_id)]
+            exp = store.get_experiment(runs[0].experiment_id)
+        else:
+            exp, runs = _experiment_runs(store, experiment)
         rows: list[dict[str, Any]] = []
         for r in runs:
             found = store.query(
@@ -335,6 +476,7 @@ def best_cmd(
             rows.append(
                 {
                     "run": r.id,
+                    "experiment": exp.name,
                     "condition": _label(r),
                     "seed": r.seed,
                     "individual": ind,
@@ -348,10 +490,21 @@ def best_cmd(
         print_json(rows)
         return
     _table(
-        ["run", "condition", "seed", "individual", "generation", "hinges", "fitness", "initial"],
+        [
+            "run",
+            "experiment",
+            "condition",
+            "seed",
+            "individual",
+            "generation",
+            "hinges",
+            "fitness",
+            "initial",
+        ],  # fmt: skip
         [
             [
                 str(r["run"]),
+                r["experiment"],
                 r["condition"],
                 str(r["seed"]),
                 str(r["individual"]),

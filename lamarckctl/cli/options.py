@@ -1,4 +1,4 @@
-"""Options shared by ``init``, ``run``, ``resume`` and ``inspect``, defined once."""
+"""Options shared by the commands (init, run, resume, inspect, the analyses), defined once."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import typer
 
 __all__ = [
     "EXPERIMENT",
+    "EXPERIMENT_HELP",
     "JSON",
     "PRESET",
     "CONFIG",
@@ -23,12 +24,13 @@ def preset_help() -> str:
     return "; ".join(f"{k}: {v}" for k, v in PRESET_HELP.items())
 
 
-EXPERIMENT = typer.Option(
-    None,
-    "--experiment",
-    "-e",
-    help="Experiment name or id (default: the store's newest experiment).",
+#: The one rule for the default experiment (lamarckctl.store.choice), as every command states it.
+EXPERIMENT_HELP = (
+    "Experiment name or id (default: the newest experiment; for run with --preset/--config, "
+    "the newest with that config). With several, the command says which it used; "
+    "`inspect experiments` lists them."
 )
+EXPERIMENT = typer.Option(None, "--experiment", "-e", help=EXPERIMENT_HELP)
 JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
 PRESET = typer.Option(
     None,

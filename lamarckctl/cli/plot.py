@@ -1,7 +1,8 @@
 """``lamarckctl plot``: the paper's figures from an experiment's store, saved as PNG or PDF.
 
 Each command draws one figure on a fresh matplotlib figure (Agg backend, no display needed) and
-writes ``DIR/NAME.FORMAT``; ``plot all`` writes every figure. The paths written go to stdout.
+writes ``DIR/NAME.FORMAT``; ``plot all`` writes every figure. The paths written go to stdout; the
+experiment drawn is named on stderr and in each file's metadata (its title).
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Pa
     ax = fig.add_subplot()
     FIGURES[name](ax, data)
     try:
-        fig.savefig(path, dpi=dpi)
+        fig.savefig(path, dpi=dpi, metadata={"Title": f"{name}, experiment {data.experiment}"})
     except OSError as exc:
         raise ConfigError(f"cannot write {path}: {exc.strerror or exc}") from None
     return path
@@ -83,7 +84,7 @@ def _plot(
     experiment: str | None,
     include_unfinished: bool,
 ) -> None:
-    from lamarckctl.cli.console import out
+    from lamarckctl.cli.console import err, out
 
     fmt = _prepare(out_dir, fmt)
     data = load_data(ctx, experiment, include_unfinished)
@@ -91,6 +92,11 @@ def _plot(
     for name in names:
         path = save_figure(data, name, out_dir / f"{name}.{fmt}", dpi)
         out.print(str(path), markup=False)
+    err.print(
+        f"experiment {data.experiment!r}: {len(names)} figure{'s' if len(names) != 1 else ''} "
+        f"in {out_dir}",
+        markup=False,
+    )
 
 
 def _command(name: str) -> None:

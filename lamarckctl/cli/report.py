@@ -45,5 +45,7 @@ def report(
         index.write_text(page, encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot write {index}: {exc.strerror or exc}") from None
-    err.print(f"wrote {index} and {len(figures)} figures", markup=False)
+    err.print(
+        f"wrote {index} and {len(figures)} figures of experiment {data.experiment!r}", markup=False
+    )
     out.print(str(index), markup=False)

@@ -261,7 +261,10 @@ def run(
     else:
         store, _ = open_store(path)
     with store:
-        exp = pick_experiment(store, experiment, want)
+        chosen = pick_experiment(store, experiment, want)
+        if chosen.note:
+            err.print(chosen.note, markup=False)
+        exp = chosen.experiment
         from lamarckctl.config import config_from_json
 
         cfg = config_from_json(exp.config)

@@ -2,12 +2,16 @@
 
 One bar per run (individuals committed of the run's total, with the generation and an ETA) and
 one line for the workers (lifetimes in flight, the latest CMA generation). When stderr is not a
-terminal (a log file, ``make demo`` in CI) the same events become plain lines: one per finished
-generation and per run.
+terminal (a batch job's log file, ``make demo`` in CI) the same events become plain lines: one
+per finished lifetime, per finished generation and per run, and a line on what is running at
+least every :data:`QUIET_S` seconds while nothing finishes (a paper-scale lifetime takes
+minutes), so a log that stops growing means a driver that stopped.
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from rich.console import Console, Group
@@ -26,7 +30,10 @@ from rich.text import Text
 from lamarckctl.driver.progress import Progress as DriverProgress
 from lamarckctl.workers.tasks import ProgressEvent
 
-__all__ = ["RunInfo", "RunView"]
+__all__ = ["RunInfo", "RunView", "QUIET_S"]
+
+#: Without a terminal, the longest stretch without a line while lifetimes run.
+QUIET_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -65,14 +72,24 @@ class RunView(DriverProgress):
         runs: the runs to show, by id.
         live: draw bars (a terminal) or print lines (anything else); default: whether
             ``console`` is a terminal.
+        clock: monotonic seconds (when the last line was printed).
     """
 
-    def __init__(self, console: Console, runs: dict[int, RunInfo], live: bool | None = None):
+    def __init__(
+        self,
+        console: Console,
+        runs: dict[int, RunInfo],
+        live: bool | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         self.console = console
         self.runs = runs
         self.live = console.is_terminal if live is None else live
+        self._clock = clock
+        self._last_line = clock()
         self._tasks: dict[int, TaskID] = {}
         self._generation: dict[int, int] = {}
+        self._done: dict[int, tuple[int, int]] = {}  # run -> (committed, size) of its generation
         self._submitted: set[tuple[int, int, int]] = set()
         self._cma = ""
         self._bars: Progress | None = None
@@ -106,6 +123,7 @@ class RunView(DriverProgress):
         self._bars = None
 
     def _line(self, text: str) -> None:
+        self._last_line = self._clock()
         if self._live is not None:
             self._live.console.print(text, markup=False, highlight=False)
         else:
@@ -137,6 +155,7 @@ class RunView(DriverProgress):
     def generation_started(self, run_id: int, generation: int, todo: int, total: int) -> None:
         info = self.runs[run_id]
         self._generation[run_id] = generation
+        self._done[run_id] = (total - todo, total)
         base = 0 if generation == 0 else info.mu + (generation - 1) * info.lambda_
         if self._bars is not None and run_id in self._tasks:
             self._bars.update(self._tasks[run_id], completed=base + total - todo)
@@ -150,9 +169,27 @@ class RunView(DriverProgress):
         self, run_id: int, generation: int, slot: int, status: str, fitness: float | None
     ) -> None:
         self._submitted.discard((run_id, generation, slot))
+        done, size = self._done.get(run_id, (0, 0))
+        self._done[run_id] = (done + 1, size)
         if self._bars is not None and run_id in self._tasks:
             self._bars.advance(self._tasks[run_id])
         self._workers_line()
+        if not self.live and status != "nonviable":  # a non-viable body has no lifetime
+            self._line(f"{self._where(run_id)} · slot {slot} {status}, fitness {_fmt(fitness)}")
+
+    def _where(self, run_id: int) -> str:
+        """``LABEL · gen G/N · D/S done`` for a line about a run."""
+        info = self.runs[run_id]
+        done, size = self._done.get(run_id, (0, 0))
+        g = self._generation.get(run_id, 0)
+        return f"{info.label} · gen {g}/{info.generations} · {done}/{size} done"
+
+    def tick(self) -> None:
+        if self.live or self._clock() - self._last_line < QUIET_S:
+            return
+        running = sorted({run for run, _, _ in self._submitted})
+        where = "; ".join(self._where(r) for r in running if r in self.runs) or "workers idle"
+        self._line(f"{where} · {self._status.text}")
 
     def lifetime_progress(self, event: ProgressEvent) -> None:
         self._cma = (
@@ -160,6 +197,7 @@ class RunView(DriverProgress):
             f"g{event.key.generation} slot {event.key.slot}"
         )
         self._workers_line()
+        self.tick()  # inline workers report only this while a lifetime runs
 
     def generation_done(
         self, run_id: int, generation: int, best: float | None, mean: float | None

@@ -94,7 +94,8 @@ def _print_rows(
         return
     from rich.table import Table
 
-    table = Table(title=title, title_justify="left")
+    # The title names the experiment: with several in a store, which one was tested matters.
+    table = Table(title=f"{title}; experiment {extra['experiment']!r}", title_justify="left")
     columns = _columns(kind)
     for header, _ in columns:
         numeric = header not in ("a", "b", "test", "measure")
@@ -241,7 +242,7 @@ def summary_cmd(
     note_left_out(data)
     rows = summarize(data)
     extra = _extra(data, median_distance=similarity_median(data))
-    _print_rows(rows, "summary", as_json, extra, f"Results of experiment {data.experiment}")
+    _print_rows(rows, "summary", as_json, extra, "Results")
 
 
 def _num(value: float | None) -> str:

@@ -230,6 +230,7 @@ class Driver:
                         "the runs are resumable with `lamarckctl resume`"
                     ) from exc
                 self._guarded(loop, partial(loop.accept, result), outcomes)
+            self.progress.tick()
             now = self._clock()
             if now - last_beat >= HEARTBEAT_S:
                 last_beat = now

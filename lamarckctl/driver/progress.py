@@ -42,6 +42,9 @@ class Progress:
     def message(self, text: str) -> None:
         """A one-line note for the user (a skipped run, a failed individual)."""
 
+    def tick(self) -> None:
+        """The driver is waiting for its workers (called about once a second meanwhile)."""
+
 
 class NullProgress(Progress):
     """Progress that goes nowhere (tests, library use)."""

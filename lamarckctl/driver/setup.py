@@ -19,6 +19,7 @@ from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
 from lamarckctl.errors import ConfigError, StoreError
 from lamarckctl.store.api import Store
+from lamarckctl.store.choice import ExperimentChoice, choose_experiment
 from lamarckctl.store.records import ExperimentRecord, RunRecord, RunStatus
 
 __all__ = [
@@ -99,37 +100,39 @@ def same_science(a: ExperimentConfig, b: ExperimentConfig) -> bool:
 
 def pick_experiment(
     store: Store, key: str | None = None, want: ExperimentConfig | None = None
-) -> ExperimentRecord:
-    """The experiment a command acts on.
+) -> ExperimentChoice:
+    """The experiment a command acts on (the rule of :mod:`lamarckctl.store.choice`).
 
     Args:
         store: the open store.
-        key: an experiment name or id; None picks by ``want``, else the only (or newest) one.
+        key: an experiment name or id; None picks the newest one (with ``want``, the newest
+            one with that config).
         want: a config the experiment must have (from ``--preset``/``--config``).
 
     Raises:
-        StoreError: no such experiment, none with the wanted config, or an empty store.
+        StoreError: no such experiment, or an empty store.
+        ConfigError: the named experiment, or every one, has another config than ``want``.
     """
     if key is not None:
-        exp = store.get_experiment(int(key) if key.isdigit() else key)
-        if want is not None and not same_science(config_from_json(exp.config), want):
+        choice = choose_experiment(store, key)
+        if want is not None and not same_science(config_from_json(choice.experiment.config), want):
             raise ConfigError(
-                f"experiment {exp.name!r} has a different config than the one asked for; "
-                "drop --preset/--config to use its own"
+                f"experiment {choice.experiment.name!r} has a different config than the one "
+                "asked for; drop --preset/--config to use its own"
             )
-        return exp
+        return choice
+    if want is None:
+        return choose_experiment(store)
     experiments = store.list_experiments()
     if not experiments:
         raise StoreError(f"{store.label} has no experiment; add one with `lamarckctl init`")
-    if want is None:
-        return experiments[-1]
     matching = [e for e in experiments if same_science(config_from_json(e.config), want)]
     if not matching:
         raise ConfigError(
             "no experiment in the store has the config asked for (--preset/--config); "
             "add one with `lamarckctl init --preset NAME --name NAME`, or drop the option"
         )
-    return matching[-1]
+    return choose_experiment(store, among=matching, how="the newest with that config")
 
 
 @dataclass(frozen=True)

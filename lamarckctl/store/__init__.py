@@ -41,6 +41,7 @@ from lamarckctl.store.records import (
     Phase,
     PopulationEntry,
     QueryResult,
+    RunActivity,
     RunRecord,
     RunStatus,
 )
@@ -79,6 +80,7 @@ __all__ = [
     "Phase",
     "PopulationEntry",
     "QueryResult",
+    "RunActivity",
     "RunRecord",
     "RunStatus",
 ]

@@ -22,11 +22,12 @@ from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC
 from lamarckctl.store.generations import GenerationsMixin
 from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
-from lamarckctl.store.models import Base, Experiment, Run
+from lamarckctl.store.models import Base, Experiment, Individual, Run
 from lamarckctl.store.records import (
     VERSION_KEYS,
     ExperimentRecord,
     Inheritance,
+    RunActivity,
     RunRecord,
     RunStatus,
 )
@@ -256,6 +257,50 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
             stmt = stmt.where(Run.status == _status(status).value)
         with self._read() as s:
             return [_run(r) for r in s.scalars(stmt)]
+
+    def run_counts(self) -> dict[int, dict[str, int]]:
+        """Runs per experiment and status: ``{experiment id: {status: count}}`` (no zeros)."""
+        stmt = select(Run.experiment_id, Run.status, func.count()).group_by(
+            Run.experiment_id, Run.status
+        )
+        out: dict[int, dict[str, int]] = {}
+        with self._read() as s:
+            for exp_id, status, n in s.execute(stmt):
+                out.setdefault(int(exp_id), {})[str(status)] = int(n)
+        return out
+
+    def run_activity(self, run_id: int, recent: int = 30) -> RunActivity:
+        """Individuals committed per generation, and the commit times of the latest lifetimes.
+
+        Args:
+            run_id: the run.
+            recent: how many of the latest lifetimes' commit times to return.
+        """
+        learned = Individual.wall_s.is_not(None)
+        with self._read() as s:
+            self._run_row(s, run_id)
+            per_gen = s.execute(
+                select(Individual.birth_generation, func.count())
+                .where(Individual.run_id == run_id)
+                .group_by(Individual.birth_generation)
+            ).all()
+            n_learned, mean_wall = s.execute(
+                select(func.count(), func.avg(Individual.wall_s)).where(
+                    Individual.run_id == run_id, learned
+                )
+            ).one()
+            times = s.scalars(
+                select(Individual.created_at)
+                .where(Individual.run_id == run_id, learned)
+                .order_by(Individual.id.desc())
+                .limit(recent)
+            ).all()
+        return RunActivity(
+            per_generation={int(g): int(n) for g, n in per_gen},
+            learned=int(n_learned),
+            recent=tuple(t for t in (from_db_time(x) for x in reversed(times)) if t is not None),
+            mean_wall_s=None if mean_wall is None else float(mean_wall),
+        )
 
     def next_unused_seed(
         self, experiment_id: int, inheritance: Inheritance | str, novelty: bool, start: int = 0

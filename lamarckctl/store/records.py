@@ -39,6 +39,7 @@ __all__ = [
     "ArchiveEntry",
     "GenerationStats",
     "LineageEntry",
+    "RunActivity",
     "QueryResult",
     "CmaState",
 ]
@@ -405,6 +406,23 @@ class LineageEntry:
 
     ancestor_id: int
     depth: int
+
+
+@dataclass(frozen=True)
+class RunActivity:
+    """What a run's drivers have committed so far, for watching it from outside.
+
+    Attributes:
+        per_generation: individuals committed, by birth generation.
+        learned: how many of them ran a lifetime (viable bodies; failures included).
+        recent: commit times (UTC) of the latest lifetimes, oldest first.
+        mean_wall_s: mean wall time of a lifetime on its worker, None before the first.
+    """
+
+    per_generation: dict[int, int]
+    learned: int
+    recent: tuple[datetime, ...]
+    mean_wall_s: float | None
 
 
 @dataclass(frozen=True)

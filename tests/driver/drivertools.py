@@ -178,6 +178,6 @@ def descendants(pid: int) -> set[int]:
 
 
 def alive(pids: set[int]) -> set[int]:
-    """The processes among ``pids`` still running (a zombie has ended: it only waits to be reaped)."""
+    """The processes among ``pids`` still running (a zombie has ended, only waits to be reaped)."""
     table = _process_table()
     return {p for p in pids if p in table and table[p][0] != "Z"}

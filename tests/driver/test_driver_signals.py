@@ -135,7 +135,8 @@ def test_a_worker_whose_driver_dies_exits_without_prctl_too(tmp_path):
     child = (
         "import sys, time; "
         "from lamarckctl.workers.process import die_with_parent; "
-        f"die_with_parent(int(sys.argv[1]), use_prctl=False); open({str(pid_file)!r}, 'w').write('ok'); "
+        "die_with_parent(int(sys.argv[1]), use_prctl=False); "
+        f"open({str(pid_file)!r}, 'w').write('ok'); "
         "time.sleep(120)"
     )
     driver = (

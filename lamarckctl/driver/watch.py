@@ -1,0 +1,81 @@
+"""A run as another terminal sees it: is its driver alive, where is it, when will it finish.
+
+Everything comes from the store, so it works from any machine that can read the store (a login
+node watching a batch job, a read-only copy): the run's status and its driver's heartbeat, the
+individuals committed per generation, and the commit times of its latest lifetimes. A
+``running`` run whose driver is gone (the rule ``resume`` uses, :func:`~.setup.is_abandoned`)
+is shown as ``dead``, not ``running``.
+
+The ETA assumes the run keeps the pace of its latest lifetimes: the median time between their
+commits (which already reflects how many workers the run has, and what it shares them with),
+times the lifetimes left. A lifetime is needed only for a viable body; the viable share of what
+is left is taken to be the share so far.
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass
+from datetime import UTC, datetime
+
+from lamarckctl.config import ExperimentConfig
+from lamarckctl.driver.setup import is_abandoned
+from lamarckctl.store.api import Store
+from lamarckctl.store.records import RunRecord, RunStatus
+
+__all__ = ["RunWatch", "watch_run", "DEAD"]
+
+#: How a ``running`` run whose driver is gone is shown.
+DEAD = "dead"
+#: Lifetimes whose commit times set the pace of the ETA.
+_PACE_OF = 30
+
+
+@dataclass(frozen=True)
+class RunWatch:
+    """Where a run stands.
+
+    Attributes:
+        status: the stored status, except ``dead`` for a ``running`` run whose driver is gone.
+        heartbeat_age_s: seconds since its driver's last heartbeat (None if it never had one).
+        generation: the generation in progress (None once the run is done).
+        done: individuals of that generation committed so far.
+        size: individuals that generation has in all.
+        eta_s: seconds until the run is done at its current pace; None unless it is running
+            with a live driver and at least two lifetimes set the pace.
+    """
+
+    status: str
+    heartbeat_age_s: float | None
+    generation: int | None
+    done: int
+    size: int
+    eta_s: float | None
+
+
+def watch_run(
+    store: Store, run: RunRecord, config: ExperimentConfig, now: datetime | None = None
+) -> RunWatch:
+    """Read where ``run`` stands from ``store`` (read-only is enough)."""
+    now = now or datetime.now(UTC)
+    dead = is_abandoned(run, now)
+    status = DEAD if dead else run.status.value
+    age = None if run.heartbeat_at is None else max(0.0, (now - run.heartbeat_at).total_seconds())
+    ev = config.evolution
+    generation = 0 if run.current_generation is None else run.current_generation + 1
+    if run.status is RunStatus.DONE or generation > ev.generations:
+        return RunWatch(status, age, None, 0, 0, None)
+    size = ev.mu if generation == 0 else ev.lambda_
+    activity = store.run_activity(run.id, recent=_PACE_OF)
+    done = activity.per_generation.get(generation, 0)
+    eta = None
+    if run.status is RunStatus.RUNNING and not dead and len(activity.recent) >= 2:
+        gaps = [
+            (b - a).total_seconds()
+            for a, b in zip(activity.recent, activity.recent[1:], strict=False)
+        ]
+        committed = sum(activity.per_generation.values())
+        viable_share = activity.learned / committed if committed else 1.0
+        left = max(0, config.n_individuals - committed)
+        eta = left * viable_share * statistics.median(gaps)
+    return RunWatch(status, age, generation, done, size, eta)
