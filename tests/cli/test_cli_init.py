@@ -68,4 +68,4 @@ def test_an_invalid_config_value_is_named(runner, tmp_path):
 def test_an_unknown_preset_is_refused(runner, tmp_path):
     res = runner.invoke(app, ["--db", str(tmp_path / "x.db"), "init", "--preset", "huge"])
     assert res.exit_code == 2
-    assert "preset 'huge' is unknown; use one of paper, demo, test" in res.stderr
+    assert "preset 'huge' is unknown; use one of paper, demo, replication, test" in res.stderr
