@@ -12,4 +12,4 @@ SELECT COUNT(DISTINCT r.id) AS runs,
 FROM run AS r
 JOIN experiment AS e ON e.id = r.experiment_id
 LEFT JOIN individual AS i ON i.run_id = r.id
-WHERE e.name = 'replication'
+WHERE e.name = :experiment

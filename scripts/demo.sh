@@ -27,7 +27,7 @@ echo
 "$LAMARCKCTL" --db "$DB" inspect runs
 echo
 echo "Locomotion fitness of the population, generation 0 against the last (mean over seeds):"
-"$LAMARCKCTL" --db "$DB" query "$(cat "$HERE/evolution.sql")"
+"$LAMARCKCTL" --db "$DB" query -- "$(cat "$HERE/evolution.sql")"
 echo
 "$LAMARCKCTL" --db "$DB" stats welch
 "$LAMARCKCTL" --db "$DB" plot all -o "$OUT/figures" >/dev/null

@@ -2,7 +2,7 @@
 -- at generation 0 and at each run's last generation (averaged over the condition's runs), and
 -- the fewest viable members any of its runs has at the end. Non-viable members count as 0, as
 -- in the paper's analyses. Used by scripts/demo.sh:
---   lamarckctl --db DB query "$(cat scripts/evolution.sql)"
+--   lamarckctl --db DB query -- "$(cat scripts/evolution.sql)"
 WITH last AS (SELECT run_id, MAX(generation) AS g FROM population GROUP BY run_id),
 per AS (
   SELECT r.inheritance || CASE WHEN r.novelty THEN ' + novelty' ELSE '' END AS condition,

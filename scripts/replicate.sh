@@ -32,8 +32,8 @@ SECONDS=0
 L run --conditions all --seeds "$SEEDS" --preset replication --experiment replication
 echo "campaign: this call ran ${SECONDS} s" >&2
 
-L query --csv "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+L query --csv --param experiment=replication -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
 L stats summary --experiment replication --json > "$OUT/summary.json"
-L query --json "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
+L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
 L plot all --experiment replication -o "$OUT" >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2

@@ -15,5 +15,5 @@ FROM run AS r
 JOIN experiment AS e ON e.id = r.experiment_id
 JOIN last ON last.run_id = r.id
 JOIN generation_stats AS s ON s.run_id = r.id AND s.generation = last.g
-WHERE e.name = 'replication'
+WHERE e.name = :experiment
 ORDER BY r.inheritance, r.novelty, r.seed
