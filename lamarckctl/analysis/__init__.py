@@ -5,9 +5,11 @@ The layers, from pure to I/O:
 - :mod:`.conditions` — the four conditions (inheritance × novelty) and their CLI spelling.
 - :mod:`.stats` — Welch's t-test, Mann–Whitney U, t-based confidence bands, the median split
   and the cap; pure functions on numbers, pinned against SciPy.
+- :mod:`.paired`, :mod:`.effects`, :mod:`.power` — the paired t-test and Wilcoxon signed-rank
+  test, effect sizes with confidence intervals, and the power of the t-tests; pure too.
 - :mod:`.tidy` — :class:`AnalysisData`, the frozen arrays every analysis reads.
-- :mod:`.comparisons`, :mod:`.curves`, :mod:`.summary` — the paper's tests, per-generation
-  curves and the summary table, computed from tidy data.
+- :mod:`.comparisons`, :mod:`.curves`, :mod:`.summary` — the paper's tests (and the paired
+  tests over seeds), per-generation curves and the summary table, computed from tidy data.
 - :mod:`.plots` — the paper's figures, each drawn on a given matplotlib Axes.
 - :mod:`.data` — the only module that reads the store: builds :class:`AnalysisData`.
 - :mod:`.report`, :mod:`.export` — the HTML report and the CSV/Parquet tables.
@@ -33,6 +35,11 @@ __all__ = [
     "welch",
     "mann_whitney",
     "mean_ci",
+    "paired_t",
+    "wilcoxon",
+    "hedges_g",
+    "detectable_effect",
+    "runs_needed",
     "summarize",
     "load",
 ]
@@ -42,6 +49,11 @@ _LAZY = {
     "welch": "lamarckctl.analysis.stats",
     "mann_whitney": "lamarckctl.analysis.stats",
     "mean_ci": "lamarckctl.analysis.stats",
+    "paired_t": "lamarckctl.analysis.paired",
+    "wilcoxon": "lamarckctl.analysis.paired",
+    "hedges_g": "lamarckctl.analysis.effects",
+    "detectable_effect": "lamarckctl.analysis.power",
+    "runs_needed": "lamarckctl.analysis.power",
     "summarize": "lamarckctl.analysis.summary",
     "load": "lamarckctl.analysis.data",
 }

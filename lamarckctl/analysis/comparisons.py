@@ -7,7 +7,11 @@
 - The capped comparison: offspring of a pure-locomotion condition whose locomotion fitness
   exceeds the maximum of the matching novelty condition's offspring are dropped, then initial
   fitness is compared.
-- The summary: all of the above as the paper reports them.
+- Paired tests over seeds (not in the paper): runs of two conditions with the same seed share
+  their initial population and random streams, so the paired t-test and the Wilcoxon
+  signed-rank test compare the per-seed differences.
+
+Every comparison carries its effect sizes with 95 % confidence intervals (:mod:`.effects`).
 
 Everything here is pure: it reads an :class:`~lamarckctl.analysis.tidy.AnalysisData`.
 """
@@ -19,6 +23,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
+from lamarckctl.analysis.effects import (
+    Effect,
+    cohens_dz,
+    hedges_g,
+    mean_difference,
+    paired_mean_difference,
+    rank_biserial,
+    rank_biserial_paired,
+)
+from lamarckctl.analysis.paired import PairedTResult, WilcoxonResult, paired_t, wilcoxon
 from lamarckctl.analysis.stats import (
     MannWhitneyResult,
     WelchResult,
@@ -38,10 +52,14 @@ __all__ = [
     "WelchComparison",
     "MannWhitneyComparison",
     "CappedComparison",
+    "PairedComparison",
     "final_values",
     "welch_test",
     "PAPER_WELCH",
     "paper_welch",
+    "seed_values",
+    "paired_test",
+    "paper_paired",
     "similarity_median",
     "initial_fitness",
     "mann_whitney_test",
@@ -113,12 +131,23 @@ def parse_group(text: str, option: str = "group") -> Group:
 # -- Welch ----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class WelchComparison:
-    """Welch's t-test of a per-run metric between two conditions."""
+    """Welch's t-test of a per-run metric between two conditions.
+
+    Attributes:
+        a: the first condition.
+        b: the second condition.
+        metric: the per-run value compared (a key of :data:`METRICS`).
+        result: the test.
+        difference: mean_a − mean_b with Welch's 95 % interval.
+        effect: Hedges' g with the noncentral-t 95 % interval of δ.
+    """
 
     a: Condition
     b: Condition
     metric: str
     result: WelchResult
+    difference: Effect
+    effect: Effect
 
 
 def final_values(data: AnalysisData, condition: Condition, metric: str) -> np.ndarray:
@@ -133,9 +162,8 @@ def welch_test(
     data: AnalysisData, a: Condition, b: Condition, metric: str = "final-mean-fitness"
 ) -> WelchComparison:
     """Welch's two-sided t-test of ``metric`` between the runs of ``a`` and of ``b``."""
-    return WelchComparison(
-        a, b, metric, welch(final_values(data, a, metric), final_values(data, b, metric))
-    )
+    xa, xb = final_values(data, a, metric), final_values(data, b, metric)
+    return WelchComparison(a, b, metric, welch(xa, xb), mean_difference(xa, xb), hedges_g(xa, xb))
 
 
 _D, _DN, _L, _LN = CONDITIONS
@@ -161,12 +189,14 @@ class MannWhitneyComparison:
         b: the second group.
         median_distance: the similarity split point used (None when no offspring exist).
         result: the test.
+        effect: the rank-biserial correlation with its Fisher-z 95 % interval.
     """
 
     a: Group
     b: Group
     median_distance: float | None
     result: MannWhitneyResult
+    effect: Effect
 
 
 def similarity_median(data: AnalysisData) -> float | None:
@@ -196,7 +226,14 @@ def mann_whitney_test(data: AnalysisData, a: Group, b: Group) -> MannWhitneyComp
     off = data.offspring
     xa = off.initial_fitness[_group_mask(data, a, median)]
     xb = off.initial_fitness[_group_mask(data, b, median)]
-    return MannWhitneyComparison(a, b, median, mann_whitney(xa, xb))
+    result = mann_whitney(xa, xb)
+    return MannWhitneyComparison(a, b, median, result, _rank_effect(result))
+
+
+def _rank_effect(result: MannWhitneyResult) -> Effect:
+    if result.u is None:
+        return Effect("rank-biserial", None, None, None, reason=result.reason)
+    return rank_biserial(result.u, result.n_a, result.n_b)
 
 
 def _paper_similarity_pairs() -> tuple[tuple[Group, Group], ...]:
@@ -230,6 +267,7 @@ class CappedComparison:
         cap: the maximum locomotion fitness of ``novelty``'s offspring, None without offspring.
         n_dropped: offspring of ``pure`` dropped because their fitness exceeds the cap.
         result: Mann–Whitney U of the kept ``pure`` offspring against ``novelty``'s offspring.
+        effect: the rank-biserial correlation with its Fisher-z 95 % interval.
     """
 
     pure: Condition
@@ -237,6 +275,7 @@ class CappedComparison:
     cap: float | None
     n_dropped: int
     result: MannWhitneyResult
+    effect: Effect
 
 
 def capped_values(
@@ -261,10 +300,107 @@ def capped_test(data: AnalysisData, inheritance: str) -> CappedComparison:
         result = MannWhitneyResult(
             n_pure, 0, None, None, None, None, None, f"{nov.label} has no offspring to cap at"
         )
-        return CappedComparison(pure, nov, None, 0, result)
-    return CappedComparison(pure, nov, cap, n_pure - kept.size, mann_whitney(kept, other))
+        return CappedComparison(pure, nov, None, 0, result, _rank_effect(result))
+    result = mann_whitney(kept, other)
+    return CappedComparison(pure, nov, cap, n_pure - kept.size, result, _rank_effect(result))
 
 
 def paper_capped(data: AnalysisData) -> tuple[CappedComparison, ...]:
     """The capped comparison for Darwinian and Lamarckian inheritance."""
     return tuple(capped_test(data, inh) for inh in INHERITANCES)
+
+
+# -- paired over seeds ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PairedComparison:
+    """The paired tests of a per-run metric between two conditions, pairing runs by seed.
+
+    Attributes:
+        a: the first condition.
+        b: the second condition.
+        metric: the per-run value compared (a key of :data:`METRICS`).
+        seeds: the seeds with an analysed run in both conditions, ascending: pair i is the run
+            of ``a`` and the run of ``b`` with seed ``seeds[i]``.
+        only_a: seeds with an analysed run of ``a`` but none of ``b`` (left out).
+        only_b: seeds with an analysed run of ``b`` but none of ``a`` (left out).
+        t: the paired t-test.
+        wilcoxon: the Wilcoxon signed-rank test.
+        difference: mean of the per-seed differences a − b with its t 95 % interval.
+        effect: Cohen's d_z with its noncentral-t 95 % interval.
+        rank_effect: the matched-pairs rank-biserial correlation with its Fisher-z 95 % interval.
+    """
+
+    a: Condition
+    b: Condition
+    metric: str
+    seeds: tuple[int, ...]
+    only_a: tuple[int, ...]
+    only_b: tuple[int, ...]
+    t: PairedTResult
+    wilcoxon: WilcoxonResult
+    difference: Effect
+    effect: Effect
+    rank_effect: Effect
+
+    @property
+    def pairing_note(self) -> str:
+        """What the pairing left out, e.g. ``1 seed(s) only in a dropped``; empty if nothing."""
+        parts = [
+            f"{len(seeds)} seed(s) only in {side} dropped"
+            for side, seeds in (("a", self.only_a), ("b", self.only_b))
+            if seeds
+        ]
+        return ", ".join(parts)
+
+
+def seed_values(data: AnalysisData, condition: Condition, metric: str) -> dict[int, float]:
+    """Seed → ``metric`` of the condition's analysed run with that seed (finite values only).
+
+    Raises:
+        ValueError: two analysed runs of the condition share a seed (the store forbids this; only
+            hand-made data can have it).
+    """
+    if metric not in METRICS:
+        raise ConfigError(f"metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
+    seed_of = {r.run_id: r.seed for r in data.runs}
+    series = data.series[condition]
+    out: dict[int, float] = {}
+    for run_id, value in zip(series.run_ids, getattr(series, METRICS[metric]), strict=True):
+        seed = seed_of[run_id]
+        if seed in out:
+            raise ValueError(f"{condition.label} has two analysed runs with seed {seed}")
+        if np.isfinite(value):
+            out[seed] = float(value)
+    return out
+
+
+def paired_test(
+    data: AnalysisData, a: Condition, b: Condition, metric: str = "final-mean-fitness"
+) -> PairedComparison:
+    """The paired t-test and Wilcoxon signed-rank test of ``metric`` between ``a`` and ``b``.
+
+    Runs are paired by seed: only seeds with an analysed run (with a finite value) in both
+    conditions enter; the others are counted in ``only_a`` / ``only_b``.
+    """
+    va, vb = seed_values(data, a, metric), seed_values(data, b, metric)
+    seeds = tuple(sorted(va.keys() & vb.keys()))
+    only_a = tuple(sorted(va.keys() - vb.keys()))
+    only_b = tuple(sorted(vb.keys() - va.keys()))
+    xa = np.array([va[s] for s in seeds], dtype=float)
+    xb = np.array([vb[s] for s in seeds], dtype=float)
+    w = wilcoxon(xa, xb)
+    if w.w_plus is None:
+        rank = Effect("rank-biserial", None, None, None, reason=w.reason)
+    else:
+        rank = rank_biserial_paired(w.w_plus, w.n_used)
+    return PairedComparison(
+        a, b, metric, seeds, only_a, only_b, paired_t(xa, xb), w,
+        paired_mean_difference(xa, xb), cohens_dz(xa, xb), rank,
+    )  # fmt: skip
+
+
+def paper_paired(
+    data: AnalysisData, metric: str = "final-mean-fitness"
+) -> tuple[PairedComparison, ...]:
+    """The paired tests of the four comparisons of :data:`PAPER_WELCH`."""
+    return tuple(paired_test(data, a, b, metric) for a, b in PAPER_WELCH)

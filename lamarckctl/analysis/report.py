@@ -14,7 +14,14 @@ from collections.abc import Mapping, Sequence
 from html import escape
 
 from lamarckctl.analysis.conditions import CONDITIONS
-from lamarckctl.analysis.summary import SummaryRow, fmt, fmt_p
+from lamarckctl.analysis.summary import (
+    SummaryRow,
+    fmt,
+    fmt_ci,
+    fmt_difference,
+    fmt_effect,
+    fmt_p,
+)
 from lamarckctl.analysis.tidy import AnalysisData
 
 __all__ = ["FIGURE_CAPTIONS", "report_html"]
@@ -108,38 +115,64 @@ _SECTIONS = {
     "initial fitness.",
     "capped": "Capped comparison: Mann–Whitney U (two-sided) on initial fitness, pure offspring "
     "above the novelty condition's maximum fitness dropped.",
+    "paired": "Paired over seeds (not in the paper): paired t-test and Wilcoxon signed-rank test "
+    "(two-sided) on each run's final mean locomotion fitness, the runs of the two conditions "
+    "with the same seed forming a pair.",
 }
+
+_TEST_NAMES = {"paired-t": "paired t", "wilcoxon": "Wilcoxon W+"}
 
 
 def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
     parts = [
         "<h2>Results</h2>",
-        "<p class='note'>U is that of group a; r is the rank-biserial correlation (positive: a "
-        "tends to be larger). Groups :more / :less are split at the median donor–offspring "
+        "<p class='note'>U is that of group a; W+ is the rank sum of the positive paired "
+        "differences a − b (a paired test's mean or median is over the paired runs); r is the "
+        "rank-biserial correlation (positive: a tends to be larger). Groups :more / :less are "
+        "split at the median donor–offspring "
         f"descriptor distance of all analysed offspring, {fmt(median)} (ties count as more "
-        "similar).</p>",
+        "similar). Effects have 95% intervals: a − b with Welch's (paired: the t) interval; "
+        "Hedges' g and d_z with the noncentral-t interval; r with the Fisher-z interval.</p>",
     ]
     for section, intro in _SECTIONS.items():
         mine = [r for r in rows if r.section == section]
         if not mine:
             continue
+        first = 2
         if section == "fitness":
-            headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p"]
+            headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p",
+                       "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
-                 fmt(r.statistic), fmt(r.df), fmt_p(r.p)]
+                 fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
+                 fmt_effect(r).removeprefix("g ")]
+                for r in mine
+            ]  # fmt: skip
+        elif section == "paired":
+            first = 3
+            headers = ["test", "a", "b", "pairs", "mean or median a", "mean or median b",
+                       "statistic", "df", "p", "a − b [95% CI]", "effect [95% CI]"]  # fmt: skip
+            body = [
+                [_TEST_NAMES.get(r.test, r.test), r.a, r.b, str(r.n_a), fmt(r.center_a),
+                 fmt(r.center_b), fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
+                 fmt_effect(r)]
                 for r in mine
             ]  # fmt: skip
         else:
-            headers = ["a", "b", "median a", "n a", "median b", "n b", "U", "r", "p"]
+            headers = ["a", "b", "median a", "n a", "median b", "n b", "U", "r", "r 95% CI", "p"]
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
-                 fmt(r.statistic, 6), fmt(r.effect, 3), fmt_p(r.p)]
+                 fmt(r.statistic, 6), fmt(r.effect, 3), fmt_ci(r.effect_low, r.effect_high),
+                 fmt_p(r.p)]
                 for r in mine
             ]  # fmt: skip
-        notes = "".join(f"<li>{escape(r.a)} vs {escape(r.b)}: {escape(r.note)}</li>"
-                        for r in mine if r.note)  # fmt: skip
-        parts.append(f"<h3>{escape(intro)}</h3>" + _table(headers, body, set(range(2, 9))))
+        notes = "".join(
+            dict.fromkeys(  # the two paired tests of a comparison share their notes
+                f"<li>{escape(r.a)} vs {escape(r.b)}: {escape(r.note)}</li>" for r in mine if r.note
+            )
+        )
+        numeric = set(range(first, len(headers)))
+        parts.append(f"<h3>{escape(intro)}</h3>" + _table(headers, body, numeric))
         if notes:
             parts.append(f"<ul class='note'>{notes}</ul>")
     return "".join(parts)

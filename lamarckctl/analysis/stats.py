@@ -29,6 +29,7 @@ __all__ = [
     "difference_ci",
     "median_split",
     "cap_mask",
+    "nct_cdf",
 ]
 
 ArrayLike = Sequence[float] | np.ndarray
@@ -290,3 +291,16 @@ def cap_mask(fitness: ArrayLike, cap: float) -> np.ndarray:
         A boolean mask, True where the individual is kept.
     """
     return _values(fitness, "fitness") <= float(cap)
+
+
+def nct_cdf(x: float, df: float, nc: float) -> float:
+    """P(T ≤ x) for T noncentral t with ``df`` degrees of freedom and noncentrality ``nc``.
+
+    SciPy's ``nct.cdf``, except where it returns NaN: that happens only deep in a tail (x many
+    units below or above nc, e.g. x = −4.3, df = 2, nc = 8, where the true value is below
+    P(T < 0) = Φ(−8) ≈ 6e-16), so NaN is read as 0 below nc and as 1 above it.
+    """
+    value = float(sps.nct.cdf(x, df, nc))
+    if math.isnan(value):
+        return 0.0 if x < nc else 1.0
+    return value

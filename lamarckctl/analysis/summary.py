@@ -1,7 +1,9 @@
 """The paper's results section as one table: every test with its groups, n and p.
 
 Rows, in the paper's order: the four Welch tests on final-generation mean locomotion fitness
-(§V), the similarity tests on initial fitness (Fig. 4) and the capped comparison (Fig. 5). A test
+(§V), the similarity tests on initial fitness (Fig. 4) and the capped comparison (Fig. 5); then,
+beyond the paper, the paired t-test and the Wilcoxon signed-rank test of the four Welch
+comparisons, pairing runs by seed. Every row has an effect size with its 95 % interval. A test
 that cannot be computed keeps its row, with its n and "n/a".
 """
 
@@ -13,11 +15,14 @@ from typing import Any
 from lamarckctl.analysis.comparisons import (
     CappedComparison,
     MannWhitneyComparison,
+    PairedComparison,
     WelchComparison,
     paper_capped,
+    paper_paired,
     paper_similarity,
     paper_welch,
 )
+from lamarckctl.analysis.effects import Effect
 from lamarckctl.analysis.tidy import AnalysisData
 
 __all__ = [
@@ -26,10 +31,18 @@ __all__ = [
     "welch_row",
     "mann_whitney_row",
     "capped_row",
+    "paired_rows",
+    "EFFECT_SYMBOLS",
     "fmt",
     "fmt_p",
+    "fmt_ci",
+    "fmt_effect",
+    "fmt_difference",
     "p_label",
 ]
+
+#: Effect name → the symbol tables print before its value.
+EFFECT_SYMBOLS: dict[str, str] = {"hedges-g": "g", "cohens-dz": "d_z", "rank-biserial": "r"}
 
 
 @dataclass(frozen=True)
@@ -37,20 +50,32 @@ class SummaryRow:
     """One test of the summary.
 
     Attributes:
-        section: ``fitness``, ``similarity`` or ``capped``.
-        test: ``welch`` or ``mann-whitney``.
+        section: ``fitness``, ``similarity``, ``capped`` or ``paired``.
+        test: ``welch``, ``mann-whitney``, ``paired-t`` or ``wilcoxon``.
         measure: what is compared, e.g. ``final-mean-fitness`` or ``initial-fitness``.
         a: label of the first group.
         b: label of the second group.
-        n_a: size of the first group (runs for Welch, offspring for Mann–Whitney).
-        n_b: size of the second group.
-        center_a: mean (Welch) or median (Mann–Whitney) of a; None when a is empty.
+        n_a: size of the first group (runs for Welch, offspring for Mann–Whitney, pairs of runs
+            for the paired tests).
+        n_b: size of the second group (equal to n_a for the paired tests).
+        center_a: mean (t-tests) or median (rank tests) of a; None when a is empty.
         center_b: same for b.
-        statistic: t (Welch) or U of a (Mann–Whitney); None when not computable.
-        df: Welch degrees of freedom (None for Mann–Whitney).
-        effect: rank-biserial correlation (Mann–Whitney), None for Welch.
+        statistic: t (Welch, paired t), U of a (Mann–Whitney) or W+ (Wilcoxon); None when not
+            computable.
+        df: degrees of freedom of a t-test (None for the rank tests).
+        effect: the standardized effect named by ``effect_name``: Hedges' g (Welch), d_z
+            (paired t) or the rank-biserial correlation (rank tests); positive when a tends to
+            be larger. None when not computable.
         p: two-sided p-value; None when not computable.
-        note: why a test is n/a, or the cap of a capped comparison.
+        note: why a test is n/a, the cap of a capped comparison, seeds left unpaired, zero
+            differences dropped, or why an effect's interval is missing.
+        effect_name: ``hedges-g``, ``cohens-dz`` or ``rank-biserial``.
+        effect_low: lower end of the effect's 95 % interval; None when not computable.
+        effect_high: upper end.
+        difference: mean_a − mean_b (Welch) or the mean per-seed difference (paired t); None
+            for the rank tests.
+        difference_low: lower end of the difference's 95 % interval (Welch's, or the paired t's).
+        difference_high: upper end.
     """
 
     section: str
@@ -67,10 +92,47 @@ class SummaryRow:
     effect: float | None
     p: float | None
     note: str = ""
+    effect_name: str = ""
+    effect_low: float | None = None
+    effect_high: float | None = None
+    difference: float | None = None
+    difference_low: float | None = None
+    difference_high: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-able dict of the row."""
         return asdict(self)
+
+
+def _note(
+    reason: str | None, *extra: str, effects: tuple[Effect, ...] = (), context: str = ""
+) -> str:
+    """The row's note: the test's n/a reason (and ``context``), else the extras, ``context`` and
+    the effects whose interval is missing."""
+    if reason:
+        return "; ".join(p for p in (reason, context) if p)
+    parts = [e for e in (*extra, context) if e]
+    parts += [
+        f"{EFFECT_SYMBOLS.get(e.name, e.name)} interval n/a: {e.reason}"
+        for e in effects
+        if e.reason
+    ]
+    return "; ".join(parts)
+
+
+def _effect_fields(effect: Effect, difference: Effect | None = None) -> dict[str, Any]:
+    fields: dict[str, Any] = {
+        "effect_name": effect.name,
+        "effect_low": effect.low,
+        "effect_high": effect.high,
+    }
+    if difference is not None:
+        fields |= {
+            "difference": difference.value,
+            "difference_low": difference.low,
+            "difference_high": difference.high,
+        }
+    return fields
 
 
 def welch_row(c: WelchComparison) -> SummaryRow:
@@ -78,7 +140,9 @@ def welch_row(c: WelchComparison) -> SummaryRow:
     r = c.result
     return SummaryRow(
         "fitness", "welch", c.metric, c.a.label, c.b.label, r.n_a, r.n_b,
-        r.mean_a, r.mean_b, r.t, r.df, None, r.p, r.reason or "",
+        r.mean_a, r.mean_b, r.t, r.df, c.effect.value, r.p,
+        _note(r.reason, effects=(c.difference, c.effect)),
+        **_effect_fields(c.effect, c.difference),
     )  # fmt: skip
 
 
@@ -87,25 +151,49 @@ def mann_whitney_row(c: MannWhitneyComparison, section: str = "similarity") -> S
     r = c.result
     return SummaryRow(
         section, "mann-whitney", "initial-fitness", c.a.label, c.b.label, r.n_a, r.n_b,
-        r.median_a, r.median_b, r.u, None, r.rank_biserial, r.p, r.reason or "",
+        r.median_a, r.median_b, r.u, None, r.rank_biserial, r.p,
+        _note(r.reason, effects=(c.effect,)), **_effect_fields(c.effect),
     )  # fmt: skip
 
 
 def capped_row(c: CappedComparison) -> SummaryRow:
     """A summary row for a capped comparison (a: the capped pure condition)."""
     r = c.result
-    note = r.reason or f"capped at {fmt(c.cap)}, {c.n_dropped} dropped"
+    cap = f"capped at {fmt(c.cap)}, {c.n_dropped} dropped"
     return SummaryRow(
         "capped", "mann-whitney", "initial-fitness", f"{c.pure.label} (capped)", c.novelty.label,
-        r.n_a, r.n_b, r.median_a, r.median_b, r.u, None, r.rank_biserial, r.p, note,
+        r.n_a, r.n_b, r.median_a, r.median_b, r.u, None, r.rank_biserial, r.p,
+        _note(r.reason, cap, effects=(c.effect,)), **_effect_fields(c.effect),
     )  # fmt: skip
 
 
+def paired_rows(c: PairedComparison) -> tuple[SummaryRow, SummaryRow]:
+    """The two summary rows of a paired comparison: the paired t-test, then Wilcoxon's."""
+    t, w = c.t, c.wilcoxon
+    pairing = c.pairing_note
+    zeros = f"{w.n_zero} zero difference(s) dropped" if w.n_zero else ""
+    normal = "normal approximation (tied differences)" if w.method == "normal" else ""
+    t_row = SummaryRow(
+        "paired", "paired-t", c.metric, c.a.label, c.b.label, t.n, t.n,
+        t.mean_a, t.mean_b, t.t, t.df, c.effect.value, t.p,
+        _note(t.reason, effects=(c.difference, c.effect), context=pairing),
+        **_effect_fields(c.effect, c.difference),
+    )  # fmt: skip
+    w_row = SummaryRow(
+        "paired", "wilcoxon", c.metric, c.a.label, c.b.label, w.n, w.n,
+        w.median_a, w.median_b, w.w_plus, None, c.rank_effect.value, w.p,
+        _note(w.reason, zeros, normal, effects=(c.rank_effect,), context=pairing),
+        **_effect_fields(c.rank_effect),
+    )  # fmt: skip
+    return t_row, w_row
+
+
 def summarize(data: AnalysisData, metric: str = "final-mean-fitness") -> tuple[SummaryRow, ...]:
-    """Every test of the paper's results section, in the paper's order."""
+    """Every test of the paper's results section, in the paper's order, then the paired tests."""
     rows = [welch_row(c) for c in paper_welch(data, metric)]
     rows += [mann_whitney_row(c) for c in paper_similarity(data)]
     rows += [capped_row(c) for c in paper_capped(data)]
+    rows += [row for c in paper_paired(data, metric) for row in paired_rows(c)]
     return tuple(rows)
 
 
@@ -114,6 +202,34 @@ def fmt(value: float | None, digits: int = 4) -> str:
     if value is None:
         return "n/a"
     return f"{value:.{digits}g}"
+
+
+def fmt_ci(low: float | None, high: float | None, digits: int = 3) -> str:
+    """An interval for a table: ``[0.12, 0.5]``, or ``n/a`` when either end is missing."""
+    if low is None or high is None:
+        return "n/a"
+    return f"[{fmt(low, digits)}, {fmt(high, digits)}]"
+
+
+def fmt_effect(row: SummaryRow, digits: int = 3) -> str:
+    """A row's effect with its symbol and interval, e.g. ``g 1.39 [0.249, 2.67]``."""
+    symbol = EFFECT_SYMBOLS.get(row.effect_name, row.effect_name)
+    if row.effect is None:
+        return f"{symbol} n/a" if symbol else "n/a"
+    value = f"{symbol} {fmt(row.effect, digits)}" if symbol else fmt(row.effect, digits)
+    return f"{value} {fmt_ci(row.effect_low, row.effect_high, digits)}"
+
+
+def fmt_difference(row: SummaryRow, digits: int = 3) -> str:
+    """A row's mean difference with its interval, e.g. ``0.311 [0.0688, 0.554]``.
+
+    ``–`` for the rank tests, which have none; ``n/a`` where a t-test's is not computable.
+    """
+    if row.difference is None:
+        return "–" if row.test in ("mann-whitney", "wilcoxon") else "n/a"
+    return (
+        f"{fmt(row.difference, digits)} {fmt_ci(row.difference_low, row.difference_high, digits)}"
+    )
 
 
 def fmt_p(p: float | None) -> str:

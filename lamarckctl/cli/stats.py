@@ -16,7 +16,11 @@ from lamarckctl.cli.dataopts import EXPERIMENT, JSON, UNFINISHED, load_data, not
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
-    from lamarckctl.analysis.comparisons import MannWhitneyComparison, WelchComparison
+    from lamarckctl.analysis.comparisons import (
+        MannWhitneyComparison,
+        PairedComparison,
+        WelchComparison,
+    )
     from lamarckctl.analysis.summary import SummaryRow
     from lamarckctl.analysis.tidy import AnalysisData
 
@@ -29,11 +33,22 @@ _GROUP_HELP = "CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: al
 Column = tuple[str, Callable[["SummaryRow"], str]]
 
 
+_TEST_NAMES = {
+    "welch": "Welch t",
+    "mann-whitney": "Mann–Whitney U",
+    "paired-t": "paired t",
+    "wilcoxon": "Wilcoxon W+",
+}
+_LEFT = ("a", "b", "test", "measure")
+
+
 def _columns(kind: str) -> list[Column]:
-    from lamarckctl.analysis.summary import fmt, fmt_p
+    from lamarckctl.analysis.summary import fmt, fmt_ci, fmt_difference, fmt_effect, fmt_p
 
     groups: list[Column] = [("a", lambda r: r.a), ("b", lambda r: r.b)]
     p: Column = ("p", lambda r: fmt_p(r.p))
+    difference: Column = ("a − b [95% CI]", fmt_difference)
+    effect: Column = ("effect [95% CI]", fmt_effect)
     if kind == "welch":
         return [
             *groups,
@@ -44,6 +59,8 @@ def _columns(kind: str) -> list[Column]:
             ("t", lambda r: fmt(r.statistic)),
             ("df", lambda r: fmt(r.df)),
             p,
+            difference,
+            ("g [95% CI]", lambda r: fmt_effect(r).removeprefix("g ")),
         ]
     if kind == "mann-whitney":
         return [
@@ -54,16 +71,32 @@ def _columns(kind: str) -> list[Column]:
             ("n b", lambda r: str(r.n_b)),
             ("U", lambda r: fmt(r.statistic, 6)),
             ("r", lambda r: fmt(r.effect, 3)),
+            ("r 95% CI", lambda r: fmt_ci(r.effect_low, r.effect_high)),
             p,
         ]
+    if kind == "paired":
+        return [
+            ("test", lambda r: _TEST_NAMES[r.test]),
+            *groups,
+            ("pairs", lambda r: str(r.n_a)),
+            ("mean or median a", lambda r: fmt(r.center_a)),
+            ("mean or median b", lambda r: fmt(r.center_b)),
+            ("statistic", lambda r: fmt(r.statistic)),
+            ("df", lambda r: fmt(r.df)),
+            p,
+            difference,
+            effect,
+        ]
     return [
-        ("test", lambda r: "Welch t" if r.test == "welch" else "Mann–Whitney U"),
+        ("test", lambda r: _TEST_NAMES[r.test]),
         ("measure", lambda r: r.measure),
         *groups,
         ("n a", lambda r: str(r.n_a)),
         ("n b", lambda r: str(r.n_b)),
         ("statistic", lambda r: fmt(r.statistic)),
         p,
+        difference,
+        effect,
     ]
 
 
@@ -98,15 +131,16 @@ def _print_rows(
     table = Table(title=f"{title}; experiment {extra['experiment']!r}", title_justify="left")
     columns = _columns(kind)
     for header, _ in columns:
-        numeric = header not in ("a", "b", "test", "measure")
-        table.add_column(header, justify="right" if numeric else "left")
+        table.add_column(header, justify="left" if header in _LEFT else "right")
     for r in rows:
         table.add_row(*(value(r) for _, value in columns))
     print_table(table)
+    said = set()
     for r in rows:
-        if r.note:
-            prefix = "note: " if r.p is None else ""
-            err.print(f"{prefix}{r.a} vs {r.b}: {r.note}", markup=False)
+        line = f"{'note: ' if r.p is None else ''}{r.a} vs {r.b}: {r.note}"
+        if r.note and line not in said:  # the two paired tests of a comparison share notes
+            said.add(line)
+            err.print(line, markup=False)
 
 
 def _pair(a: str | None, b: str | None) -> bool:
@@ -243,6 +277,136 @@ def summary_cmd(
     rows = summarize(data)
     extra = _extra(data, median_distance=similarity_median(data))
     _print_rows(rows, "summary", as_json, extra, "Results")
+
+
+@app.command("paired")
+def paired_cmd(
+    ctx: typer.Context,
+    metric: str = typer.Option("final-mean-fitness", "--metric", "-m", help=_METRIC_HELP),
+    a: str | None = typer.Option(None, "--a", help="First condition, e.g. lamarck,no-novelty."),
+    b: str | None = typer.Option(None, "--b", help="Second condition, e.g. darwin,no-novelty."),
+    as_json: bool = JSON,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+) -> None:
+    """Paired t-test and Wilcoxon signed-rank test (two-sided) over seeds between conditions.
+
+    Runs of the two conditions with the same seed share their initial population and random
+    streams, so they are compared pair by pair; seeds without a run in both are left out.
+    Without --a/--b: the paper's four comparisons, as for welch.
+    """
+    from lamarckctl.analysis.comparisons import METRICS, paired_test, paper_paired
+    from lamarckctl.analysis.conditions import parse_condition
+    from lamarckctl.analysis.summary import paired_rows
+
+    if metric not in METRICS:
+        raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
+    pair = _pair(a, b)
+    cond_a = parse_condition(a, "--a") if pair and a else None
+    cond_b = parse_condition(b, "--b") if pair and b else None
+    data = load_data(ctx, experiment, include_unfinished)
+    note_left_out(data)
+    comps: tuple[PairedComparison, ...]
+    if cond_a is not None and cond_b is not None:
+        comps = (paired_test(data, cond_a, cond_b, metric),)
+    else:
+        comps = paper_paired(data, metric)
+    rows = [row for c in comps for row in paired_rows(c)]
+    pairs = [
+        {"a": c.a.label, "b": c.b.label, "seeds": list(c.seeds), "only_a": list(c.only_a),
+         "only_b": list(c.only_b)}
+        for c in comps
+    ]  # fmt: skip
+    title = f"Paired tests over seeds, two-sided, on {metric} (one pair of runs per seed)"
+    _print_rows(rows, "paired", as_json, _extra(data, metric=metric, pairs=pairs), title)
+
+
+@app.command("power")
+def power_cmd(
+    n: int | None = typer.Option(
+        None, "--n", "-n", help="Runs per condition (pairs of runs with --paired)."
+    ),
+    effect: float | None = typer.Option(
+        None, "--effect", help="Standardized effect: Cohen's d / Hedges' g (d_z with --paired)."
+    ),
+    paired: bool = typer.Option(False, "--paired", help="Paired t-test over seeds."),
+    alpha: float = typer.Option(0.05, "--alpha", help="Two-sided significance level."),
+    target: float = typer.Option(0.8, "--power", help="Power wanted, in (alpha, 1)."),
+    as_json: bool = JSON,
+) -> None:
+    """Power of the two-sided t-test: the effect n runs detect, or the runs an effect needs.
+
+    --n alone: the smallest effect detectable with the given power; --effect alone: the runs
+    per condition needed; both: the power. Independent groups use the two-sample t-test (as the
+    Welch comparisons, equal n), --paired the paired t-test over seeds; computed with the
+    noncentral t distribution. Needs no store.
+    """
+    from lamarckctl.analysis import power as pw
+
+    if n is None and effect is None:
+        raise ConfigError(
+            "give --n (runs per condition) for the detectable effect, --effect for the runs "
+            "needed, or both for the power"
+        )
+    if not 0.0 < alpha < 1.0:
+        raise ConfigError(f"--alpha must be in (0, 1), got {alpha}")
+    if n is not None and n < 2:
+        raise ConfigError(f"--n must be at least 2 runs, got {n}")
+    if effect is not None and not (effect > 0.0 and effect < float("inf")):
+        raise ConfigError(f"--effect must be a positive number such as 0.5, got {effect}")
+    if (n is None or effect is None) and not alpha < target < 1.0:
+        raise ConfigError(f"--power must be in (alpha, 1) = ({alpha}, 1), got {target}")
+    if n is None:
+        assert effect is not None
+        try:
+            n = pw.runs_needed(effect, paired, alpha, target)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
+        solved = "n"
+    elif effect is None:
+        effect = pw.detectable_effect(n, paired, alpha, target)
+        solved = "effect"
+    else:
+        solved = "power"
+    achieved = pw.power(effect, n, paired, alpha)
+    _print_power(
+        {
+            "design": "paired" if paired else "independent",
+            "test": "paired t" if paired else "two-sample t",
+            "effect_name": "cohens-dz" if paired else "cohens-d",
+            "alpha": alpha,
+            "target_power": None if solved == "power" else target,
+            "n": n,
+            "effect": effect,
+            "power": achieved,
+            "solved": solved,
+        },
+        as_json,
+    )
+
+
+def _print_power(doc: dict[str, Any], as_json: bool) -> None:
+    from rich.table import Table
+
+    from lamarckctl.analysis.summary import fmt
+    from lamarckctl.cli.console import print_json
+
+    if as_json:
+        print_json(doc)
+        return
+    paired = doc["design"] == "paired"
+    what = {
+        "effect": f"smallest effect detectable with power {fmt(doc['target_power'])}",
+        "n": f"runs needed for power {fmt(doc['target_power'])}",
+        "power": "power",
+    }[doc["solved"]]
+    title = f"{doc['test']}-test, two-sided, alpha = {fmt(doc['alpha'])}: {what}"
+    table = Table(title=title, title_justify="left")
+    for header in ("design", "pairs" if paired else "n per condition",
+                   "effect (d_z)" if paired else "effect (d)", "power"):  # fmt: skip
+        table.add_column(header, justify="left" if header == "design" else "right")
+    table.add_row(doc["design"], str(doc["n"]), fmt(doc["effect"]), fmt(doc["power"], 3))
+    print_table(table)
 
 
 def _num(value: float | None) -> str:

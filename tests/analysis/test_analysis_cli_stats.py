@@ -149,7 +149,107 @@ def test_summary_lists_every_test(store_truth):
     doc = json.loads(res.stdout)
     assert [t["section"] for t in doc["tests"]] == ["fitness"] * 4 + ["similarity"] * 8 + [
         "capped"
-    ] * 2
+    ] * 2 + ["paired"] * 8
     table = _run(store_truth, "summary")
     assert table.exit_code == 0
     assert "lamarck,no-novelty (capped)" in table.stdout  # not cut to 80 columns
+
+
+# -- effects, paired tests, power -----------------------------------------------------------------
+def test_welch_json_has_the_effects_and_the_table_shows_them(store_truth):
+    args = ("welch", "--a", "lamarck,no-novelty", "--b", "darwin,no-novelty")
+    (test,) = json.loads(_run(store_truth, *args, "--json").stdout)["tests"]
+    a, b = _final(store_truth, "lamarck,no-novelty"), _final(store_truth, "darwin,no-novelty")
+    ci = sps.ttest_ind(a, b, equal_var=False).confidence_interval()
+    assert test["difference"] == pytest.approx(np.mean(a) - np.mean(b))
+    assert (test["difference_low"], test["difference_high"]) == pytest.approx((ci.low, ci.high))
+    assert test["effect_name"] == "hedges-g" and test["effect_low"] < test["effect"]
+    assert "g [95% CI]" in _run(store_truth, *args).stdout
+
+
+def test_paired_matches_scipy_over_the_seeds(store_truth):
+    res = _run(store_truth, "paired", "--a", "lamarck,novelty", "--b", "darwin,novelty", "--json")
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    t_test, w_test = doc["tests"]
+    # both conditions have the done runs of seeds 100 and 101, in that order
+    a, b = _final(store_truth, "lamarck,novelty"), _final(store_truth, "darwin,novelty")
+    ref = sps.ttest_rel(a, b)
+    assert (t_test["test"], t_test["section"], t_test["n_a"]) == ("paired-t", "paired", 2)
+    assert t_test["statistic"] == pytest.approx(ref.statistic)
+    assert t_test["p"] == pytest.approx(ref.pvalue) and t_test["df"] == 1.0
+    assert t_test["effect_name"] == "cohens-dz"
+    assert w_test["test"] == "wilcoxon" and w_test["p"] == pytest.approx(sps.wilcoxon(a, b).pvalue)
+    assert doc["pairs"] == [
+        {"a": "lamarck,novelty", "b": "darwin,novelty", "seeds": [100, 101], "only_a": [],
+         "only_b": []}
+    ]  # fmt: skip
+
+
+def test_paired_says_which_seeds_have_no_partner(store_truth):
+    # with --include-unfinished, lamarck,novelty also has the interrupted run of seed 102
+    res = _run(store_truth, "paired", "--include-unfinished", "--a", "lamarck,novelty", "--b",
+               "lamarck,no-novelty")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    assert res.stderr.count("lamarck,novelty vs lamarck,no-novelty: 1 seed(s) only in a") == 1
+    doc = json.loads(_run(store_truth, "paired", "--include-unfinished", "--json").stdout)
+    assert doc["pairs"][2]["only_b"] == [102]  # lamarck,no-novelty vs lamarck,novelty
+
+
+def test_paired_without_arguments_runs_both_tests_of_the_four_comparisons(store_truth):
+    res = _run(store_truth, "paired")
+    assert res.exit_code == 0, res.output
+    rows = [ln for ln in res.stdout.splitlines() if ln.startswith("│")]
+    assert len(rows) == 8
+    assert "paired t" in rows[0] and "Wilcoxon W+" in rows[1]
+    assert _run(store_truth, "paired", "--a", "darwin,novelty").exit_code == 2
+
+
+def test_summary_json_has_effects_for_every_row(store_truth):
+    doc = json.loads(_run(store_truth, "summary", "--json").stdout)
+    names = [t["effect_name"] for t in doc["tests"]]
+    assert names == ["hedges-g"] * 4 + ["rank-biserial"] * 10 + ["cohens-dz", "rank-biserial"] * 4
+    table = _run(store_truth, "summary").stdout
+    assert "effect [95% CI]" in table and "paired t" in table and "Wilcoxon W+" in table
+
+
+def _power(*args):
+    return runner.invoke(app, ["stats", "power", *args])
+
+
+def test_power_with_n_gives_the_detectable_effect():
+    res = _power("--n", "5", "--json")
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert doc["solved"] == "effect" and doc["design"] == "independent" and doc["n"] == 5
+    assert doc["effect"] == pytest.approx(2.024440145655355, rel=1e-6)  # statsmodels
+    assert doc["power"] == pytest.approx(0.8)
+    table = _power("--n", "5", "--paired").stdout
+    assert "smallest effect detectable with power 0.8" in table and "1.682" in table
+
+
+def test_power_with_an_effect_gives_the_runs_needed():
+    doc = json.loads(_power("--effect", "0.5", "--json").stdout)
+    assert (doc["solved"], doc["n"]) == ("n", 64)
+    assert doc["power"] == pytest.approx(0.8014596, abs=1e-7)
+    assert json.loads(_power("--effect", "0.5", "--paired", "--json").stdout)["n"] == 34
+    both = json.loads(_power("--effect", "1", "--n", "5", "--json").stdout)
+    assert both["solved"] == "power" and both["target_power"] is None
+    assert both["power"] == pytest.approx(0.2862954933805976, rel=1e-9)  # statsmodels
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        ((), "error: give --n (runs per condition) for the detectable effect"),
+        (("--n", "1"), "error: --n must be at least 2 runs, got 1"),
+        (("--effect", "-0.5"), "error: --effect must be a positive number"),
+        (("--n", "5", "--power", "0.01"), "error: --power must be in (alpha, 1)"),
+        (("--n", "5", "--alpha", "0"), "error: --alpha must be in (0, 1), got 0.0"),
+        (("--effect", "1e-5"), "error: effect 1e-05 needs more than"),
+    ],
+)
+def test_power_usage_errors_are_exit_2(args, message):
+    res = _power(*args)
+    assert res.exit_code == 2
+    assert res.stderr.startswith(message) and res.stderr.count("\n") == 1

@@ -14,15 +14,28 @@ from lamarckctl.analysis.comparisons import (
     final_values,
     initial_fitness,
     mann_whitney_test,
+    paired_test,
+    paper_paired,
     paper_welch,
     parse_group,
+    seed_values,
     similarity_median,
     welch_test,
 )
 from lamarckctl.analysis.conditions import CONDITIONS, Condition, parse_condition
 from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness_bands
-from lamarckctl.analysis.summary import fmt, fmt_p, p_label, summarize
-from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries
+from lamarckctl.analysis.effects import hedges_g, mean_difference
+from lamarckctl.analysis.summary import (
+    fmt,
+    fmt_ci,
+    fmt_difference,
+    fmt_effect,
+    fmt_p,
+    p_label,
+    paired_rows,
+    summarize,
+)
+from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
 from lamarckctl.errors import ConfigError
 
 L, LN = Condition("lamarck", False), Condition("lamarck", True)
@@ -90,6 +103,75 @@ def test_welch_with_one_run_is_na_not_a_crash(data):
     thin = AnalysisData("x", data.runs, {**data.series, L: one}, data.offspring)
     res = welch_test(thin, L, D).result
     assert res.n_a == 1 and res.p is None and "at least 2" in res.reason
+
+
+def test_welch_comparison_carries_its_effects(data):
+    comp = welch_test(data, L, D)
+    xa, xb = data.series[L].final_mean_fitness, data.series[D].final_mean_fitness
+    assert comp.difference == mean_difference(xa, xb)
+    assert comp.effect == hedges_g(xa, xb)
+
+
+# -- paired over seeds ----------------------------------------------------------------------------
+def _by_seed(values: dict[Condition, list[tuple[int, float]]]) -> AnalysisData:
+    """Tidy data with one generation column: condition -> [(seed, final mean fitness)]."""
+    runs, series, run_id = [], {}, 0
+    for cond in CONDITIONS:
+        ids, finals = [], []
+        for seed, value in values.get(cond, []):
+            run_id += 1
+            ids.append(run_id)
+            finals.append(value)
+            runs.append(RunSummary(run_id, cond, seed, "done", 0, 0))
+        col = np.array(finals, dtype=float).reshape(-1, 1)
+        series[cond] = RunSeries(tuple(ids), col, col, np.full_like(col, np.nan),
+                                 col[:, 0], col[:, 0])  # fmt: skip
+    return AnalysisData("x", tuple(runs), series, Offspring.from_rows([]))
+
+
+def test_paired_test_pairs_runs_by_seed_not_by_row():
+    tiny = _by_seed({
+        L: [(7, 1.4), (3, 1.0), (5, 1.3), (9, 2.0), (11, float("nan"))],
+        D: [(5, 1.0), (3, 0.8), (7, 1.0), (1, 0.2), (11, 0.5)],
+    })  # fmt: skip
+    comp = paired_test(tiny, L, D)
+    assert comp.seeds == (3, 5, 7)  # 9 only in L; 1 only in D; 11 has no finite L value
+    assert comp.only_a == (9,) and comp.only_b == (1, 11)
+    assert comp.pairing_note == "1 seed(s) only in a dropped, 2 seed(s) only in b dropped"
+    a, b = [1.0, 1.3, 1.4], [0.8, 1.0, 1.0]
+    ref = sps.ttest_rel(a, b)
+    assert comp.t.n == 3 and comp.t.t == pytest.approx(ref.statistic, rel=1e-12)
+    assert comp.t.p == pytest.approx(ref.pvalue, rel=1e-12)
+    assert comp.wilcoxon.p == pytest.approx(sps.wilcoxon(a, b).pvalue)
+    assert comp.wilcoxon.w_plus == 6.0 and comp.rank_effect.value == 1.0
+    assert comp.difference.value == pytest.approx(np.mean(np.subtract(a, b)))
+    assert comp.effect.value == pytest.approx(ref.statistic / np.sqrt(3))
+    assert seed_values(tiny, L, "final-mean-fitness") == {7: 1.4, 3: 1.0, 5: 1.3, 9: 2.0}
+
+
+def test_paired_test_with_one_shared_seed_is_na_not_a_crash():
+    tiny = _by_seed({L: [(1, 1.0), (2, 2.0)], D: [(2, 1.0), (3, 0.0)]})
+    comp = paired_test(tiny, L, D)
+    assert comp.t.p is None and "at least 2 pairs" in comp.t.reason
+    assert comp.wilcoxon.p is None and comp.effect.value is None
+    t_row, w_row = paired_rows(comp)
+    assert t_row.n_a == t_row.n_b == 1 and t_row.p is None
+    assert t_row.note == "needs at least 2 pairs, got 1; 1 seed(s) only in a dropped, " + (
+        "1 seed(s) only in b dropped"
+    )
+    assert w_row.statistic is None and fmt_effect(w_row) == "r n/a"
+
+
+def test_paired_test_refuses_a_seed_twice_in_a_condition():
+    tiny = _by_seed({L: [(1, 1.0), (1, 2.0)], D: [(1, 1.0)]})
+    with pytest.raises(ValueError, match="seed 1"):
+        paired_test(tiny, L, D)
+
+
+def test_paper_paired_follows_the_welch_pairs(data):
+    comps = paper_paired(data)
+    assert [(c.a, c.b) for c in comps] == list(PAPER_WELCH)
+    assert all(c.seeds == (100, 101, 102) and not c.only_a and not c.only_b for c in comps)
 
 
 # -- similarity -----------------------------------------------------------------------------------
@@ -186,12 +268,41 @@ def test_distance_bands_skip_generation_zero(data):
 # -- summary --------------------------------------------------------------------------------------
 def test_summary_has_every_test_in_the_papers_order(data):
     rows = summarize(data)
-    assert [r.section for r in rows] == ["fitness"] * 4 + ["similarity"] * 8 + ["capped"] * 2
+    assert [r.section for r in rows] == (
+        ["fitness"] * 4 + ["similarity"] * 8 + ["capped"] * 2 + ["paired"] * 8
+    )
     assert rows[0].a == "lamarck,no-novelty" and rows[0].b == "darwin,no-novelty"
     assert rows[0].p == pytest.approx(welch_test(data, L, D).result.p)
-    assert rows[-1].a == "lamarck,no-novelty (capped)" and "capped at" in rows[-1].note
+    assert rows[13].a == "lamarck,no-novelty (capped)" and "capped at" in rows[13].note
     assert all(r.p is not None for r in rows)
     assert set(rows[0].to_dict()) >= {"n_a", "n_b", "p", "statistic"}
+
+
+def test_summary_rows_carry_effects_with_intervals(data):
+    rows = summarize(data)
+    welch_row, mw_row, t_row, w_row = rows[0], rows[4], rows[14], rows[15]
+    comp = welch_test(data, L, D)
+    assert (welch_row.effect_name, welch_row.effect) == ("hedges-g", comp.effect.value)
+    assert (welch_row.effect_low, welch_row.effect_high) == (comp.effect.low, comp.effect.high)
+    assert welch_row.difference == comp.difference.value
+    assert welch_row.difference_low == comp.difference.low
+    assert mw_row.effect_name == "rank-biserial" and mw_row.difference is None
+    assert mw_row.effect == mw_row.to_dict()["effect"]  # the key kept its meaning
+    assert (t_row.test, w_row.test) == ("paired-t", "wilcoxon")
+    assert (t_row.a, t_row.b) == ("lamarck,no-novelty", "darwin,no-novelty")
+    ref = sps.ttest_rel(data.series[L].final_mean_fitness, data.series[D].final_mean_fitness)
+    assert t_row.statistic == pytest.approx(ref.statistic) and t_row.df == 2.0
+    assert t_row.effect_name == "cohens-dz" and w_row.effect_name == "rank-biserial"
+    assert t_row.n_a == 3 and w_row.df is None and w_row.difference is None
+    assert {"effect_name", "effect_low", "effect_high", "difference"} <= set(t_row.to_dict())
+
+
+def test_effect_and_interval_formatting(data):
+    row = summarize(data)[0]
+    assert fmt_ci(0.12345, 2.5) == "[0.123, 2.5]" and fmt_ci(None, 1.0) == "n/a"
+    assert fmt_effect(row) == f"g {fmt(row.effect, 3)} {fmt_ci(row.effect_low, row.effect_high)}"
+    assert fmt_difference(row).startswith(fmt(row.difference, 3) + " [")
+    assert fmt_difference(summarize(data)[4]) == "–"
 
 
 def test_fmt_shows_na_for_missing_values():

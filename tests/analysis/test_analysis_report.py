@@ -94,3 +94,34 @@ def test_report_to_a_file_path_is_exit_2(store_truth, tmp_path):
     f.write_text("")
     res = runner.invoke(app, ["--db", str(store_truth.path), "report", "-o", str(f)])
     assert res.exit_code == 2 and "is a file" in res.stderr
+
+
+def test_report_results_have_effects_and_the_paired_tests(data):
+    rows = summarize(data)
+    text = report_html(data, rows, {})
+    page = _parse(text)
+    for header in ("a − b [95% CI]", "g [95% CI]", "r 95% CI", "effect [95% CI]"):
+        assert f"<th>{header}</th>" in text
+    assert "Paired over seeds" in text
+    assert page.cells.count("paired t") == 4 and page.cells.count("Wilcoxon W+") == 4
+    welch_row = rows[0]
+    g = f"{welch_row.effect:.3g} [{welch_row.effect_low:.3g}, {welch_row.effect_high:.3g}]"
+    assert g in page.cells
+
+
+def test_report_lists_a_note_the_two_paired_tests_share_once(data):
+    from dataclasses import replace
+
+    # lamarck,no-novelty's runs get seeds 100, 998, 999: one pair with each other condition
+    seeds = iter((100, 998, 999))
+    runs = tuple(
+        replace(r, seed=next(seeds)) if r.condition.label == "lamarck,no-novelty" else r
+        for r in data.runs
+    )
+    moved = replace(data, runs=runs)
+    text = report_html(moved, summarize(moved), {})
+    note = (
+        "lamarck,no-novelty vs darwin,no-novelty: needs at least 2 pairs, got 1; "
+        "2 seed(s) only in a dropped, 2 seed(s) only in b dropped"
+    )
+    assert text.count(note) == 1
