@@ -155,8 +155,8 @@ def noncentral_t_interval(t: float, df: float, level: float = 0.95) -> tuple[flo
     so each has one root, found by bracketing and Brent's method.
 
     Returns:
-        (λ_low, λ_high), or None where SciPy's noncentral t cannot be inverted (|t| in the
-        hundreds and more, far beyond any fitness data).
+        (λ_low, λ_high), or None where SciPy's noncentral t cannot be inverted (it returns NaN
+        for |t| in the thousands and more, e.g. two groups of two runs each a millionth apart).
     """
     level = _check_level(level)
     upper, lower = 0.5 + level / 2.0, 0.5 - level / 2.0
@@ -172,11 +172,16 @@ def noncentral_t_interval(t: float, df: float, level: float = 0.95) -> tuple[flo
             if not (math.isfinite(flo) and math.isfinite(fhi)):
                 return None
             if flo >= 0.0 >= fhi:
-                return float(optimize.brentq(f, lo, hi, xtol=1e-12, rtol=1e-12))
+                lam = float(optimize.brentq(f, lo, hi, xtol=1e-12, rtol=1e-12))
+                # A root of nct_cdf's stand-in for a NaN of SciPy's is no root at all.
+                exact = float(sps.nct.cdf(t, df, lam))
+                return lam if abs(exact - target) < 1e-6 else None
             step *= 2.0
             lo, hi = (lo - step, hi) if flo < 0.0 else (lo, hi + step)
         return None
 
+    if math.isnan(float(sps.nct.cdf(t, df, t))):  # SciPy gives up this far out (|t| ≳ 1e6)
+        return None
     low, high = root(upper), root(lower)
     if low is None or high is None:
         return None

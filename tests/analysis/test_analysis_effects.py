@@ -143,6 +143,11 @@ def test_hedges_g_of_far_apart_groups_still_has_an_interval():
     assert eff.computed and eff.low < eff.value < eff.high < 0
 
 
+def test_hedges_g_beyond_scipys_noncentral_t_has_no_interval_rather_than_a_wrong_one():
+    eff = hedges_g([1.0, 1.0 + 1e-9], [0.0, 1e-9])  # t ≈ 1.4e9: SciPy's nct returns NaN
+    assert eff.value > 1e8 and eff.low is None and "did not converge" in eff.reason
+
+
 # -- d_z ------------------------------------------------------------------------------------------
 def test_cohens_dz_is_t_over_root_n_with_its_noncentral_interval():
     a, b = A[:6], B
