@@ -15,6 +15,7 @@ from html import escape
 
 from lamarckctl.analysis.conditions import CONDITIONS
 from lamarckctl.analysis.summary import (
+    TEST_NAMES,
     SummaryRow,
     fmt,
     fmt_ci,
@@ -120,8 +121,6 @@ _SECTIONS = {
     "with the same seed forming a pair.",
 }
 
-_TEST_NAMES = {"paired-t": "paired t", "wilcoxon": "Wilcoxon W+"}
-
 
 def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
     parts = [
@@ -145,7 +144,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
                  fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
-                 fmt_effect(r).removeprefix("g ")]
+                 fmt_effect(r, symbol=False)]
                 for r in mine
             ]  # fmt: skip
         elif section == "paired":
@@ -153,7 +152,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
             headers = ["test", "a", "b", "pairs", "mean or median a", "mean or median b",
                        "statistic", "df", "p", "a − b [95% CI]", "effect [95% CI]"]  # fmt: skip
             body = [
-                [_TEST_NAMES.get(r.test, r.test), r.a, r.b, str(r.n_a), fmt(r.center_a),
+                [TEST_NAMES.get(r.test, r.test), r.a, r.b, str(r.n_a), fmt(r.center_a),
                  fmt(r.center_b), fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
                  fmt_effect(r)]
                 for r in mine

@@ -32,6 +32,7 @@ __all__ = [
     "mann_whitney_row",
     "capped_row",
     "paired_rows",
+    "TEST_NAMES",
     "EFFECT_SYMBOLS",
     "fmt",
     "fmt_p",
@@ -40,6 +41,14 @@ __all__ = [
     "fmt_difference",
     "p_label",
 ]
+
+#: Test name → how tables name it.
+TEST_NAMES: dict[str, str] = {
+    "welch": "Welch t",
+    "mann-whitney": "Mann–Whitney U",
+    "paired-t": "paired t",
+    "wilcoxon": "Wilcoxon W+",
+}
 
 #: Effect name → the symbol tables print before its value.
 EFFECT_SYMBOLS: dict[str, str] = {"hedges-g": "g", "cohens-dz": "d_z", "rank-biserial": "r"}
@@ -211,13 +220,16 @@ def fmt_ci(low: float | None, high: float | None, digits: int = 3) -> str:
     return f"[{fmt(low, digits)}, {fmt(high, digits)}]"
 
 
-def fmt_effect(row: SummaryRow, digits: int = 3) -> str:
-    """A row's effect with its symbol and interval, e.g. ``g 1.39 [0.249, 2.67]``."""
-    symbol = EFFECT_SYMBOLS.get(row.effect_name, row.effect_name)
+def fmt_effect(row: SummaryRow, digits: int = 3, symbol: bool = True) -> str:
+    """A row's effect with its symbol and interval, e.g. ``g 1.39 [0.249, 2.67]``.
+
+    With ``symbol=False`` (a column whose header names the effect): ``1.39 [0.249, 2.67]``.
+    """
+    name = EFFECT_SYMBOLS.get(row.effect_name, row.effect_name) if symbol else ""
+    prefix = f"{name} " if name else ""
     if row.effect is None:
-        return f"{symbol} n/a" if symbol else "n/a"
-    value = f"{symbol} {fmt(row.effect, digits)}" if symbol else fmt(row.effect, digits)
-    return f"{value} {fmt_ci(row.effect_low, row.effect_high, digits)}"
+        return f"{prefix}n/a"
+    return f"{prefix}{fmt(row.effect, digits)} {fmt_ci(row.effect_low, row.effect_high, digits)}"
 
 
 def fmt_difference(row: SummaryRow, digits: int = 3) -> str:

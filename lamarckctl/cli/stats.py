@@ -33,17 +33,18 @@ _GROUP_HELP = "CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: al
 Column = tuple[str, Callable[["SummaryRow"], str]]
 
 
-_TEST_NAMES = {
-    "welch": "Welch t",
-    "mann-whitney": "Mann–Whitney U",
-    "paired-t": "paired t",
-    "wilcoxon": "Wilcoxon W+",
-}
 _LEFT = ("a", "b", "test", "measure")
 
 
 def _columns(kind: str) -> list[Column]:
-    from lamarckctl.analysis.summary import fmt, fmt_ci, fmt_difference, fmt_effect, fmt_p
+    from lamarckctl.analysis.summary import (
+        TEST_NAMES,
+        fmt,
+        fmt_ci,
+        fmt_difference,
+        fmt_effect,
+        fmt_p,
+    )
 
     groups: list[Column] = [("a", lambda r: r.a), ("b", lambda r: r.b)]
     p: Column = ("p", lambda r: fmt_p(r.p))
@@ -60,7 +61,7 @@ def _columns(kind: str) -> list[Column]:
             ("df", lambda r: fmt(r.df)),
             p,
             difference,
-            ("g [95% CI]", lambda r: fmt_effect(r).removeprefix("g ")),
+            ("g [95% CI]", lambda r: fmt_effect(r, symbol=False)),
         ]
     if kind == "mann-whitney":
         return [
@@ -76,7 +77,7 @@ def _columns(kind: str) -> list[Column]:
         ]
     if kind == "paired":
         return [
-            ("test", lambda r: _TEST_NAMES[r.test]),
+            ("test", lambda r: TEST_NAMES[r.test]),
             *groups,
             ("pairs", lambda r: str(r.n_a)),
             ("mean or median a", lambda r: fmt(r.center_a)),
@@ -88,7 +89,7 @@ def _columns(kind: str) -> list[Column]:
             effect,
         ]
     return [
-        ("test", lambda r: _TEST_NAMES[r.test]),
+        ("test", lambda r: TEST_NAMES[r.test]),
         ("measure", lambda r: r.measure),
         *groups,
         ("n a", lambda r: str(r.n_a)),
