@@ -17,10 +17,18 @@ from __future__ import annotations
 import re
 import tomllib
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from lamarckctl.bounds import (
+    MAX_BUDGET,
+    MAX_GENERATIONS,
+    MAX_POPULATION,
+    MAX_STEPS,
+    MAX_TEXT_CHARS,
+    MAX_WORKERS,
+)
 from lamarckctl.errors import ConfigError
 
 __all__ = [
@@ -37,51 +45,76 @@ __all__ = [
     "config_to_toml",
     "config_from_json",
     "merge",
+    "settings_from_options",
 ]
 
 
 class _Section(BaseModel):
+    """A config section: frozen, strict, unknown keys refused."""
+
     # frozen: a config is a value; forbid: a misspelt key is an error, never silently ignored.
+    # strict: a TOML boolean is not an integer (``mu = true``), a float is not an integer, a
+    # number is not a string; allow_inf_nan: TOML's inf and nan are no one's step size.
     model_config = ConfigDict(
-        extra="forbid", frozen=True, populate_by_name=True, validate_default=True
+        extra="forbid",
+        frozen=True,
+        populate_by_name=True,
+        validate_default=True,
+        strict=True,
+        allow_inf_nan=False,
     )
 
 
 class BodySettings(_Section):
     """The initial population of random bodies (SPEC §1.4)."""
 
+    # Not strict as a whole: TOML and JSON give a list; its items are still strict integers.
     init_depths: tuple[int, ...] = Field(
         default=(2, 3, 4),
         min_length=1,
+        max_length=MAX_POPULATION,
+        strict=False,
         description="depths (levels, core = 1) of the initial bodies",
     )
     init_per_depth: int = Field(
         default=10,
         gt=0,
+        le=MAX_POPULATION,
         description="initial bodies per depth; len(init_depths) × this = evolution.mu",
     )
 
     @model_validator(mode="after")
     def _check(self) -> BodySettings:
-        bad = [d for d in self.init_depths if d < 1]
+        from lamarckctl.body.modules import MAX_RANDOM_DEPTH
+
+        bad = [d for d in self.init_depths if not 1 <= d <= MAX_RANDOM_DEPTH]
         if bad:
-            raise ValueError(f"init_depths: every depth must be >= 1, got {bad[0]}")
+            raise ValueError(
+                f"init_depths: every depth must be 1..{MAX_RANDOM_DEPTH} levels, got {bad[0]}"
+            )
         return self
 
 
 class EvolutionSettings(_Section):
     """The (mu + lambda) loop (SPEC §7)."""
 
-    mu: int = Field(default=30, gt=0, description="population size: survivors per generation")
-    lambda_: int = Field(default=30, gt=0, alias="lambda", description="offspring per generation")
+    mu: int = Field(
+        default=30, gt=0, le=MAX_POPULATION, description="population size: survivors per generation"
+    )
+    lambda_: int = Field(
+        default=30, gt=0, le=MAX_POPULATION, alias="lambda", description="offspring per generation"
+    )
     n_mutation: int = Field(
-        default=24, ge=0, description="offspring made by mutation of one parent"
+        default=24, ge=0, le=MAX_POPULATION, description="offspring made by mutation of one parent"
     )
     n_crossover: int = Field(
-        default=6, ge=0, description="offspring made by crossover (then mutation)"
+        default=6,
+        ge=0,
+        le=MAX_POPULATION,
+        description="offspring made by crossover (then mutation)",
     )
     generations: int = Field(
-        default=50, ge=0, description="generations after the initial population"
+        default=50, ge=0, le=MAX_GENERATIONS, description="generations after the initial population"
     )
     tournament_size: int = Field(
         default=3, gt=0, description="contestants per selection tournament"
@@ -109,11 +142,16 @@ class LearningSettings(_Section):
     """Lifetime learning with CMA-ES (SPEC §5)."""
 
     budget: int = Field(
-        default=1000, gt=0, description="episodes per lifetime (initial fitness excluded)"
+        default=1000,
+        gt=0,
+        le=MAX_BUDGET,
+        description="episodes per lifetime (initial fitness excluded)",
     )
     # Fewer than 4 candidates (learn.params.MIN_POPSIZE) break CMA-ES's default constants:
     # refuse them here, not in every lifetime of a run. A literal keeps CMA-ES out of imports.
-    popsize: int = Field(default=20, ge=4, description="CMA-ES population per generation")
+    popsize: int = Field(
+        default=20, ge=4, le=MAX_POPULATION, description="CMA-ES population per generation"
+    )
     sigma0: float = Field(default=0.5, gt=0, description="initial step size of a default start")
     engine: Literal["fast", "cmaes"] = Field(
         default="fast",
@@ -138,17 +176,19 @@ class EpisodeConfig(_Section):
     """One simulated episode and its fitness (SPEC §2–4)."""
 
     settle_steps: int = Field(
-        default=2500, ge=0, description="physics steps with ctrl = 0 before control"
+        default=2500, ge=0, le=MAX_STEPS, description="physics steps with ctrl = 0 before control"
     )
-    active_steps: int = Field(default=15000, gt=0, description="physics steps under the controller")
+    active_steps: int = Field(
+        default=15000, gt=0, le=MAX_STEPS, description="physics steps under the controller"
+    )
     control_every: int = Field(
-        default=100, gt=0, description="physics steps between controller updates"
+        default=100, gt=0, le=MAX_STEPS, description="physics steps between controller updates"
     )
     clearance_m: float = Field(
         default=0.01, ge=0, description="height of the lowest point at spawn"
     )
     contact_limit: int = Field(
-        default=200, ge=0, description="more hinge-floor contacts: fitness -1"
+        default=200, ge=0, le=MAX_STEPS, description="more hinge-floor contacts: fitness -1"
     )
     contact_cost: float = Field(
         default=0.005, ge=0, description="fitness cost per hinge-floor contact"
@@ -162,7 +202,10 @@ class NoveltySettings(_Section):
     """Morphological novelty (SPEC §7.1)."""
 
     k: int = Field(
-        default=1, gt=0, description="novelty = mean distance to the k nearest other entries"
+        default=1,
+        gt=0,
+        le=MAX_POPULATION,
+        description="novelty = mean distance to the k nearest other entries",
     )
 
 
@@ -184,7 +227,7 @@ class WorkerSettings(_Section):
         default="process", description="inline: in the driver; process: a local process pool"
     )
     n_workers: int | None = Field(
-        default=None, gt=0, description="worker processes; unset = one per CPU core"
+        default=None, gt=0, le=MAX_WORKERS, description="worker processes; unset = one per CPU core"
     )
 
 
@@ -219,6 +262,9 @@ class ExperimentConfig(_Section):
         return self.model_dump(mode="json", by_alias=True)
 
 
+_S = TypeVar("_S", bound=_Section)
+
+
 # -- building, loading, writing -------------------------------------------------------------------
 def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     """``base`` with ``override`` laid over it, section by section (neither is changed)."""
@@ -233,6 +279,30 @@ def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
 
 _KEYED = re.compile(r"^[a-z_]+(\.[a-z_]+)*: ")
 
+#: What a key's type wants, by pydantic's error type (strict mode).
+_TYPES = {
+    "int_type": "an integer",
+    "int_parsing": "an integer",
+    "float_type": "a finite number",
+    "float_parsing": "a finite number",
+    "finite_number": "a finite number",
+    "bool_type": "true or false",
+    "string_type": "a string",
+    "tuple_type": "a list",
+    "list_type": "a list",
+    "model_type": "a table",
+    "model_attributes_type": "a table",
+    "dict_type": "a table",
+}
+
+
+def _given(value: Any) -> str:
+    """A value as the user wrote it in TOML, cut short if long (messages stay one line)."""
+    if isinstance(value, bool):
+        return f"{'true' if value else 'false'} (a boolean)"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
 
 def _describe(error: dict[str, Any]) -> str:
     loc = ".".join(str(p) for p in error["loc"]) or "config"
@@ -241,12 +311,17 @@ def _describe(error: dict[str, Any]) -> str:
     given = error.get("input")
     if kind == "extra_forbidden":
         return f"{loc}: unknown key; see `lamarckctl init --write-config` for the valid keys"
+    if kind in _TYPES:
+        return f"{loc}: must be {_TYPES[kind]}, got {_given(given)}"
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(kind, "<=")
         bound = next(iter(ctx.values()))
-        return f"{loc}: must be {op} {bound}, got {given!r}"
+        return f"{loc}: must be {op} {bound}, got {_given(given)}"
+    if kind in ("too_short", "too_long"):
+        return f"{loc}: {error['msg'][0].lower()}{error['msg'][1:].rstrip('.')}"
     if kind == "literal_error":
-        return f"{loc}: must be {ctx.get('expected', 'one of the allowed values')}, got {given!r}"
+        expected = ctx.get("expected", "one of the allowed values")
+        return f"{loc}: must be {expected}, got {_given(given)}"
     if kind == "value_error":
         # Our validators start their message with the key they check ("n_crossover: ...").
         text = str(ctx.get("error", error["msg"]))
@@ -254,7 +329,7 @@ def _describe(error: dict[str, Any]) -> str:
             return f"{loc}.{text}" if error["loc"] else text
         return f"{loc}: {text}"
     msg = str(error["msg"]).rstrip(".")
-    return f"{loc}: {msg[0].lower() + msg[1:] if msg else kind}, got {given!r}"
+    return f"{loc}: {msg[0].lower() + msg[1:] if msg else kind}, got {_given(given)}"
 
 
 def config_from_mapping(data: dict[str, Any], preset: str = "paper") -> ExperimentConfig:
@@ -276,6 +351,28 @@ def config_from_mapping(data: dict[str, Any], preset: str = "paper") -> Experime
         raise ConfigError(f"config: {first}{more}") from None
 
 
+def settings_from_options(section: type[_S], values: dict[str, Any], options: dict[str, str]) -> _S:
+    """A config section built from command-line options, checked by the config's own rules.
+
+    A command that takes config keys as options (``learn --budget``) refuses exactly what a
+    config file would, with the option's name in the message.
+
+    Args:
+        section: the section model (e.g. :class:`LearningSettings`).
+        values: its keys and the values given.
+        options: the option's name for each key (``{"budget": "--budget"}``).
+
+    Raises:
+        ConfigError: ``--budget: must be > 0, got 0``.
+    """
+    try:
+        return section.model_validate(values)
+    except ValidationError as exc:
+        text = _describe(exc.errors()[0])  # type: ignore[arg-type]
+        key, sep, rest = text.partition(":")
+        raise ConfigError(f"{options.get(key, key)}{sep}{rest}") from None
+
+
 def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentConfig:
     """Read a TOML config file (or none) over a preset; raises :class:`ConfigError`.
 
@@ -285,10 +382,12 @@ def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentCo
     """
     if path is None:
         return config_from_mapping({}, preset)
+    from lamarckctl.inputs import read_text
+
     try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"config: cannot read {path}: {exc.strerror}") from None
+        text = read_text(path, "a TOML config file", MAX_TEXT_CHARS)
+    except ConfigError as exc:
+        raise ConfigError(f"config: {exc}") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

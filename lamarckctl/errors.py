@@ -1,4 +1,9 @@
-"""The exceptions lamarckctl raises; the CLI turns each into a one-line message and an exit code."""
+"""The exceptions lamarckctl raises; the CLI turns each into a one-line message and an exit code.
+
+Exit codes follow one rule: **2** when what the user typed is wrong (an option, an argument, a
+config or body file, a name or id that matches nothing, SQL that does not parse), **1** when a
+valid command failed while working (a damaged store, a failed run, workers that went away).
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,8 @@ __all__ = [
     "ConfigError",
     "GenotypeError",
     "StoreError",
+    "NotFoundError",
+    "QueryError",
     "SchemaVersionError",
     "RunStateError",
     "SimulationError",
@@ -40,6 +47,23 @@ class StoreError(LamarckError):
     """The experiment store is missing, unreadable, corrupt or refuses an operation."""
 
     exit_code = 1
+
+
+class NotFoundError(StoreError):
+    """A name, id or path the user gave matches nothing (no such store, experiment, run, ...).
+
+    A store error by kind, but the user's input is what is wrong: exit code 2.
+    """
+
+    exit_code = 2
+
+
+class QueryError(StoreError):
+    """SQL the user wrote that cannot run as written: empty, several statements, a write,
+    a syntax error, an unknown table or column, parameters that do not match. Exit code 2.
+    """
+
+    exit_code = 2
 
 
 class SchemaVersionError(StoreError):

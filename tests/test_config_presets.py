@@ -126,11 +126,14 @@ def test_a_file_overrides_only_its_keys(tmp_path):
             {"learning": {"budget": 30, "popsize": 3}},
             "config: learning.popsize: must be >= 4, got 3",
         ),
-        ({"body": {"init_depths": [0, 3]}}, "config: body.init_depths: every depth must be >= 1"),
+        (
+            {"body": {"init_depths": [0, 3]}},
+            "config: body.init_depths: every depth must be 1..12 levels, got 0",
+        ),
         ({"workers": {"n_workers": 0}}, "config: workers.n_workers: must be > 0, got 0"),
         (
             {"learning": {"budget": "many"}},
-            "config: learning.budget: input should be a valid integer",
+            "config: learning.budget: must be an integer, got 'many'",
         ),
         (
             {"evolution": {"tournament_size": 40}},
@@ -150,7 +153,7 @@ def test_bad_files_are_config_errors(tmp_path):
     bad.write_text("[evolution\nmu = 3")
     with pytest.raises(ConfigError, match="is not valid TOML"):
         load_config(bad)
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(ConfigError, match="missing.toml: no such file"):
         load_config(tmp_path / "missing.toml")
     with pytest.raises(ConfigError, match="preset 'huge' is unknown"):
         load_config(preset="huge")

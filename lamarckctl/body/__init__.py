@@ -29,13 +29,23 @@ from lamarckctl.body.modules import (
     FACE_ORDER,
     MAX_HINGES,
     MAX_PARTS,
+    MAX_RANDOM_DEPTH,
     MIN_HINGES,
     ROTATIONS_DEG,
     Face,
     ModuleType,
 )
 from lamarckctl.body.operators import crossover, mutate, random_subtree, random_tree
-from lamarckctl.body.tree import Body, Node, Path, Signature, path_name
+from lamarckctl.body.tree import (
+    MAX_INPUT_CHARS,
+    MAX_INPUT_LEVELS,
+    MAX_INPUT_MODULES,
+    Body,
+    Node,
+    Path,
+    Signature,
+    path_name,
+)
 
 __all__ = [
     "ALLOWED_FACES",
@@ -43,7 +53,11 @@ __all__ = [
     "EXAMPLE_NAMES",
     "FACE_ORDER",
     "MAX_HINGES",
+    "MAX_INPUT_CHARS",
+    "MAX_INPUT_LEVELS",
+    "MAX_INPUT_MODULES",
     "MAX_PARTS",
+    "MAX_RANDOM_DEPTH",
     "MIN_HINGES",
     "PENETRATION_TOL_M",
     "ROTATIONS_DEG",

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from lamarckctl.body.limits import apply_limits
-from lamarckctl.body.modules import ALLOWED_FACES, ROTATIONS_DEG, Face, ModuleType
+from lamarckctl.body.modules import ALLOWED_FACES, MAX_RANDOM_DEPTH, ROTATIONS_DEG, Face, ModuleType
 from lamarckctl.body.tree import Body, Node, Path
 from lamarckctl.errors import ConfigError
 
@@ -56,10 +56,12 @@ def random_tree(depth: int, rng: np.random.Generator) -> Body:
         A body within the limits (possibly non-viable).
 
     Raises:
-        ConfigError: ``depth`` is below 1.
+        ConfigError: ``depth`` is not 1..MAX_RANDOM_DEPTH.
     """
-    if not isinstance(depth, int | np.integer) or depth < 1:
-        raise ConfigError(f"depth must be an integer >= 1 (the core is level 1), got {depth!r}")
+    if not isinstance(depth, int | np.integer) or not 1 <= depth <= MAX_RANDOM_DEPTH:
+        raise ConfigError(
+            f"depth must be 1..{MAX_RANDOM_DEPTH} levels (the core is level 1), got {depth!r}"
+        )
     return apply_limits(Body(_grow(ModuleType.CORE, 0, int(depth) - 1, rng)))
 
 

@@ -18,6 +18,7 @@ from typing import Any
 from lamarckctl.body.modules import (
     ALLOWED_FACES,
     FACE_INDEX,
+    MAX_PARTS,
     MIN_HINGES,
     ROTATIONS_DEG,
     Face,
@@ -25,7 +26,27 @@ from lamarckctl.body.modules import (
 )
 from lamarckctl.errors import GenotypeError
 
-__all__ = ["Node", "Body", "Path", "Signature", "path_name"]
+__all__ = [
+    "Node",
+    "Body",
+    "Path",
+    "Signature",
+    "path_name",
+    "MAX_INPUT_MODULES",
+    "MAX_INPUT_LEVELS",
+    "MAX_INPUT_CHARS",
+]
+
+#: Bodies read from JSON may break the limits (``body show`` shows them as given), but not
+#: without bound: at most this many modules (ten times the part limit) ...
+MAX_INPUT_MODULES = 10 * MAX_PARTS
+#: ... and this many levels, the core being level 1 (a chain of 25 parts has 25).
+MAX_INPUT_LEVELS = 4 * MAX_PARTS
+#: The longest body JSON text read, in characters (a body of MAX_INPUT_MODULES modules, indented,
+#: is about 40 000).
+MAX_INPUT_CHARS = 1_000_000
+#: A number in body JSON has at most this many characters (rotations are at most 3 digits).
+_MAX_NUMBER_CHARS = 20
 
 Path = tuple[Face, ...]
 #: A hinge's path signature: (face, type, rotation) of every edge from the core to it (SPEC §6).
@@ -159,6 +180,74 @@ def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return obj
 
 
+def _parse_int(token: str) -> int:
+    # Python refuses integers of over 4300 digits with a ValueError, and no rotation needs more
+    # than 3: refuse long numbers with a message that says so.
+    if len(token) > _MAX_NUMBER_CHARS:
+        raise GenotypeError(
+            f"body: a number of {len(token)} digits; numbers in a body have at most "
+            f"{_MAX_NUMBER_CHARS}"
+        )
+    return int(token)
+
+
+def _parse_constant(token: str) -> Any:
+    raise GenotypeError(f"body: {token} is not valid JSON; rotations are integers")
+
+
+#: JSON nesting of one body level: the module's object and its "children" list.
+_NESTING_PER_LEVEL = 2
+
+
+def _check_nesting(text: str) -> None:
+    """Refuse JSON nested deeper than a body of MAX_INPUT_LEVELS levels, before parsing it.
+
+    Python's JSON parser recurses once per nesting level and fails with RecursionError on deep
+    input; this scan is a plain loop over the brackets outside strings.
+    """
+    limit = _NESTING_PER_LEVEL * MAX_INPUT_LEVELS
+    depth = 0
+    in_string = escaped = False
+    for ch in text:
+        if in_string:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_string = False
+        elif ch == '"':
+            in_string = True
+        elif ch in "[{":
+            depth += 1
+            if depth > limit:
+                raise GenotypeError(
+                    f"body: nested deeper than {MAX_INPUT_LEVELS} levels, the most a body read "
+                    "from JSON may have"
+                )
+        elif ch in "]}":
+            depth -= 1
+
+
+def _check_size(obj: Any) -> None:
+    """Refuse a parsed body with over MAX_INPUT_MODULES modules (counted without recursion)."""
+    count = 0
+    stack = [obj]
+    while stack:
+        node = stack.pop()
+        if not isinstance(node, dict):
+            continue  # a malformed node: from_dict names it
+        count += 1
+        if count > MAX_INPUT_MODULES:
+            raise GenotypeError(
+                f"body: more than {MAX_INPUT_MODULES} modules; bodies read from JSON have at "
+                f"most {MAX_INPUT_MODULES} (the limits keep {MAX_PARTS})"
+            )
+        kids = node.get("children")
+        if isinstance(kids, list):
+            stack.extend(kids)
+
+
 @dataclass(frozen=True, slots=True)
 class Body:
     """A whole body: the tree below the core.
@@ -191,11 +280,28 @@ class Body:
 
     @classmethod
     def from_json(cls, text: str) -> Body:
-        """Parse canonical (or any equivalent) JSON; raises :class:`GenotypeError`."""
+        """Parse canonical (or any equivalent) JSON; raises :class:`GenotypeError`.
+
+        The text is checked before it is parsed, without recursion: at most
+        :data:`MAX_INPUT_CHARS` characters nested at most as deep as a body of
+        :data:`MAX_INPUT_LEVELS` levels; then at most :data:`MAX_INPUT_MODULES` modules.
+        """
+        if len(text) > MAX_INPUT_CHARS:
+            raise GenotypeError(
+                f"body: the JSON text has {len(text)} characters; at most {MAX_INPUT_CHARS} "
+                "are read"
+            )
+        _check_nesting(text)
         try:
-            obj = json.loads(text, object_pairs_hook=_unique_keys)
+            obj = json.loads(
+                text,
+                object_pairs_hook=_unique_keys,
+                parse_int=_parse_int,
+                parse_constant=_parse_constant,
+            )
         except json.JSONDecodeError as exc:
             raise GenotypeError(f"body: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        _check_size(obj)
         return cls.from_dict(obj)
 
     def to_dict(self) -> dict[str, Any]:

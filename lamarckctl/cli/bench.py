@@ -38,13 +38,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 import typer
 
+from lamarckctl.bounds import MAX_WORKERS
+from lamarckctl.cli import checks
+from lamarckctl.cli.command import LamarckTyper
+
 if TYPE_CHECKING:
     from lamarckctl.body.tree import Body
     from lamarckctl.sim import EpisodeRunner, EpisodeSettings
 
 __all__ = ["app", "BodyBench", "bench_body", "twelve_hinge_body"]
 
-app = typer.Typer(
+app = LamarckTyper(
     help="Speed benchmarks: measured side by side, in one run.",
     no_args_is_help=True,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -302,16 +306,16 @@ def learn_bench(
         False, "--quick", help="Short episodes and slices, projected (about a minute)."
     ),
     threads: int = typer.Option(
-        0, "--threads", help="Threads for the engine; 0 uses every core.", show_default=True
+        0,
+        "--threads",
+        help="Threads for the engine; 0 uses every core.",
+        callback=checks.bounded(0, MAX_WORKERS, "threads"),
     ),
 ) -> None:
     """Measure one lifetime of learning against the physics floor and a naive loop."""
     from lamarckctl.body.examples import example
-    from lamarckctl.cli.console import err, out, print_json
-    from lamarckctl.errors import ConfigError
+    from lamarckctl.cli.console import err, print_json
 
-    if threads < 0:
-        raise ConfigError(f"--threads must be >= 0, got {threads}")
     n_threads = threads or (os.cpu_count() or 1)
     plan = QUICK if quick else FULL
     bodies = [("gecko", example("gecko")), ("spider", example("spider"))]
@@ -330,9 +334,8 @@ def learn_bench(
     if json_out:
         print_json({"meta": meta, "bodies": {r.body: asdict(r) for r in results}})
         return
-    from rich.table import Table
+    from lamarckctl.cli.console import print_table, table
 
-    table = Table(title=f"bench learn ({'quick' if quick else 'full'}, {n_threads} threads)")
     cols = [
         ("body", "body", "{}"),
         ("h", "hinges", "{}"),
@@ -347,12 +350,16 @@ def learn_bench(
         ("naive s", "naive_lifetime_s", "{:.0f}"),
         ("speed-up", "speedup_vs_naive", "{:.1f}"),
     ]
-    for title, _, _ in cols:
-        table.add_column(title, justify="right")
+    headers = [title for title, _, _ in cols]
+    t = table(
+        headers,
+        right=headers[1:],
+        title=f"bench learn ({'quick' if quick else 'full'}, {n_threads} threads)",
+    )
     for r in results:
         row = asdict(r)
-        table.add_row(*[fmt.format(row[key]) for _, key, fmt in cols])
-    out.print(table)
+        t.add_row(*[fmt.format(row[key]) for _, key, fmt in cols])
+    print_table(t)
 
 
 # `bench workers` lives in its own module (the worker back ends' benchmark).

@@ -214,22 +214,23 @@ def workers_bench(
             }
         )
         return
-    from rich.table import Table
+    from lamarckctl.cli.console import print_table, table
 
-    table = Table(
+    headers = ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency")
+    t = table(
+        headers,
+        right=headers[1:],
         title=f"bench workers ({'quick' if quick else 'full'}: {len(tasks)} lifetimes of "
-        f"{lifetime:.2f} s, median of {plan.rounds} rounds)"
+        f"{lifetime:.2f} s, median of {plan.rounds} rounds)",
     )
-    for col in ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency"):
-        table.add_column(col, justify="left" if col == "back end" else "right")
     for row in rows:
-        table.add_row(
+        t.add_row(
             row.backend,
             f"{row.one.lifetimes_per_s:.3f}",
             f"{row.two.lifetimes_per_s:.3f}",
             f"{row.efficiency:.2f}",
         )
-    out.print(table)
+    print_table(t)
     if dask_info is not None:
         out.print(
             f"dask: round trip of a trivial task {dask_info['round_trip_s'] * 1000:.1f} ms "

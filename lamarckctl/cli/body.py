@@ -15,6 +15,9 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli import checks
+from lamarckctl.cli.command import LamarckTyper
+from lamarckctl.cli.options import FORCE
 from lamarckctl.errors import ConfigError, GenotypeError
 
 if TYPE_CHECKING:
@@ -22,38 +25,29 @@ if TYPE_CHECKING:
 
 # The body package (numpy, fcl, zss) is imported inside the commands so `--help` stays fast.
 
-app = typer.Typer(help="Make, show, compare and export robot bodies.", no_args_is_help=True)
+app = LamarckTyper(help="Make, show, compare and export robot bodies.", no_args_is_help=True)
 
 _FILE_HELP = "A body JSON file, or - for stdin."
+#: ``body random --depth`` bound: the body package's MAX_RANDOM_DEPTH, which is not imported
+#: here so that ``--help`` stays fast (a test checks the two agree).
+_MAX_DEPTH = 12
 
 
 def read_body(source: str) -> Body:
     """Read and parse a body from a file path or ``-`` (stdin).
 
     Raises:
-        ConfigError: the file does not exist or cannot be read.
-        GenotypeError: the text is not a valid body.
+        ConfigError: the file does not exist, cannot be read, is not UTF-8 or is too long.
+        GenotypeError: the text is not a valid body (or exceeds the bounds of body JSON).
     """
-    from lamarckctl.body import Body
+    from lamarckctl.body import MAX_INPUT_CHARS, Body
+    from lamarckctl.inputs import read_text
 
-    if source == "-":
-        text = sys.stdin.read()
-    else:
-        path = Path(source)
-        if not path.exists():
-            raise ConfigError(f"{source}: no such file; give a body JSON file or - for stdin")
-        if path.is_dir():
-            raise ConfigError(f"{source}: is a directory; give a body JSON file")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except UnicodeDecodeError:
-            raise GenotypeError(f"{source}: not a text file; give a body JSON file") from None
-        except OSError as exc:
-            raise ConfigError(f"{source}: cannot read it ({exc.strerror})") from None
+    text = read_text(source, "a body JSON file (or - for stdin)", MAX_INPUT_CHARS)
     try:
         return Body.from_json(text)
     except GenotypeError as exc:
-        raise GenotypeError(f"{source}: {exc}") from None
+        raise GenotypeError(f"{'stdin' if source == '-' else source}: {exc}") from None
 
 
 def _emit_body(body: Body) -> None:
@@ -63,17 +57,18 @@ def _emit_body(body: Body) -> None:
 
 @app.command("random")
 def random_cmd(
-    depth: int = typer.Option(4, "--depth", help="Tree depth in levels; the core is level 1."),
-    seed: int = typer.Option(0, "--seed", help="Random seed (non-negative)."),
+    depth: int = typer.Option(
+        4,
+        "--depth",
+        help=f"Tree depth in levels, the core being level 1 (at most {_MAX_DEPTH}).",
+        callback=checks.bounded(1, _MAX_DEPTH, "levels"),
+    ),
+    seed: int = typer.Option(0, "--seed", help="Random seed.", callback=checks.seed),
 ) -> None:
     """Print a random body (SPEC §1.4, limits applied) as JSON."""
     from lamarckctl.body import random_tree
     from lamarckctl.seeding import Purpose, rng_for
 
-    if seed < 0:
-        raise ConfigError(f"--seed must be non-negative, got {seed}")
-    if depth < 1:
-        raise ConfigError(f"--depth must be at least 1 (the core is level 1), got {depth}")
     _emit_body(random_tree(depth, rng_for(seed, 0, 0, Purpose.BODY_CLI)))
 
 
@@ -130,16 +125,12 @@ def _yes(flag: bool) -> str:
 
 
 def _print_summary(body: Body, info: dict[str, Any]) -> None:
-    from rich.table import Table
-
-    from lamarckctl.cli.console import out
+    from lamarckctl.cli.console import print_table, table
 
     counts = {t: 0 for t in ("core", "brick", "hinge")}
     for _, node in body.bfs():
         counts[node.type.value] += 1
-    overview = Table(title="body", show_header=False)
-    overview.add_column("what")
-    overview.add_column("value")
+    overview = table(("what", "value"), title="body", show_header=False)
     overview.add_row(
         "modules", f"{info['modules']} (core 1, bricks {counts['brick']}, hinges {counts['hinge']})"
     )
@@ -152,22 +143,18 @@ def _print_summary(body: Body, info: dict[str, Any]) -> None:
     overview.add_row("within limits", _yes(info["within_limits"]))
     overview.add_row("collision-free", _yes(not info["collisions"]))
     overview.add_row("hash", info["hash"][:16])
-    out.print(overview)
+    print_table(overview)
 
     if info["hinge_order"]:
-        order = Table(title="hinges (controller order)")
-        order.add_column("#", justify="right")
-        order.add_column("path")
+        order = table(("#", "path"), right=("#",), title="hinges (controller order)")
         for i, name in enumerate(info["hinge_order"]):
             order.add_row(str(i), name)
-        out.print(order)
+        print_table(order)
 
-    desc = Table(title="descriptors")
-    desc.add_column("descriptor")
-    desc.add_column("value", justify="right")
+    desc = table(("descriptor", "value"), right=("value",), title="descriptors")
     for key, value in info["descriptors"].items():
         desc.add_row(key, f"{value:.4f}")
-    out.print(desc)
+    print_table(desc)
 
 
 @app.command("mjcf")
@@ -175,11 +162,20 @@ def mjcf_cmd(
     ctx: typer.Context,
     file: str | None = typer.Argument(None, help=_FILE_HELP + " Omit it with --individual."),
     output: Path | None = typer.Option(
-        None, "-o", "--output", help="Where to write the MJCF XML (stdout when omitted)."
+        None,
+        "-o",
+        "--output",
+        help="Where to write the MJCF XML; default: stdout.",
+        show_default=False,
     ),
     individual: int | None = typer.Option(
-        None, "--individual", help="Export the body of this individual of the store (--db)."
+        None,
+        "--individual",
+        help="Export the body of this individual of the store (--db).",
+        callback=checks.store_id,
+        show_default=False,
     ),
+    force: bool = FORCE,
 ) -> None:
     """Export a body as MJCF (a MuJoCo XML model with the flat world)."""
     if (file is None) == (individual is None):
@@ -192,6 +188,8 @@ def mjcf_cmd(
     else:
         assert file is not None
         body = read_body(file)
+    if output is not None:
+        checks.output_file(output, "--output", force)
     from lamarckctl.sim.model import mjcf_xml  # mujoco is imported only here
 
     xml = mjcf_xml(body, clearance_m)

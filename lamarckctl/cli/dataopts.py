@@ -48,12 +48,24 @@ def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:
     return chosen.experiment
 
 
-def note_left_out(data: AnalysisData) -> None:
-    """Say on stderr how many runs the analyses leave out because they are not done."""
+def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
+    """Say on stderr how many runs the analyses leave out, and why.
+
+    Without ``--include-unfinished`` the runs left out are those not done; with it, only runs
+    without a committed generation (nothing to analyse yet) are, and the note says so instead of
+    suggesting the option that was given.
+    """
     from lamarckctl.cli.console import err
 
     left = [r for r in data.runs if not r.analysed]
-    if left:
+    if not left:
+        return
+    if include_unfinished:
+        err.print(
+            f"note: {len(left)} run(s) without a committed generation are left out",
+            markup=False,
+        )
+    else:
         err.print(
             f"note: {len(left)} run(s) not done are left out "
             "(--include-unfinished analyses them at their last generation)",

@@ -11,9 +11,12 @@ from pathlib import Path
 
 import typer
 
+from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.main import db_path
 
-app = typer.Typer(help="Upgrade, show and check the store's schema revision.", no_args_is_help=True)
+app = LamarckTyper(
+    help="Upgrade, show and check the store's schema revision.", no_args_is_help=True
+)
 
 _PATH_HELP = "The store (default: the global --db)."
 _JSON_HELP = "Print plain JSON instead of text."

@@ -6,7 +6,9 @@ from pathlib import Path
 
 import typer
 
+from lamarckctl.cli import checks
 from lamarckctl.cli.dataopts import EXPERIMENT, experiment_of
+from lamarckctl.cli.options import FORCE
 
 
 def export(
@@ -20,6 +22,7 @@ def export(
         "population, generation_stats; also archive, learning_curve).",
     ),
     experiment: str | None = EXPERIMENT,
+    force: bool = FORCE,
 ) -> None:
     """Write an experiment's main tables as CSV or Parquet files, one per table."""
     from lamarckctl.analysis.data import DEFAULT_TABLES, TABLE_SQL, read_tables
@@ -33,6 +36,8 @@ def export(
     if fmt not in FORMATS:
         raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
     names = DEFAULT_TABLES if tables is None else tuple(t.strip() for t in tables.split(","))
+    if "" in names:
+        raise ConfigError("--tables: an empty table name; separate names with single commas")
     unknown = [t for t in names if t not in TABLE_SQL]
     if unknown:
         raise ConfigError(
@@ -40,6 +45,7 @@ def export(
         )
     with Store.open(db_path(ctx), readonly=True) as store:
         exp, data = read_tables(store, str(experiment_of(store, experiment).id), names)
+    checks.output_dir(output, "--output", [f"{t.name}.{fmt}" for t in data], force)
     for path, table in zip(write_tables(data, output, fmt), data, strict=True):
         err.print(f"{table.name}: {len(table.rows)} rows", markup=False)
         out.print(str(path), markup=False)

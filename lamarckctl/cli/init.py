@@ -6,7 +6,8 @@ from pathlib import Path
 
 import typer
 
-from lamarckctl.cli.options import CONFIG, JSON, PRESET
+from lamarckctl.cli.options import CONFIG, FORCE, JSON, PRESET
+from lamarckctl.errors import ConfigError
 
 __all__ = ["init"]
 
@@ -18,7 +19,7 @@ def init(
     name: str | None = typer.Option(
         None,
         "--name",
-        help="The experiment's name (default: the preset's name, or the config file's stem).",
+        help="The experiment's name; default: the preset's name, or the config file's stem.",
         show_default=False,
     ),
     write_config: Path | None = typer.Option(
@@ -28,23 +29,25 @@ def init(
         dir_okay=False,
         show_default=False,
     ),
+    force: bool = FORCE,
     as_json: bool = JSON,
 ) -> None:
-    """Create the store (at the schema head) with one experiment and its resolved config.
+    """Create the store and an experiment with its resolved config.
 
-    An existing store gets one more experiment (names are unique). With --write-config, write
-    a commented config file to edit and pass back with --config.
+    The store is created at the schema head if it is missing; an existing store gets one more
+    experiment (names are unique). With --write-config, write a commented config file to edit
+    and pass back with --config.
     """
+    from lamarckctl.cli.checks import output_file
     from lamarckctl.cli.console import err, out, print_json
     from lamarckctl.cli.main import db_path
     from lamarckctl.config import config_to_toml, load_config
-    from lamarckctl.errors import ConfigError
+    from lamarckctl.store.api import check_experiment_name
 
     base = preset or "paper"
     cfg = load_config(config, base)  # validates before anything is written
     if write_config is not None:
-        if write_config.exists():
-            raise ConfigError(f"--write-config: {write_config} exists; remove it or pick another")
+        output_file(write_config, "--write-config", force)
         header = (
             f"lamarckctl experiment config (preset {base}).\n"
             "Every key has the specification's value as its default; presets change only counts.\n"
@@ -57,7 +60,15 @@ def init(
     from lamarckctl.driver.setup import open_store
 
     path = db_path(ctx)
-    exp_name = name or (config.stem if config is not None and preset is None else base)
+    if name is None:
+        exp_name = config.stem if config is not None and preset is None else base
+    else:
+        exp_name = name
+    try:
+        check_experiment_name(exp_name)
+    except ConfigError as exc:
+        hint = "" if name is not None else "; name it with --name"
+        raise ConfigError(f"{exc}{hint}") from None
     if path.exists():
         from lamarckctl.store.api import Store
 

@@ -13,15 +13,20 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli import checks
+from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
     from lamarckctl.store.api import Store
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
 
-__all__ = ["app"]
+__all__ = ["app", "MAX_LINEAGE_DEPTH"]
 
-app = typer.Typer(
+#: The most generations of ancestors ``inspect lineage`` walks (its tree is built recursively).
+MAX_LINEAGE_DEPTH = 200
+
+app = LamarckTyper(
     help="Look at experiments, runs, individuals, lineages and the best bodies.",
     no_args_is_help=True,
 )
@@ -30,12 +35,12 @@ app = typer.Typer(
 @contextmanager
 def _store(ctx: typer.Context) -> Iterator[Store]:
     from lamarckctl.cli.main import db_path
-    from lamarckctl.errors import StoreError
+    from lamarckctl.errors import NotFoundError
     from lamarckctl.store.api import Store
 
     path = db_path(ctx)
     if not path.exists():
-        raise StoreError(
+        raise NotFoundError(
             f"no store at {path}; create one with `lamarckctl --db {path} init` "
             "(or `lamarckctl run ...`, which creates it)"
         )
@@ -52,16 +57,12 @@ def _label(run: RunRecord) -> str:
 
 
 def _table(columns: list[str], rows: list[list[str]], right: set[str] | None = None) -> None:
-    from rich.table import Table
+    from lamarckctl.cli.console import print_table, table
 
-    from lamarckctl.cli.console import out
-
-    table = Table(box=None, pad_edge=False)
-    for col in columns:
-        table.add_column(col, justify="right" if col in (right or set()) else "left")
+    t = table(columns, right=right or ())
     for row in rows:
-        table.add_row(*row)
-    out.print(table)
+        t.add_row(*row)
+    print_table(t)
 
 
 def _experiment_runs(
@@ -251,7 +252,9 @@ def _scale(config: dict[str, Any]) -> str:
 
 @app.command("run")
 def run_cmd(
-    ctx: typer.Context, run_id: int = typer.Argument(..., help="The run id."), as_json: bool = JSON
+    ctx: typer.Context,
+    run_id: int = typer.Argument(..., metavar="RUN", help="The run id.", callback=checks.store_id),
+    as_json: bool = JSON,
 ) -> None:
     """One run, generation by generation: mean and max fitness, novelty, parent distance."""
     from lamarckctl.cli.console import err, print_json
@@ -353,7 +356,9 @@ def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:
 @app.command("individual")
 def individual_cmd(
     ctx: typer.Context,
-    individual_id: int = typer.Argument(..., help="The individual id."),
+    individual_id: int = typer.Argument(
+        ..., metavar="ID", help="The individual id.", callback=checks.store_id
+    ),
     genotype: bool = typer.Option(False, "--genotype", help="Print only its body as JSON."),
     as_json: bool = JSON,
 ) -> None:
@@ -419,8 +424,15 @@ def _lineage_tree(store: Store, ind_id: int, depth: int, seen: set[int]) -> dict
 @app.command("lineage")
 def lineage_cmd(
     ctx: typer.Context,
-    individual_id: int = typer.Argument(..., help="The individual id."),
-    depth: int = typer.Option(50, "--depth", min=1, help="Generations of ancestors to show."),
+    individual_id: int = typer.Argument(
+        ..., metavar="ID", help="The individual id.", callback=checks.store_id
+    ),
+    depth: int = typer.Option(
+        50,
+        "--depth",
+        help=f"Generations of ancestors to show (at most {MAX_LINEAGE_DEPTH}).",
+        callback=checks.bounded(1, MAX_LINEAGE_DEPTH, "generations"),
+    ),
     as_json: bool = JSON,
 ) -> None:
     """The ancestor tree of an individual, with roles, donors and fitness."""
@@ -451,7 +463,9 @@ def lineage_cmd(
 def best_cmd(
     ctx: typer.Context,
     experiment: str | None = EXPERIMENT,
-    run_id: int | None = typer.Option(None, "--run", help="Only this run."),
+    run_id: int | None = typer.Option(
+        None, "--run", help="Only this run.", callback=checks.store_id, show_default=False
+    ),
     as_json: bool = JSON,
 ) -> None:
     """The best individual (highest locomotion fitness) of each run."""

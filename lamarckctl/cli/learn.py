@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.bounds import MAX_WORKERS
+from lamarckctl.cli import checks
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -76,9 +78,7 @@ def _report(body: Body, n_params: int, res: LearningResult, wall_s: float) -> di
 
 
 def _print_table(rep: dict[str, Any]) -> None:
-    from rich.table import Table
-
-    from lamarckctl.cli.console import out
+    from lamarckctl.cli.console import out, print_table, table
 
     out.print(
         f"body {rep['body_hash'][:12]}: {rep['n_hinges']} hinges, {rep['n_params']} parameters; "
@@ -101,10 +101,10 @@ def _print_table(rep: dict[str, Any]) -> None:
         f"CMA-ES {rep['cma_time_s']:.2f} s",
         markup=False,
     )
-    table = Table("generation", "best", "mean", box=None, pad_edge=False)
+    t = table(("generation", "best", "mean"), right=("generation", "best", "mean"))
     for g, (b, m) in enumerate(zip(rep["curve_best"], rep["curve_mean"], strict=True), start=1):
-        table.add_row(str(g), _fmt(b), _fmt(m))
-    out.print(table)
+        t.add_row(str(g), _fmt(b), _fmt(m))
+    print_table(t)
 
 
 def learn(
@@ -113,7 +113,9 @@ def learn(
     ),
     budget: int = typer.Option(1000, "--budget", help="Episodes to spend learning (SPEC: 1000)."),
     popsize: int = typer.Option(20, "--popsize", help="CMA-ES population size (SPEC: 20)."),
-    seed: int = typer.Option(0, "--seed", help="Root seed of the random streams (non-negative)."),
+    seed: int = typer.Option(
+        0, "--seed", help="Root seed of the random streams.", callback=checks.seed
+    ),
     engine: str = typer.Option("fast", "--engine", help="CMA-ES engine: fast or cmaes."),
     eig: str = typer.Option(
         "lazy", "--eig", help="Eigendecomposition of the fast engine: lazy or every."
@@ -132,7 +134,11 @@ def learn(
         False, "--joint-velocities", help="Feed hinge velocities to the controller too."
     ),
     threads: int = typer.Option(
-        1, "--threads", "-j", help="Threads simulating the candidates of a generation."
+        1,
+        "--threads",
+        "-j",
+        help="Threads simulating the candidates of a generation.",
+        callback=checks.bounded(1, MAX_WORKERS, "threads"),
     ),
     as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
 ) -> None:
@@ -140,26 +146,22 @@ def learn(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
     from lamarckctl.cli.console import err, print_json
-    from lamarckctl.learn import ENGINES, default_state, n_generations, start_mean
+    from lamarckctl.config import EpisodeConfig, LearningSettings, settings_from_options
+    from lamarckctl.learn import default_state, n_generations, start_mean
     from lamarckctl.learn import learn as learn_lifetime
-    from lamarckctl.learn.fast import EIG_MODES
-    from lamarckctl.learn.params import MIN_POPSIZE
     from lamarckctl.seeding import Purpose, rng_for
 
-    if seed < 0:
-        raise ConfigError(f"--seed must be non-negative, got {seed}")
-    if budget < 0:
-        raise ConfigError(f"--budget must be >= 0 episodes, got {budget}")
-    if popsize < MIN_POPSIZE:
-        raise ConfigError(f"--popsize must be at least {MIN_POPSIZE}, got {popsize}")
-    if engine not in ENGINES:
-        raise ConfigError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
-    if eig not in EIG_MODES:
-        raise ConfigError(f"--eig must be one of {', '.join(EIG_MODES)}, got {eig!r}")
-    if not sigma0 > 0:
-        raise ConfigError(f"--sigma0 must be positive, got {sigma0}")
-    if threads < 1:
-        raise ConfigError(f"--threads must be at least 1, got {threads}")
+    # The same rules as the config's [learning] and [episode] keys, named by option.
+    learning = settings_from_options(
+        LearningSettings,
+        {"budget": budget, "popsize": popsize, "sigma0": sigma0, "engine": engine, "eig": eig},
+        {k: f"--{k}" for k in ("budget", "popsize", "sigma0", "engine", "eig")},
+    )
+    episode = settings_from_options(
+        EpisodeConfig,
+        {"settle_steps": settle_steps, "active_steps": active_steps},
+        {"settle_steps": "--settle-steps", "active_steps": "--active-steps"},
+    )
 
     the_body = resolve_body(body)
     if not the_body.viable:
@@ -173,14 +175,14 @@ def learn(
 
     wall0 = time.perf_counter()
     settings = EpisodeSettings(
-        settle_steps=settle_steps,
-        active_steps=active_steps,
+        settle_steps=episode.settle_steps,
+        active_steps=episode.active_steps,
         joint_velocity_inputs=joint_velocities,
     )
     runner = EpisodeRunner(the_body, settings, n_threads=threads)
     n = runner.n_params
     mean = start_mean(n, rng_for(seed, 0, 0, Purpose.START_MEAN)) if random_start else None
-    start = default_state(n, sigma0, mean=mean)
+    start = default_state(n, learning.sigma0, mean=mean)
     total = n_generations(budget, popsize)
 
     with Progress(
@@ -200,10 +202,10 @@ def learn(
             runner,
             start,
             rng=rng_for(seed, 0, 0, Purpose.LEARNING),
-            budget=budget,
-            popsize=popsize,
-            engine=engine,
-            eig_mode=eig,
+            budget=learning.budget,
+            popsize=learning.popsize,
+            engine=learning.engine,
+            eig_mode=learning.eig,
             on_generation=on_generation,
             clock=time.perf_counter,
         )

@@ -2,55 +2,30 @@
 
 Every command group lives in its own module of :mod:`lamarckctl.cli` and is registered here.
 Heavy imports (mujoco, matplotlib, the store) happen inside the commands so ``--help`` is fast.
-A :class:`~lamarckctl.errors.LamarckError` raised by any command becomes one line on stderr and
-its exit code; Ctrl-C exits 130 (a driver stopped by SIGTERM, 143).
+Every error becomes one line on stderr and an exit code: 2 for what the user typed wrong, 1 for a
+command that failed while working, 130 for Ctrl-C, 143 for a driver stopped by SIGTERM
+(:mod:`lamarckctl.cli.command`).
 """
 
 from __future__ import annotations
 
 import os
-import signal
 from pathlib import Path
-from typing import Any
 
 import typer
-from typer.core import TyperGroup
 
 from lamarckctl import __version__
-from lamarckctl.errors import LamarckError
+from lamarckctl.cli.command import LamarckTyper
 
 __all__ = ["app", "main"]
 
 DEFAULT_DB = "lamarckctl.db"
 
 
-class LamarckGroup(TyperGroup):
-    """A click group that turns lamarckctl errors into a one-line message and an exit code."""
-
-    def invoke(self, ctx: typer.Context) -> Any:  # type: ignore[override]
-        try:
-            return super().invoke(ctx)
-        except LamarckError as exc:
-            from lamarckctl.cli.console import err
-
-            err.print(f"error: {exc}", markup=False)
-            raise typer.Exit(exc.exit_code) from None
-        except KeyboardInterrupt as exc:
-            from lamarckctl.cli.console import err
-
-            err.print("interrupted", markup=False)
-            # A driver stopped by SIGTERM says so (Stopped.signum); a bare Ctrl-C is SIGINT.
-            raise typer.Exit(128 + int(getattr(exc, "signum", signal.SIGINT))) from None
-
-
-app = typer.Typer(
+app = LamarckTyper(
     name="lamarckctl",
-    cls=LamarckGroup,
     help="Evolve modular robots that learn: Darwinian or Lamarckian, with or without novelty.",
-    no_args_is_help=True,
-    add_completion=False,
     context_settings={"help_option_names": ["-h", "--help"]},
-    pretty_exceptions_enable=False,
 )
 
 
@@ -69,6 +44,7 @@ def _root(
         envvar="LAMARCKCTL_DB",
         help="The experiment store (a SQLite file).",
         show_default=True,
+        show_envvar=True,
     ),
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Show the version and exit."

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import typer
+
+from lamarckctl.bounds import MAX_WORKERS
+from lamarckctl.cli.checks import bounded
 
 __all__ = [
     "EXPERIMENT",
@@ -14,6 +19,8 @@ __all__ = [
     "BACKEND",
     "DRY_RUN",
     "CLUSTER",
+    "FORCE",
+    "preset_option",
     "preset_help",
 ]
 
@@ -32,15 +39,20 @@ EXPERIMENT_HELP = (
 )
 EXPERIMENT = typer.Option(None, "--experiment", "-e", help=EXPERIMENT_HELP)
 JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
-PRESET = typer.Option(
-    None,
-    "--preset",
-    help=(
-        "Config preset: paper (the paper's scale), demo (minutes on 2 cores), replication "
-        "(the replication study, about 2 hours on 2 cores) or test (seconds)."
-    ),
-    show_default=False,
-)
+
+
+def preset_option(default: str = "paper") -> Any:
+    """``--preset``, with what it defaults to in the command at hand."""
+    return typer.Option(
+        None,
+        "--preset",
+        help="Config preset: paper (the paper's scale), demo (minutes on 2 cores), replication "
+        f"(the replication study, about 2 hours on 2 cores) or test (seconds); default: {default}.",
+        show_default=False,
+    )
+
+
+PRESET = preset_option()
 CONFIG = typer.Option(
     None,
     "--config",
@@ -53,16 +65,19 @@ WORKERS = typer.Option(
     None,
     "--workers",
     "-j",
-    help="Worker processes (default: the config's workers.n_workers, else one per core).",
+    help="Worker processes; default: the config's workers.n_workers, else one per core.",
     show_default=False,
+    callback=bounded(1, MAX_WORKERS, "processes"),
 )
 BACKEND = typer.Option(
     None,
     "--backend",
-    help="Where lifetimes run: process (a local pool, default) or inline (this process).",
+    help="Where lifetimes run: process (a local pool) or inline (this process); default: the "
+    "config's workers.backend (process).",
     show_default=False,
 )
 DRY_RUN = typer.Option(False, "--dry-run", help="Show what would run; change nothing.")
+FORCE = typer.Option(False, "--force", help="Write over output files that exist.")
 CLUSTER = typer.Option(
     None,
     "--cluster",

@@ -8,17 +8,20 @@ experiment drawn is named on stderr and in each file's metadata (its title).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli import checks
+from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.dataopts import EXPERIMENT, UNFINISHED, load_data, note_left_out
+from lamarckctl.cli.options import FORCE
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
 
-app = typer.Typer(help="The paper's figures (PNG or PDF).", no_args_is_help=True)
+app = LamarckTyper(help="The paper's figures (PNG or PDF).", no_args_is_help=True)
 
 FORMATS = ("png", "pdf")
 #: Figure size in inches: the line figures are wide, the box plots wider still.
@@ -37,9 +40,24 @@ _DESCRIPTIONS = {
     "capped": "Initial fitness of the capped pure conditions vs their novelty conditions.",
 }
 
+#: Resolutions of figure files: 600 dots per inch makes a figure of about 4800 x 3300 pixels.
+MIN_DPI, MAX_DPI = 20, 600
+
 _OUT = typer.Option(Path("."), "--output", "-o", help="Directory to write the figure into.")
 _FORMAT = typer.Option("png", "--format", "-f", help="png or pdf.")
-_DPI = typer.Option(150, "--dpi", help="Resolution of PNG files.")
+
+
+def dpi_option(default: int) -> Any:
+    """``--dpi``, bounded, with its default."""
+    return typer.Option(
+        default,
+        "--dpi",
+        help=f"Resolution of PNG files in dots per inch ({MIN_DPI}..{MAX_DPI}).",
+        callback=checks.bounded(MIN_DPI, MAX_DPI, "dots per inch"),
+    )
+
+
+_DPI = dpi_option(150)
 
 
 def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Path:
@@ -65,16 +83,6 @@ def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Pa
     return path
 
 
-def _prepare(out_dir: Path, fmt: str) -> str:
-    fmt = fmt.lower()
-    if fmt not in FORMATS:
-        raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"--output {out_dir} is a file; give a directory")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    return fmt
-
-
 def _plot(
     ctx: typer.Context,
     names: list[str],
@@ -83,12 +91,16 @@ def _plot(
     dpi: int,
     experiment: str | None,
     include_unfinished: bool,
+    force: bool,
 ) -> None:
     from lamarckctl.cli.console import err, out
 
-    fmt = _prepare(out_dir, fmt)
+    fmt = fmt.lower()
+    if fmt not in FORMATS:
+        raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    note_left_out(data, include_unfinished)
+    checks.output_dir(out_dir, "--output", [f"{n}.{fmt}" for n in names], force)
     for name in names:
         path = save_figure(data, name, out_dir / f"{name}.{fmt}", dpi)
         out.print(str(path), markup=False)
@@ -107,8 +119,9 @@ def _command(name: str) -> None:
         dpi: int = _DPI,
         experiment: str | None = EXPERIMENT,
         include_unfinished: bool = UNFINISHED,
+        force: bool = FORCE,
     ) -> None:
-        _plot(ctx, [name], output, fmt, dpi, experiment, include_unfinished)
+        _plot(ctx, [name], output, fmt, dpi, experiment, include_unfinished, force)
 
     command.__doc__ = _DESCRIPTIONS[name]
     app.command(name)(command)
@@ -126,6 +139,7 @@ def all_cmd(
     dpi: int = _DPI,
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
+    force: bool = FORCE,
 ) -> None:
     """Every figure of the paper, one file each."""
-    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished)
+    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished, force)

@@ -33,7 +33,11 @@ def query(
     ctx: typer.Context,
     sql: str = typer.Argument(..., help='One SQL statement, e.g. "SELECT * FROM run".'),
     param: list[str] = typer.Option(
-        [], "--param", "-p", help="A value for a :name placeholder, as name=value (repeatable)."
+        [],
+        "--param",
+        "-p",
+        metavar="NAME=VALUE",
+        help="A value for a :name placeholder (repeatable).",
     ),
     as_json: bool = typer.Option(False, "--json", help="Print a JSON list of row objects."),
     as_csv: bool = typer.Option(False, "--csv", help="Print CSV with a header row."),
@@ -65,17 +69,24 @@ def query(
     sys.stdout.flush()
 
 
+def _is_numeric(rows: list[list[Any]], i: int) -> bool:
+    values = [r[i] for r in rows if r[i] is not None]
+    return bool(values) and all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in values
+    )
+
+
 def _table(columns: tuple[str, ...], rows: list[list[Any]]) -> None:
-    from rich.table import Table
     from rich.text import Text
 
-    from lamarckctl.cli.console import err, out
+    from lamarckctl.cli.console import err, print_table, table
 
-    # Text, not str: genotype JSON is full of brackets that rich would read as markup.
-    table = Table(show_lines=False)
-    for c in columns:
-        table.add_column(Text(c), overflow="fold")
+    numeric = [c for i, c in enumerate(columns) if _is_numeric(rows, i)]
+    t = table(columns, right=numeric)
+    for col in t.columns:
+        col.overflow = "fold"
     for row in rows:
-        table.add_row(*(Text("NULL" if v is None else str(v)) for v in row))
-    out.print(table)
+        # Text, not str: genotype JSON is full of brackets that rich would read as markup.
+        t.add_row(*(Text("NULL" if v is None else str(v)) for v in row))
+    print_table(t)
     err.print(f"{len(rows)} row{'s' if len(rows) != 1 else ''}", markup=False)

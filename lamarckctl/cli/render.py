@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from lamarckctl.cli import checks
+from lamarckctl.cli.options import FORCE
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -26,6 +28,13 @@ if TYPE_CHECKING:
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
 STILL_SUFFIXES = (".png", ".jpg", ".jpeg")
+#: The most frames of one video (a GIF is held in memory while it is written: about 0.9 MB a
+#: frame at 640x480).
+MAX_FRAMES = 3000
+#: The most video frames per simulated second: one per physics step (0.002 s).
+MAX_FPS = 500.0
+#: The longest video, in simulated seconds.
+MAX_SECONDS = 3600.0
 
 
 def _load(
@@ -92,36 +101,51 @@ def _write_mp4(frames: Iterator[np.ndarray], path: Path, fps: float, size: tuple
 
 def render(
     ctx: typer.Context,
-    individual_id: int = typer.Argument(..., help="The individual's id in the store."),
+    individual_id: int = typer.Argument(
+        ..., metavar="ID", help="The individual's id in the store.", callback=checks.store_id
+    ),
     output: Path | None = typer.Option(
-        None, "--output", "-o", help="Still image (.png) of the settled body."
+        None,
+        "--output",
+        "-o",
+        help="Still image (.png or .jpg) of the settled body; default without --video: "
+        "individual-ID.png.",
+        show_default=False,
     ),
     video: Path | None = typer.Option(
-        None, "--video", help="Video of the best controller walking (.mp4 or .gif)."
+        None,
+        "--video",
+        help="Video of the best controller walking (.mp4 or .gif).",
+        show_default=False,
     ),
-    fps: float = typer.Option(20.0, "--fps", help="Video frames per simulated second."),
+    fps: float = typer.Option(
+        20.0,
+        "--fps",
+        help=f"Video frames per simulated second (at most {MAX_FPS:g}).",
+        callback=checks.bounded_float(0, MAX_FPS, "frames a second"),
+    ),
     seconds: float | None = typer.Option(
-        None, "--seconds", help="Video length in simulated seconds (default: the active phase)."
+        None,
+        "--seconds",
+        help="Video length in simulated seconds; default: the active phase.",
+        callback=checks.bounded_float(0, MAX_SECONDS, "seconds"),
+        show_default=False,
     ),
-    width: int = typer.Option(640, "--width", help="Image width in pixels."),
-    height: int = typer.Option(480, "--height", help="Image height in pixels."),
+    width: int = typer.Option(
+        640, "--width", help="Image width in pixels.", callback=checks.bounded(16, 4096, "pixels")
+    ),
+    height: int = typer.Option(
+        480, "--height", help="Image height in pixels.", callback=checks.bounded(16, 4096, "pixels")
+    ),
+    force: bool = FORCE,
 ) -> None:
-    """Render an individual: a still of its settled body, or a video of it walking.
-
-    Without -o or --video, writes individual-ID.png.
-    """
+    """Render an individual: a still of its settled body, or a video of it walking."""
     if output is None and video is None:
         output = Path(f"individual-{individual_id}.png")
     if output is not None and output.suffix.lower() not in STILL_SUFFIXES:
-        raise ConfigError(f"-o {output}: use a .png or .jpg file name")
+        raise ConfigError(f"--output {output}: use a .png or .jpg file name")
     if video is not None and video.suffix.lower() not in VIDEO_SUFFIXES:
         raise ConfigError(f"--video {video}: use a .mp4 or .gif file name")
-    if not (16 <= width <= 4096 and 16 <= height <= 4096):
-        raise ConfigError(f"--width/--height must be 16..4096 pixels, got {width}x{height}")
-    if not fps > 0:
-        raise ConfigError(f"--fps must be positive, got {fps}")
-    if seconds is not None and not seconds > 0:
-        raise ConfigError(f"--seconds must be positive, got {seconds}")
     if sys.platform.startswith("linux"):
         # Before mujoco is imported: a headless Linux machine has no display for GLFW. (MuJoCo
         # accepts egl only on Linux; elsewhere its default back end renders offscreen.)
@@ -139,6 +163,17 @@ def render(
             f"individual {individual_id} has no learned controller (non-viable or failed); "
             "render a still with -o instead"
         )
+    if video is not None:
+        n_steps = settings.active_steps if seconds is None else round(seconds / TIMESTEP_S)
+        n_frames = min(n_steps, settings.active_steps) // frame_every(fps) + 1
+        if n_frames > MAX_FRAMES:
+            raise ConfigError(
+                f"--fps/--seconds: the video would have {n_frames} frames; at most {MAX_FRAMES} "
+                "(lower --fps or --seconds)"
+            )
+    for path, option in ((output, "--output"), (video, "--video")):
+        if path is not None:
+            checks.output_file(path, option, force)
     compiled = build_model(body, settings.clearance_m)
     camera = Camera(width=width, height=height)
     if output is not None:

@@ -11,16 +11,20 @@ from pathlib import Path
 
 import typer
 
+from lamarckctl.cli import checks
 from lamarckctl.cli.dataopts import EXPERIMENT, UNFINISHED, load_data, note_left_out
+from lamarckctl.cli.options import FORCE
+from lamarckctl.cli.plot import dpi_option
 from lamarckctl.errors import ConfigError
 
 
 def report(
     ctx: typer.Context,
     output: Path = typer.Option(Path("report"), "--output", "-o", help="Directory to write into."),
-    dpi: int = typer.Option(120, "--dpi", help="Resolution of the figure files."),
+    dpi: int = dpi_option(120),
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
+    force: bool = FORCE,
 ) -> None:
     """Write an HTML report (index.html and figure files) of an experiment."""
     from lamarckctl.analysis.comparisons import similarity_median
@@ -29,11 +33,10 @@ def report(
     from lamarckctl.cli.console import err, out
     from lamarckctl.cli.plot import save_figure
 
-    if output.exists() and not output.is_dir():
-        raise ConfigError(f"--output {output} is a file; give a directory")
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
-    output.mkdir(parents=True, exist_ok=True)
+    note_left_out(data, include_unfinished)
+    names = ["index.html", *(f"{name}.png" for name in FIGURE_CAPTIONS)]
+    checks.output_dir(output, "--output", names, force)
     figures = {}
     for name in FIGURE_CAPTIONS:
         save_figure(data, name, output / f"{name}.png", dpi)

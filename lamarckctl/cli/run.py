@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli import checks
 from lamarckctl.cli.options import (
     BACKEND,
     CLUSTER,
@@ -22,8 +23,8 @@ from lamarckctl.cli.options import (
     DRY_RUN,
     EXPERIMENT,
     JSON,
-    PRESET,
     WORKERS,
+    preset_option,
 )
 
 if TYPE_CHECKING:
@@ -72,16 +73,18 @@ def _check_backend(backend: str | None, workers: int | None, cluster: str | None
 
     if backend is not None and backend not in BACKENDS:
         raise ConfigError(f"--backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"--workers: must be at least 1, got {workers}")
 
 
 def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
     from lamarckctl.analysis.conditions import Condition
 
     rows: list[dict[str, Any]] = []
+    planned: dict[int, int] = {}
     for r in runs:
         r = store.get_run(r.id)
+        if r.experiment_id not in planned:
+            cfg = store.get_experiment(r.experiment_id).config
+            planned[r.experiment_id] = int(cfg["evolution"]["generations"])
         stats = store.generation_stats(r.id)
         last = stats[-1] if stats else None
         rows.append(
@@ -91,6 +94,7 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
                 "seed": r.seed,
                 "status": r.status.value,
                 "generation": r.current_generation,
+                "generations": planned[r.experiment_id],
                 "best_fitness": None if last is None else last.max_fitness,
                 "mean_fitness": None if last is None else last.mean_fitness,
                 "message": r.message,
@@ -100,27 +104,27 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
 
 
 def _print_summary(rows: list[dict[str, Any]], as_json: bool) -> None:
-    from rich.table import Table
-
-    from lamarckctl.cli.console import out, print_json
+    from lamarckctl.cli.console import print_json, print_table, table
 
     if as_json:
         print_json(rows)
         return
-    table = Table(box=None, pad_edge=False)
-    for col in ("run", "condition", "seed", "status", "generation", "best", "mean"):
-        table.add_column(col, justify="right" if col in ("run", "seed", "generation") else "left")
+    t = table(
+        ("run", "condition", "seed", "status", "generation", "best", "mean"),
+        right=("run", "seed", "generation", "best", "mean"),
+    )
     for r in rows:
-        table.add_row(
+        t.add_row(
             str(r["run"]),
             r["condition"],
             str(r["seed"]),
             r["status"],
-            "-" if r["generation"] is None else str(r["generation"]),
+            # As `inspect runs` shows it: the last committed generation of the planned ones.
+            f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
             "-" if r["best_fitness"] is None else f"{r['best_fitness']:.4g}",
             "-" if r["mean_fitness"] is None else f"{r['mean_fitness']:.4g}",
         )
-    out.print(table)
+    print_table(t)
 
 
 def _drive(
@@ -211,24 +215,34 @@ def run(
         help="all, or a condition such as lamarck,no-novelty (repeatable).",
         show_default=False,
     ),
-    seed: int | None = typer.Option(None, "--seed", min=0, help="The runs' root seed."),
+    seed: int | None = typer.Option(
+        None,
+        "--seed",
+        help="The runs' root seed; default: each condition's next unused one.",
+        callback=checks.seed,
+        show_default=False,
+    ),
     seeds: str | None = typer.Option(
-        None, "--seeds", help="Several seeds: 1-20, or 1,3,5-7 (default: the next unused one)."
+        None,
+        "--seeds",
+        metavar="SEEDS",
+        help="Several seeds: 1-20, or 1,3,5-7 (at most 1000).",
+        show_default=False,
     ),
     workers: int | None = WORKERS,
     backend: str | None = BACKEND,
     cluster: str | None = CLUSTER,
-    preset: str | None = PRESET,
+    preset: str | None = preset_option("paper for a new store, else the experiment's config"),
     config: Path | None = CONFIG,
     experiment: str | None = EXPERIMENT,
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
-    """Run evolution for one or more conditions and seeds, sharing the workers across runs.
+    """Run evolution for conditions and seeds, sharing the workers.
 
     Without a store, one is created with the chosen preset (default paper). Without a seed,
     each condition gets its next unused one. A run that stopped continues; a done run is
-    reported and left alone.
+    reported and left alone. The workers are shared across all the runs.
     """
     from lamarckctl.cli.console import err
     from lamarckctl.cli.main import db_path
@@ -240,9 +254,12 @@ def run(
     conds = _conditions(inheritance, novelty, conditions)
     if seed is not None and seeds is not None:
         raise ConfigError("use either --seed or --seeds, not both")
-    wanted_seeds = [seed] if seed is not None else (parse_seeds(seeds) if seeds else None)
+    wanted_seeds = (
+        [seed] if seed is not None else (parse_seeds(seeds) if seeds is not None else None)
+    )
     _check_backend(backend, workers, cluster)
-    want = load_config(config, preset or "paper") if (preset or config) else None
+    given = preset is not None or config is not None
+    want = load_config(config, preset or "paper") if given else None
     path = db_path(ctx)
 
     if not path.exists():
@@ -298,9 +315,7 @@ def _new_choice(condition: Any, seed: int) -> RunChoice:
 
 
 def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: bool) -> None:
-    from rich.table import Table
-
-    from lamarckctl.cli.console import out, print_json
+    from lamarckctl.cli.console import print_json, print_table, table
 
     total = cfg.evolution.generations
     rows: list[dict[str, Any]] = []
@@ -320,24 +335,26 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
     if as_json:
         print_json(rows)
         return
-    table = Table(box=None, pad_edge=False)
-    for col in ("condition", "seed", "run", "action", "from generation"):
-        table.add_column(col)
+    t = table(("condition", "seed", "run", "action", "from generation"), right=("seed", "run"))
     for r in rows:
-        table.add_row(
+        t.add_row(
             r["condition"],
             str(r["seed"]),
             "new" if r["run"] is None else str(r["run"]),
             r["action"],
             "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
         )
-    out.print(table)
+    print_table(t)
 
 
 def resume(
     ctx: typer.Context,
     run_ids: list[int] | None = typer.Option(
-        None, "--run", help="A run to continue (repeatable).", show_default=False
+        None,
+        "--run",
+        help="A run to continue (repeatable).",
+        show_default=False,
+        callback=checks.store_id,
     ),
     every: bool = typer.Option(
         False, "--all", help="Every unfinished run: also never-started and failed ones."

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.dataopts import EXPERIMENT, JSON, UNFINISHED, load_data, note_left_out
 from lamarckctl.errors import ConfigError
 
@@ -24,7 +25,7 @@ if TYPE_CHECKING:
     from lamarckctl.analysis.summary import SummaryRow
     from lamarckctl.analysis.tidy import AnalysisData
 
-app = typer.Typer(help="The paper's statistical tests.", no_args_is_help=True)
+app = LamarckTyper(help="The paper's statistical tests.", no_args_is_help=True)
 
 _METRIC_HELP = "Per-run value compared: final-mean-fitness or final-max-fitness."
 _GROUP_HELP = "CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: all offspring)."
@@ -101,22 +102,6 @@ def _columns(kind: str) -> list[Column]:
     ]
 
 
-def print_table(table: Any) -> None:
-    """Print a rich table on stdout: fitted to a terminal, at its natural width into a pipe."""
-    from rich.console import Console
-    from rich.measure import Measurement
-
-    from lamarckctl.cli.console import out
-
-    if out.is_terminal:
-        out.print(table)
-        return
-    # A file or pipe has no width, and rich's default of 80 columns would cut condition names.
-    wide = Console(width=1000, highlight=False)
-    width = Measurement.get(wide, wide.options, table).maximum
-    Console(width=width, highlight=False, soft_wrap=True).print(table)
-
-
 def _print_rows(
     rows: Sequence[SummaryRow], kind: str, as_json: bool, extra: dict[str, Any], title: str
 ) -> None:
@@ -126,16 +111,19 @@ def _print_rows(
     if as_json:
         print_json({**extra, "tests": [r.to_dict() for r in rows]})
         return
-    from rich.table import Table
+    from lamarckctl.cli.console import print_table, table
 
-    # The title names the experiment: with several in a store, which one was tested matters.
-    table = Table(title=f"{title}; experiment {extra['experiment']!r}", title_justify="left")
     columns = _columns(kind)
-    for header, _ in columns:
-        table.add_column(header, justify="left" if header in _LEFT else "right")
+    headers = [header for header, _ in columns]
+    # The title names the experiment: with several in a store, which one was tested matters.
+    t = table(
+        headers,
+        right=[h for h in headers if h not in _LEFT],
+        title=f"{title}; experiment {extra['experiment']!r}",
+    )
     for r in rows:
-        table.add_row(*(value(r) for _, value in columns))
-    print_table(table)
+        t.add_row(*(value(r) for _, value in columns))
+    print_table(t)
     said = set()
     for r in rows:
         line = f"{'note: ' if r.p is None else ''}{r.a} vs {r.b}: {r.note}"
@@ -180,8 +168,12 @@ def welch_cmd(
     pair = _pair(a, b)
     cond_a = parse_condition(a, "--a") if pair and a else None
     cond_b = parse_condition(b, "--b") if pair and b else None
+    if cond_a is not None and cond_a == cond_b:
+        raise ConfigError(
+            f"--a and --b are the same condition ({cond_a.label}); compare two different ones"
+        )
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    note_left_out(data, include_unfinished)
     comps: tuple[WelchComparison, ...]
     if cond_a is not None and cond_b is not None:
         comps = (welch_test(data, cond_a, cond_b, metric),)
@@ -214,8 +206,10 @@ def mannwhitney_cmd(
     pair = _pair(a, b)
     group_a = parse_group(a, "--a") if pair and a else None
     group_b = parse_group(b, "--b") if pair and b else None
+    if group_a is not None and group_a == group_b:
+        raise ConfigError(f"--a and --b are the same group ({a}); compare two different ones")
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    note_left_out(data, include_unfinished)
     comps: tuple[MannWhitneyComparison, ...]
     if group_a is not None and group_b is not None:
         comps = (mann_whitney_test(data, group_a, group_b),)
@@ -254,7 +248,7 @@ def capped_cmd(
             f"--inheritance {inheritance!r} is unknown; use one of {', '.join(INHERITANCES)}"
         )
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    note_left_out(data, include_unfinished)
     comps = [capped_test(data, inh) for inh in ([inheritance] if inheritance else INHERITANCES)]
     rows = [capped_row(c) for c in comps]
     caps = {c.pure.inheritance: {"cap": c.cap, "dropped": c.n_dropped} for c in comps}
@@ -274,7 +268,7 @@ def summary_cmd(
     from lamarckctl.analysis.summary import summarize
 
     data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    note_left_out(data, include_unfinished)
     rows = summarize(data)
     extra = _extra(data, median_distance=similarity_median(data))
     _print_rows(rows, "summary", as_json, extra, "Results")
@@ -387,10 +381,8 @@ def power_cmd(
 
 
 def _print_power(doc: dict[str, Any], as_json: bool) -> None:
-    from rich.table import Table
-
     from lamarckctl.analysis.summary import fmt
-    from lamarckctl.cli.console import print_json
+    from lamarckctl.cli.console import print_json, print_table, table
 
     if as_json:
         print_json(doc)
@@ -402,12 +394,11 @@ def _print_power(doc: dict[str, Any], as_json: bool) -> None:
         "power": "power",
     }[doc["solved"]]
     title = f"{doc['test']}-test, two-sided, alpha = {fmt(doc['alpha'])}: {what}"
-    table = Table(title=title, title_justify="left")
-    for header in ("design", "pairs" if paired else "n per condition",
-                   "effect (d_z)" if paired else "effect (d)", "power"):  # fmt: skip
-        table.add_column(header, justify="left" if header == "design" else "right")
-    table.add_row(doc["design"], str(doc["n"]), fmt(doc["effect"]), fmt(doc["power"], 3))
-    print_table(table)
+    headers = ("design", "pairs" if paired else "n per condition",
+               "effect (d_z)" if paired else "effect (d)", "power")  # fmt: skip
+    t = table(headers, right=headers[1:], title=title)
+    t.add_row(doc["design"], str(doc["n"]), fmt(doc["effect"]), fmt(doc["power"], 3))
+    print_table(t)
 
 
 def _num(value: float | None) -> str:

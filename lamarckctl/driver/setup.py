@@ -14,10 +14,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Literal
 
+from lamarckctl.bounds import MAX_INTEGER, MAX_SEEDS
 from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
-from lamarckctl.errors import ConfigError, StoreError
+from lamarckctl.errors import ConfigError, NotFoundError, StoreError
 from lamarckctl.store.api import Store
 from lamarckctl.store.choice import ExperimentChoice, choose_experiment
 from lamarckctl.store.records import ExperimentRecord, RunRecord, RunStatus
@@ -39,21 +40,25 @@ Action = Literal["new", "continue", "done", "busy"]
 def parse_seeds(text: str, option: str = "--seeds") -> list[int]:
     """Parse ``1-20``, ``3`` or ``1,4,7-9`` into sorted distinct seeds.
 
+    Seeds are 0..MAX_INTEGER (they are stored with the run), at most MAX_SEEDS of them.
+
     Raises:
         ConfigError: naming the bad part, e.g. ``--seeds: '1-x' is not a seed or a range A-B``.
     """
     seeds: set[int] = set()
     for part in (p.strip() for p in text.split(",")):
+        shown = repr(part) if len(part) <= 30 else repr(part[:27] + "...")
         lo, sep, hi = part.partition("-")
-        try:
-            a = int(lo)
-            b = int(hi) if sep else a
-        except ValueError:
-            raise ConfigError(
-                f"{option}: {part!r} is not a seed or a range A-B (e.g. 1-20)"
-            ) from None
-        if a < 0 or b < a:
-            raise ConfigError(f"{option}: {part!r} must be non-negative with A <= B")
+        if not all(x.isascii() and x.isdigit() for x in ((lo, hi) if sep else (lo,))):
+            raise ConfigError(f"{option}: {shown} is not a seed or a range A-B (e.g. 1-20)")
+        if len(lo) > 19 or len(hi) > 19 or max(int(lo), int(hi or 0)) > MAX_INTEGER:
+            raise ConfigError(f"{option}: {shown}: seeds must be 0..{MAX_INTEGER}")
+        a = int(lo)
+        b = int(hi) if sep else a
+        if b < a:
+            raise ConfigError(f"{option}: {shown} must have A <= B")
+        if b - a + 1 > MAX_SEEDS or len(seeds) + (b - a + 1) > MAX_SEEDS:
+            raise ConfigError(f"{option}: more than {MAX_SEEDS} seeds; name at most {MAX_SEEDS}")
         seeds.update(range(a, b + 1))
     if not seeds:
         raise ConfigError(f"{option}: no seeds in {text!r}")
@@ -79,7 +84,7 @@ def open_store(
     """
     if path.exists() or create_with is None:
         if not path.exists():
-            raise StoreError(
+            raise NotFoundError(
                 f"no store at {path}; create one with `lamarckctl --db {path} init` "
                 "(or `lamarckctl run ...`, which creates it)"
             )

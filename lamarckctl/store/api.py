@@ -16,7 +16,7 @@ from typing import Any
 
 from sqlalchemy import func, select
 
-from lamarckctl.errors import ConfigError, RunStateError, StoreError
+from lamarckctl.errors import ConfigError, NotFoundError, RunStateError, StoreError
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
 from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC
 from lamarckctl.store.generations import GenerationsMixin
@@ -24,6 +24,8 @@ from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
 from lamarckctl.store.models import Base, Experiment, Individual, Run
 from lamarckctl.store.records import (
+    MAX_INTEGER,
+    MAX_NAME_LENGTH,
     VERSION_KEYS,
     ExperimentRecord,
     Inheritance,
@@ -38,7 +40,7 @@ from lamarckctl.store.schema import (
     resolve,
 )
 
-__all__ = ["Store", "installed_versions"]
+__all__ = ["Store", "installed_versions", "check_experiment_name"]
 
 
 def installed_versions() -> dict[str, str | None]:
@@ -53,6 +55,31 @@ def installed_versions() -> dict[str, str | None]:
         except metadata.PackageNotFoundError:
             out[key] = None
     return out
+
+
+def check_experiment_name(name: str) -> None:
+    """Refuse a name a user could not type back: empty, too long, control characters, digits.
+
+    An all-digit name would be read as an id by ``--experiment``.
+
+    Raises:
+        ConfigError: naming the rule the name breaks.
+    """
+    if not name.strip():
+        raise ConfigError("experiment name must not be empty")
+    if len(name) > MAX_NAME_LENGTH:
+        raise ConfigError(
+            f"experiment name must be at most {MAX_NAME_LENGTH} characters, got {len(name)}"
+        )
+    if name != name.strip() or any(not ch.isprintable() for ch in name):
+        raise ConfigError(
+            f"experiment name {name!r} has leading or trailing spaces or control characters"
+        )
+    if name.isascii() and name.isdigit():
+        raise ConfigError(
+            f"experiment name {name!r} is all digits, which --experiment reads as an id; "
+            "give it a letter"
+        )
 
 
 class Store(IndividualsMixin, GenerationsMixin, StoreBase):
@@ -110,7 +137,7 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
                 raise StoreError(f"{label} is a directory, not a store file")
             if not target.path.exists():
                 if not create:
-                    raise StoreError(
+                    raise NotFoundError(
                         f"no store at {label}; create one with `lamarckctl db upgrade {label}`"
                     )
                 revision = None
@@ -147,11 +174,10 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
                 ones (:func:`installed_versions`).
 
         Raises:
-            ConfigError: an empty name, a config that is not JSON, or an unknown version key.
-            StoreError: the name is taken.
+            ConfigError: a name that breaks :func:`check_experiment_name` or is taken, a config
+                that is not JSON, or an unknown version key.
         """
-        if not name.strip():
-            raise ConfigError("experiment name must not be empty")
+        check_experiment_name(name)
         try:
             json.dumps(config, allow_nan=False)
         except (TypeError, ValueError) as exc:
@@ -165,7 +191,7 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
         with self._write() as s:
             taken = s.scalar(select(Experiment.id).where(Experiment.name == name))
             if taken is not None:
-                raise StoreError(
+                raise ConfigError(
                     f"an experiment named {name!r} already exists (id {taken}); choose another name"
                 )
             row = Experiment(
@@ -182,17 +208,39 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
         """The experiment with id ``key`` (int) or name ``key`` (str).
 
         Raises:
-            StoreError: there is none.
+            NotFoundError: there is none.
         """
         with self._read() as s:
-            column = Experiment.id if isinstance(key, int) else Experiment.name
-            row = s.scalar(select(Experiment).where(column == key))
+            if isinstance(key, int) and not 0 <= key <= MAX_INTEGER:
+                row = None
+            else:
+                column = Experiment.id if isinstance(key, int) else Experiment.name
+                row = s.scalar(select(Experiment).where(column == key))
             if row is None:
-                raise StoreError(
+                raise NotFoundError(
                     f"no experiment {key!r} in {self.label}; "
                     "`lamarckctl query 'SELECT id, name FROM experiment'` lists them"
                 )
             return _experiment(row)
+
+    def find_experiment(self, key: str) -> ExperimentRecord:
+        """The experiment a user named with ``key``: an id when it is all digits, else a name.
+
+        New names are never all digits (:func:`check_experiment_name`); one made by an older
+        lamarckctl is still found by name when no experiment has that id.
+
+        Raises:
+            ConfigError: an empty ``key``.
+            NotFoundError: no experiment has that id or name.
+        """
+        if not key.strip():
+            raise ConfigError("experiment: the name or id is empty; give one")
+        if key.isascii() and key.isdigit() and len(key) <= len(str(MAX_INTEGER)):
+            try:
+                return self.get_experiment(int(key))
+            except NotFoundError:
+                pass
+        return self.get_experiment(key)
 
     def list_experiments(self) -> list[ExperimentRecord]:
         """Every experiment, oldest first."""
@@ -210,11 +258,11 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
             StoreError: no such experiment, or that condition already has a run with this seed.
         """
         inh = _inheritance(inheritance)
-        if seed < 0:
-            raise ConfigError(f"seed must be non-negative, got {seed}")
+        if not 0 <= seed <= MAX_INTEGER:
+            raise ConfigError(f"seed must be 0..{MAX_INTEGER}, got {seed}")
         with self._write() as s:
             if s.get(Experiment, experiment_id) is None:
-                raise StoreError(f"no experiment with id {experiment_id} in {self.label}")
+                raise NotFoundError(f"no experiment with id {experiment_id} in {self.label}")
             clash = s.scalar(
                 select(Run.id).where(
                     Run.experiment_id == experiment_id,

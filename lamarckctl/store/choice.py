@@ -76,7 +76,8 @@ def choose_experiment(
 
     Args:
         store: the open store.
-        key: ``--experiment``: a name, or an id written as digits; None for the default.
+        key: ``--experiment``: a name, or an id written as digits (see
+            :meth:`Store.find_experiment`); None for the default.
         among: the candidates for the default (e.g. those with the config asked for), oldest
             first; None = every experiment.
         how: how the note calls the default choice (``the newest``).
@@ -87,7 +88,7 @@ def choose_experiment(
     counts = store.run_counts()
     experiments = store.list_experiments()
     if key is not None:
-        chosen = store.get_experiment(int(key) if key.isdigit() else key)
+        chosen = store.find_experiment(key)
         named = True
     else:
         pool = list(experiments if among is None else among)

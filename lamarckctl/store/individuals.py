@@ -18,7 +18,7 @@ import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from lamarckctl.errors import StoreError
+from lamarckctl.errors import NotFoundError, StoreError
 from lamarckctl.learn.state import CmaState
 from lamarckctl.store.base import StoreBase, from_db_time
 from lamarckctl.store.codecs import (
@@ -37,6 +37,7 @@ from lamarckctl.store.models import (
 )
 from lamarckctl.store.records import (
     DESCRIPTOR_COLUMNS,
+    MAX_INTEGER,
     IndividualRecord,
     IndividualStatus,
     LearningCurve,
@@ -322,9 +323,9 @@ class IndividualsMixin(StoreBase):
             )
 
     def _individual_row(self, s: Session, individual_id: int) -> Individual:
-        row = s.get(Individual, individual_id)
+        row = s.get(Individual, individual_id) if 0 <= individual_id <= MAX_INTEGER else None
         if row is None:
-            raise StoreError(f"no individual with id {individual_id} in {self.label}")
+            raise NotFoundError(f"no individual with id {individual_id} in {self.label}")
         return row
 
 

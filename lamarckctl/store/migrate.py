@@ -15,7 +15,7 @@ from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import Engine
 
-from lamarckctl.errors import SchemaVersionError, StoreError
+from lamarckctl.errors import NotFoundError, SchemaVersionError, StoreError
 from lamarckctl.store.models import Base
 from lamarckctl.store.schema import (
     VERSION_TABLE,
@@ -96,7 +96,7 @@ def current_revision(url_or_path: str | Path) -> RevisionInfo:
 
 def _require_file(target: Target) -> None:
     if target.path is not None and not target.path.exists():
-        raise StoreError(
+        raise NotFoundError(
             f"no store at {target.label}; create one with `lamarckctl db upgrade {target.label}`"
         )
     if target.path is not None and target.path.is_dir():

@@ -10,12 +10,13 @@ the driver (``:name`` placeholders), never formatted into the SQL.
 
 from __future__ import annotations
 
+import re
 import sqlite3
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from lamarckctl.errors import ConfigError, StoreError
-from lamarckctl.store.records import QueryResult
+from lamarckctl.errors import ConfigError, QueryError, StoreError
+from lamarckctl.store.records import MAX_INTEGER, QueryResult
 
 __all__ = ["run_sqlite_query", "parse_param"]
 
@@ -41,6 +42,12 @@ _READ_PRAGMAS = {
 }
 
 _TABLE_ACTIONS = {sqlite3.SQLITE_INSERT, sqlite3.SQLITE_UPDATE, sqlite3.SQLITE_DELETE}
+#: SQLite errors that are the database failing, not the statement being wrong.
+_RUNTIME = re.compile(
+    r"locked|busy|disk|i/o|unable to open|malformed|corrupt|out of memory|interrupted|full",
+    re.IGNORECASE,
+)
+
 _REFUSED = (
     "refused: queries are read-only and this statement would change the store ({what}); "
     "only SELECT (and WITH ... SELECT) statements run"
@@ -117,10 +124,13 @@ def run_sqlite_query(
         readonly_connection: ``con`` belongs to a read-only store (its ``query_only`` stays on).
 
     Raises:
-        StoreError: the statement would write, is not a single statement, or fails.
+        QueryError: the statement is empty, not a single statement, would write, does not
+            parse, names what does not exist, or does not match its parameters (the user's
+            input is what is wrong).
+        StoreError: the database failed while running it (locked, damaged, I/O).
     """
     if not sql.strip():
-        raise StoreError("query: the SQL statement is empty")
+        raise QueryError("query: the SQL statement is empty")
     refused: list[str] = []
     con.execute("PRAGMA query_only = ON")
     con.set_authorizer(_authorizer(refused))
@@ -129,20 +139,26 @@ def run_sqlite_query(
         columns = tuple(d[0] for d in cur.description or ())
         rows = tuple(tuple(r) for r in cur.fetchall())
     except sqlite3.Warning as exc:  # "You can only execute one statement at a time."
-        raise StoreError(f"query: give exactly one SQL statement ({exc})") from None
+        raise QueryError(f"query: give exactly one SQL statement ({exc})") from None
+    except OverflowError:
+        raise QueryError(
+            f"query: a parameter is outside SQLite's integer range (at most {MAX_INTEGER})"
+        ) from None
     except sqlite3.ProgrammingError as exc:
         msg = str(exc)
         if "one statement" in msg:
-            raise StoreError("query: give exactly one SQL statement") from None
+            raise QueryError("query: give exactly one SQL statement") from None
         if "binding" in msg.lower() or "supplied" in msg.lower():
-            raise StoreError(f"query: parameters do not match the statement ({msg})") from None
-        raise StoreError(f"query failed: {msg}") from None
+            raise QueryError(f"query: parameters do not match the statement ({msg})") from None
+        raise QueryError(f"query: {msg}") from None
     except sqlite3.DatabaseError as exc:
         msg = str(exc)
         if refused or "not authorized" in msg:
-            raise StoreError(_REFUSED.format(what=refused[0] if refused else msg)) from None
+            raise QueryError(_REFUSED.format(what=refused[0] if refused else msg)) from None
         if "readonly" in msg or "read-only" in msg:
-            raise StoreError(_REFUSED.format(what=msg)) from None
+            raise QueryError(_REFUSED.format(what=msg)) from None
+        if isinstance(exc, sqlite3.OperationalError) and not _RUNTIME.search(msg):
+            raise QueryError(f"query: {msg}") from None
         raise StoreError(f"query failed: {msg}") from None
     finally:
         con.set_authorizer(None)
@@ -168,9 +184,17 @@ def parse_param(item: str) -> tuple[str, Any]:
         return name, value[4:]
     if value == "null":
         return name, None
-    for cast in (int, float):
-        try:
-            return name, cast(value)
-        except ValueError:
-            pass
-    return name, value
+    digits = value[1:] if value[:1] in "+-" else value
+    if digits.isascii() and digits.isdigit():
+        number = int(value) if len(digits) <= 19 else None
+        if number is None or abs(number) > MAX_INTEGER:
+            raise ConfigError(
+                f"--param {name}: {value[:24]}{'...' if len(value) > 24 else ''} is outside "
+                f"SQLite's integer range (at most {MAX_INTEGER}); prefix it with str: "
+                "to pass it as text"
+            )
+        return name, number
+    try:
+        return name, float(value)
+    except ValueError:
+        return name, value

@@ -16,9 +16,15 @@ from typing import Any
 
 import numpy as np
 
+from lamarckctl.bounds import MAX_INTEGER
 from lamarckctl.learn.state import CmaState
 
+#: The longest experiment name, in characters.
+MAX_NAME_LENGTH = 100
+
 __all__ = [
+    "MAX_INTEGER",
+    "MAX_NAME_LENGTH",
     "DESCRIPTOR_COLUMNS",
     "VERSION_KEYS",
     "Inheritance",

@@ -40,6 +40,7 @@ from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from lamarckctl import __version__
+from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.errors import ConfigError, WorkersError
 from lamarckctl.evolve.selection import Key
 from lamarckctl.workers.base import ProgressSink, Workers
@@ -87,9 +88,11 @@ def parse_cluster(text: str) -> ClusterSpec:
     value = text.strip()
     if value.startswith("local:"):
         count = value.removeprefix("local:")
-        if not count.isdigit() or int(count) < 1:
+        if not (count.isascii() and count.isdigit() and len(count) <= 6) or not (
+            1 <= int(count) <= MAX_WORKERS
+        ):
             raise ConfigError(
-                f"--cluster: local:N needs a worker count N of at least 1, got {text!r}"
+                f"--cluster: local:N needs a worker count N of 1..{MAX_WORKERS}, got {text[:40]!r}"
             )
         return ClusterSpec("local", n_workers=int(count))
     if "://" in value and value.split("://", 1)[1]:

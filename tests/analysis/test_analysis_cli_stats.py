@@ -53,7 +53,7 @@ def test_welch_without_arguments_runs_the_papers_four_comparisons(store_truth):
     assert res.exit_code == 0, res.output
     lines = res.stdout.splitlines()
     assert "Welch's t-test" in lines[0]
-    rows = [ln for ln in lines if ln.startswith("│")]
+    rows = [ln for ln in lines[1:] if "novelty" in ln]
     assert len(rows) == 4
     assert "lamarck,no-novelty" in rows[0] and "darwin,no-novelty" in rows[0]
     assert "lamarck,novelty" in rows[1] and "darwin,novelty" in rows[1]
@@ -94,9 +94,9 @@ def test_too_few_runs_is_a_note_not_a_crash(make_store):
     assert doc["tests"][0]["p"] is None and doc["tests"][0]["n_a"] == 1
 
 
-def test_missing_store_is_one_line_and_exit_1(tmp_path):
+def test_missing_store_is_one_line_and_exit_2(tmp_path):
     res = runner.invoke(app, ["--db", str(tmp_path / "none.db"), "stats", "summary"])
-    assert res.exit_code == 1
+    assert res.exit_code == 2
     assert res.stderr.count("\n") == 1 and res.stderr.startswith("error: no store at")
 
 

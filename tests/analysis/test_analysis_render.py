@@ -107,8 +107,8 @@ def test_render_a_gif_of_the_best_controller(store_truth, egl_env, tmp_path):
     [
         (["-o", "robot.bmp"], "use a .png or .jpg file name"),
         (["--video", "robot.avi"], "use a .mp4 or .gif file name"),
-        (["--fps", "0", "--video", "a.gif"], "--fps must be positive"),
-        (["--width", "5"], "--width/--height must be 16..4096"),
+        (["--fps", "0", "--video", "a.gif"], "--fps: must be above 0 and at most 500"),
+        (["--width", "5"], "--width: must be 16..4096 pixels, got 5"),
     ],
 )
 def test_render_rejects_bad_options(store_truth, args, message):
@@ -131,7 +131,7 @@ def test_render_video_of_an_individual_that_never_learned(store_truth):
 
 def test_render_unknown_individual_is_a_store_error(store_truth):
     res = runner.invoke(app, ["--db", str(store_truth.path), "render", "999999"])
-    assert res.exit_code == 1 and "no individual with id 999999" in res.stderr
+    assert res.exit_code == 2 and "no individual with id 999999" in res.stderr
     assert not Path("individual-999999.png").exists()
 
 

@@ -27,7 +27,7 @@ def test_init_on_an_existing_store_adds_an_experiment_and_refuses_a_taken_name(r
     res = runner.invoke(app, ["--db", str(db), "init", "--preset", "test", "--name", "b", "--json"])
     assert res.exit_code == 0 and '"name": "b"' in res.stdout
     res = runner.invoke(app, ["--db", str(db), "init", "--preset", "test"])
-    assert res.exit_code == 1
+    assert res.exit_code == 2
     assert res.stderr.strip().startswith("error: an experiment named 'test' already exists")
     assert len(res.stderr.strip().splitlines()) == 1
 

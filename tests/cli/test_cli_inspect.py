@@ -57,4 +57,4 @@ def test_inspect_best(runner, finished_store):
     (row,) = _json(runner, finished_store, "best")
     assert row["run"] == 1 and row["fitness"] is not None
     res = runner.invoke(app, ["--db", str(finished_store), "inspect", "individual", "999"])
-    assert res.exit_code == 1 and "no individual" in res.stderr.lower()
+    assert res.exit_code == 2 and "no individual" in res.stderr.lower()

@@ -116,7 +116,7 @@ def test_commands_that_need_a_store_say_it_is_missing(runner, tmp_path):
     db = tmp_path / "missing.db"
     for args in (["resume"], ["inspect", "runs"], ["inspect", "best"]):
         res = runner.invoke(app, ["--db", str(db), *args])
-        assert res.exit_code == 1, args
+        assert res.exit_code == 2, args
         assert res.stderr.startswith(f"error: no store at {db}")
     assert not db.exists()
 

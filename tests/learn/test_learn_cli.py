@@ -78,12 +78,13 @@ def test_non_viable_body_is_a_one_line_error() -> None:
     ("args", "fragment"),
     [
         (["no-such-body"], "no such file or example body"),
-        (["gecko", "--engine", "pycma"], "--engine must be one of fast, cmaes"),
-        (["gecko", "--eig", "never"], "--eig must be one of lazy, every"),
-        (["gecko", "--popsize", "3"], "--popsize must be at least 4"),
-        (["gecko", "--budget", "-5"], "--budget must be >= 0"),
-        (["gecko", "--seed", "-1"], "--seed must be non-negative"),
-        (["gecko", "--active-steps", "0"], "active_steps must be at least 1"),
+        (["gecko", "--engine", "pycma"], "--engine: must be 'fast' or 'cmaes', got 'pycma'"),
+        (["gecko", "--eig", "never"], "--eig: must be 'lazy' or 'every', got 'never'"),
+        (["gecko", "--popsize", "3"], "--popsize: must be >= 4, got 3"),
+        (["gecko", "--budget", "-5"], "--budget: must be > 0, got -5"),
+        (["gecko", "--budget", "0"], "--budget: must be > 0, got 0"),
+        (["gecko", "--seed", "-1"], "--seed: must be 0..9223372036854775807, got -1"),
+        (["gecko", "--active-steps", "0"], "--active-steps: must be > 0, got 0"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(args, fragment) -> None:

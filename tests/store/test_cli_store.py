@@ -108,7 +108,7 @@ def test_query_refuses_writes_and_leaves_the_file_unchanged(family_db: Path) -> 
     before = family_db.read_bytes()
     for sql in ("DELETE FROM individual", "UPDATE run SET status = 'done'", "VACUUM"):
         result = runner.invoke(app, ["--db", str(family_db), "query", sql])
-        assert result.exit_code == 1
+        assert result.exit_code == 2
         assert "queries are read-only" in _one_error_line(result)
     assert family_db.read_bytes() == before
     con = sqlite3.connect(family_db)
@@ -123,7 +123,7 @@ def test_query_input_errors(family_db: Path) -> None:
     bad = runner.invoke(app, [*db, "SELECT :x", "--param", "x"])
     assert bad.exit_code == 2 and "expected name=value" in _one_error_line(bad)
     missing = runner.invoke(app, [*db, "SELECT :x"])
-    assert missing.exit_code == 1 and "parameters" in _one_error_line(missing)
+    assert missing.exit_code == 2 and "parameters" in _one_error_line(missing)
     dup = runner.invoke(app, [*db, "SELECT 1 AS a, 2 AS a", "--json"])
     assert dup.exit_code == 2 and "alias them with AS" in dup.stderr
     typed = runner.invoke(
@@ -131,4 +131,4 @@ def test_query_input_errors(family_db: Path) -> None:
     )
     assert json.loads(typed.stdout) == [{"a": "007", "b": None}]
     nostore = runner.invoke(app, ["--db", str(family_db.parent / "nope.db"), "query", "SELECT 1"])
-    assert nostore.exit_code == 1 and "no store at" in _one_error_line(nostore)
+    assert nostore.exit_code == 2 and "no store at" in _one_error_line(nostore)

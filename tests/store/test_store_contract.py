@@ -72,7 +72,7 @@ def test_experiment_records_installed_versions_by_default(store: Store) -> None:
 
 def test_experiment_name_is_unique_and_config_must_be_json(store: Store) -> None:
     store.create_experiment("x", {})
-    with pytest.raises(StoreError, match="already exists"):
+    with pytest.raises(ConfigError, match="already exists"):
         store.create_experiment("x", {})
     with pytest.raises(ConfigError, match="plain JSON"):
         store.create_experiment("y", {"a": object()})
