@@ -158,12 +158,15 @@ def _usage_message(exc: typer.TyperException) -> str:
     """A Typer usage error as lamarckctl words it: ``--seed: ...; see `lamarckctl run -h```."""
     from lamarckctl.cli.checks import param_name
 
-    message = exc.format_message()
+    def lower(text: str) -> str:
+        text = _one_line(text).rstrip(".")
+        return text[:1].lower() + text[1:]
+
     param = getattr(exc, "param", None)
     if type(exc) is typer.BadParameter and param is not None and exc.param_hint is None:
-        message = f"{param_name(param)}: {exc.message[:1].lower()}{exc.message[1:]}"
-    message = _one_line(message).rstrip(".")
-    message = message[:1].lower() + message[1:]
+        message = f"{param_name(param)}: {lower(exc.message)}"
+    else:
+        message = lower(exc.format_message())
     ctx = getattr(exc, "ctx", None)
     if ctx is not None:
         message += f"; see `{ctx.command_path} --help`"
@@ -183,6 +186,17 @@ class LamarckGroup(TyperGroup):
     def format_options(self, ctx: typer.Context, formatter: Any) -> None:  # type: ignore[override]
         _format_params(self, ctx, formatter)
         self.format_commands(ctx, formatter)
+
+    def format_commands(self, ctx: typer.Context, formatter: Any) -> None:  # type: ignore[override]
+        """The commands, each with the whole first sentence of its help, wrapped (never cut)."""
+        rows = []
+        for name in self.list_commands(ctx):
+            cmd = self.get_command(ctx, name)
+            if cmd is not None and not cmd.hidden:
+                rows.append((name, cmd.get_short_help_str(limit=10_000)))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def invoke(self, ctx: typer.Context) -> Any:  # type: ignore[override]
         try:

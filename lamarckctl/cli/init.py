@@ -32,11 +32,10 @@ def init(
     force: bool = FORCE,
     as_json: bool = JSON,
 ) -> None:
-    """Create the store and an experiment with its resolved config.
+    """Create the store (at the schema head) with one experiment and its resolved config.
 
-    The store is created at the schema head if it is missing; an existing store gets one more
-    experiment (names are unique). With --write-config, write a commented config file to edit
-    and pass back with --config.
+    An existing store gets one more experiment (names are unique). With --write-config, write
+    a commented config file to edit and pass back with --config.
     """
     from lamarckctl.cli.checks import output_file
     from lamarckctl.cli.console import err, out, print_json
@@ -67,7 +66,7 @@ def init(
     try:
         check_experiment_name(exp_name)
     except ConfigError as exc:
-        hint = "" if name is not None else "; name it with --name"
+        hint = "" if name is not None else " (it comes from the file name; choose one with --name)"
         raise ConfigError(f"{exc}{hint}") from None
     if path.exists():
         from lamarckctl.store.api import Store

@@ -238,11 +238,11 @@ def run(
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
-    """Run evolution for conditions and seeds, sharing the workers.
+    """Run evolution for one or more conditions and seeds, sharing the workers across runs.
 
     Without a store, one is created with the chosen preset (default paper). Without a seed,
     each condition gets its next unused one. A run that stopped continues; a done run is
-    reported and left alone. The workers are shared across all the runs.
+    reported and left alone.
     """
     from lamarckctl.cli.console import err
     from lamarckctl.cli.main import db_path
