@@ -169,7 +169,8 @@ def _usage_message(exc: typer.TyperException) -> str:
         message = lower(exc.format_message())
     ctx = getattr(exc, "ctx", None)
     if ctx is not None:
-        message += f"; see `{ctx.command_path} --help`"
+        see = f"`{ctx.command_path} --help`"
+        message += f" See {see}" if message.endswith("?") else f"; see {see}"
     return message
 
 

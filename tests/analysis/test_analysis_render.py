@@ -78,7 +78,7 @@ def _render(store_truth, env, *args):
 
 
 def test_render_a_still_of_the_settled_body(store_truth, egl_env, tmp_path):
-    out = tmp_path / "robot.png"
+    out = tmp_path / "new" / "dir" / "robot.png"  # the directories are created
     res = _render(store_truth, egl_env, str(store_truth.viable_id), "-o", str(out),
                   "--width", "160", "--height", "120")  # fmt: skip
     assert res.returncode == 0, res.stderr
@@ -87,6 +87,11 @@ def test_render_a_still_of_the_settled_body(store_truth, egl_env, tmp_path):
     img = np.asarray(Image.open(out))
     assert img.shape == (120, 160, 3)
     assert img.std() > 5  # a scene, not a blank image
+    # Again: the still exists, and is written over only with --force (refused before rendering).
+    args = ["--db", str(store_truth.path), "render", str(store_truth.viable_id), "-o", str(out)]
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2 and "exists; give --force" in again.stderr
+    assert np.array_equal(np.asarray(Image.open(out)), img)
 
 
 @pytest.mark.slow
