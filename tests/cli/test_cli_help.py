@@ -85,3 +85,13 @@ def test_the_docs_reference_has_every_argument_with_its_help():
     assert "| `FILE` | A body JSON file, or - for stdin. |" in doc
     assert "| `--seed INTEGER` |" in doc and "| `--dry-run` |" in doc
     assert "## Exit codes and errors" in doc
+
+
+def test_the_cli_bounds_agree_with_the_packages():
+    from lamarckctl.body import MAX_RANDOM_DEPTH
+    from lamarckctl.bounds import MAX_INTEGER
+    from lamarckctl.cli import body as body_cli
+    from lamarckctl.store.records import MAX_INTEGER as STORE_MAX
+
+    assert body_cli._MAX_DEPTH == MAX_RANDOM_DEPTH
+    assert MAX_INTEGER == STORE_MAX == 2**63 - 1
