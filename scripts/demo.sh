@@ -30,8 +30,8 @@ echo "Locomotion fitness of the population, generation 0 against the last (mean 
 "$LAMARCKCTL" --db "$DB" query -- "$(cat "$HERE/evolution.sql")"
 echo
 "$LAMARCKCTL" --db "$DB" stats welch
-"$LAMARCKCTL" --db "$DB" plot all -o "$OUT/figures" >/dev/null
-"$LAMARCKCTL" --db "$DB" report -o "$OUT/report" >/dev/null
+"$LAMARCKCTL" --db "$DB" plot all -o "$OUT/figures" --force >/dev/null
+"$LAMARCKCTL" --db "$DB" report -o "$OUT/report" --force >/dev/null
 
 echo
 echo "demo finished in ${SECONDS} s"

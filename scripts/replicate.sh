@@ -35,5 +35,5 @@ echo "campaign: this call ran ${SECONDS} s" >&2
 L query --csv --param experiment=replication -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
 L stats summary --experiment replication --json > "$OUT/summary.json"
 L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
-L plot all --experiment replication -o "$OUT" >/dev/null
+L plot all --experiment replication -o "$OUT" --force >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2
