@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from lamarckctl.cli.checks import short
 from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.dataopts import EXPERIMENT, JSON, UNFINISHED, load_data, note_left_out
 from lamarckctl.errors import ConfigError
@@ -139,6 +140,12 @@ def _pair(a: str | None, b: str | None) -> bool:
     return a is not None
 
 
+def _different(a: Any, b: Any, what: str, text: str | None) -> None:
+    """Refuse ``--a`` and ``--b`` naming the same condition or group: there is nothing to test."""
+    if a is not None and a == b:
+        raise ConfigError(f"--a and --b are the same {what} ({text}); compare two different ones")
+
+
 def _extra(data: AnalysisData, **more: Any) -> dict[str, Any]:
     runs = sum(r.analysed for r in data.runs)
     return {"experiment": data.experiment, "runs_analysed": runs, **more}
@@ -168,10 +175,7 @@ def welch_cmd(
     pair = _pair(a, b)
     cond_a = parse_condition(a, "--a") if pair and a else None
     cond_b = parse_condition(b, "--b") if pair and b else None
-    if cond_a is not None and cond_a == cond_b:
-        raise ConfigError(
-            f"--a and --b are the same condition ({cond_a.label}); compare two different ones"
-        )
+    _different(cond_a, cond_b, "condition", a)
     data = load_data(ctx, experiment, include_unfinished)
     note_left_out(data, include_unfinished)
     comps: tuple[WelchComparison, ...]
@@ -206,8 +210,7 @@ def mannwhitney_cmd(
     pair = _pair(a, b)
     group_a = parse_group(a, "--a") if pair and a else None
     group_b = parse_group(b, "--b") if pair and b else None
-    if group_a is not None and group_a == group_b:
-        raise ConfigError(f"--a and --b are the same group ({a}); compare two different ones")
+    _different(group_a, group_b, "group", a)
     data = load_data(ctx, experiment, include_unfinished)
     note_left_out(data, include_unfinished)
     comps: tuple[MannWhitneyComparison, ...]
@@ -299,6 +302,7 @@ def paired_cmd(
     pair = _pair(a, b)
     cond_a = parse_condition(a, "--a") if pair and a else None
     cond_b = parse_condition(b, "--b") if pair and b else None
+    _different(cond_a, cond_b, "condition", a)
     data = load_data(ctx, experiment, include_unfinished)
     note_left_out(data)
     comps: tuple[PairedComparison, ...]
@@ -347,6 +351,8 @@ def power_cmd(
         raise ConfigError(f"--alpha must be in (0, 1), got {alpha}")
     if n is not None and n < 2:
         raise ConfigError(f"--n must be at least 2 runs, got {n}")
+    if n is not None and n > pw.MAX_RUNS:
+        raise ConfigError(f"--n must be at most {pw.MAX_RUNS} runs, got {short(n)}")
     if effect is not None and not (effect > 0.0 and effect < float("inf")):
         raise ConfigError(f"--effect must be a positive number such as 0.5, got {effect}")
     if (n is None or effect is None) and not alpha < target < 1.0:

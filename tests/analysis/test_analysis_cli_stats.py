@@ -199,7 +199,7 @@ def test_paired_says_which_seeds_have_no_partner(store_truth):
 def test_paired_without_arguments_runs_both_tests_of_the_four_comparisons(store_truth):
     res = _run(store_truth, "paired")
     assert res.exit_code == 0, res.output
-    rows = [ln for ln in res.stdout.splitlines() if ln.startswith("│")]
+    rows = [ln for ln in res.stdout.splitlines()[1:] if "novelty" in ln]
     assert len(rows) == 8
     assert "paired t" in rows[0] and "Wilcoxon W+" in rows[1]
     assert _run(store_truth, "paired", "--a", "darwin,novelty").exit_code == 2

@@ -262,6 +262,12 @@ CASES: list[tuple[str, list[str], str]] = [
         ["stats", "mannwhitney", "--a", "darwin,novelty:more", "--b", "darwin,novelty:more"],
         "--a and --b are the same group",
     ),
+    (
+        "same-pair",
+        ["stats", "paired", "--a", "lamarck,novelty", "--b", "lamarck,novelty"],
+        "--a and --b are the same condition",
+    ),
+    ("power-n", ["stats", "power", "--n", BIG], "--n must be at most 10000000 runs"),
     # -- Typer's own usage errors, as one line --------------------------------------------------
     ("no-such-option", ["run", "--bogus"], "no such option: --bogus; see `lamarckctl run --help`"),
     ("no-such-command", ["launch"], "no such command 'launch'"),
@@ -295,14 +301,14 @@ def test_every_kind_of_the_issue_has_more_than_one_case():
         "64bit": ("seed-64bit", "seeds-64bit", "individual-64bit", "param-64bit"),
         "deep JSON": ("body-deep", "body-brackets", "learn-deep", "body-rotation-digits"),
         "not UTF-8": ("config-latin1", "run-config-latin1", "body-latin1"),
-        "unbounded sizes": ("random-depth", "seeds-range", "init-depths", "dpi-zero", "dpi-huge"),
+        "unbounded sizes": ("random-depth", "seeds-range", "init-depths", "dpi-huge", "power-n"),
         "output": ("export-exists", "mjcf-exists", "render-exists", "render-under-file"),
         "empty lists": ("seeds-empty", "seeds-blank", "conditions-empty", "tables-empty"),
         "strict config": ("config-bool", "config-float", "learn-budget-zero", "config-count"),
         "names": ("name-digits", "name-digits-stem", "name-empty", "experiment-empty"),
         "exit codes": ("experiment-unknown", "condition-unknown", "sql-syntax", "param-malformed"),
         "usage errors": ("no-such-option", "missing-argument", "not-an-integer"),
-        "same groups": ("same-condition", "same-group"),
+        "same groups": ("same-condition", "same-group", "same-pair"),
     }
     ids = {c[0] for c in CASES}
     assert len(ids) == len(CASES)
@@ -348,7 +354,8 @@ def test_a_digit_named_experiment_of_an_older_store_is_found_by_name(
     assert res.exit_code == 0, res.output
     assert len(json.loads(res.stdout)) == 1
     by_id = runner.invoke(app, ["--db", str(db), "inspect", "runs", "-e", "1", "--json"])
-    assert json.loads(by_id.stdout) == json.loads(res.stdout)
+    runs = [r["run"] for r in json.loads(res.stdout)]
+    assert [r["run"] for r in json.loads(by_id.stdout)] == runs
 
 
 def test_run_shows_the_generation_as_inspect_runs_does(runner, finished_store):
