@@ -215,8 +215,10 @@ class StoreSettings(_Section):
     covariance: Literal["all", "parents", "none"] = Field(
         default="all", description="covariances kept: all, those of donors and members, or none"
     )
-    codec: Literal["triu-delta-f32-zlib", "triu-delta-f32", "dense-f64"] = Field(
-        default="triu-delta-f32-zlib", description="covariance encoding (see docs/store.md)"
+    codec: Literal["compact", "triu-delta-f32-zlib", "triu-delta-f32", "dense-f64"] = Field(
+        default="compact",
+        description="covariance encoding: compact (factored or 10-bit, see docs/store.md) or a "
+        "dense codec of earlier versions",
     )
 
 

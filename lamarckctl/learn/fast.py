@@ -19,6 +19,13 @@ The eigendecomposition ``C = B diag(D^2) B^T`` is refreshed every generation
 generations (``"lazy"``, the default). Between refreshes the old B, D are used both for
 sampling and for C^{-1/2} in the p_sigma update, as the tutorial prescribes; C itself is
 updated every generation. A C that is exactly the identity is not decomposed (B = I, D = 1).
+
+The engine also keeps the change of C as the outer products it added (a
+:class:`~lamarckctl.learn.state.CovUpdate`: the product of the decays, and each candidate's and
+each p_c's vector with its decayed weight), so that the store can keep a short lifetime's C in
+factored form. That is bookkeeping only: it never enters the arithmetic of C. It stops (and
+:meth:`FastEngine.state` reports no update) once it holds more than n / 5 vectors, where a
+factored C is no smaller than a compact dense one.
 """
 
 from __future__ import annotations
@@ -30,7 +37,7 @@ import numpy as np
 
 from lamarckctl.learn.base import Engine, rank_best_first
 from lamarckctl.learn.params import EPS, StrategyParams, eigen_interval, strategy_params
-from lamarckctl.learn.state import CmaState
+from lamarckctl.learn.state import CmaState, CovUpdate
 
 __all__ = ["FastEngine", "EigMode", "EIG_MODES"]
 
@@ -39,6 +46,10 @@ EIG_MODES: tuple[str, ...] = ("lazy", "every")
 
 # The library's caps on sigma (the mean cap is only an assertion there).
 _SIGMA_MAX = 1e32
+# Beyond this many vectors per dimension the factored change of C is no smaller than the
+# store's compact dense encoding (about 1.2 bytes per triangle element against 3.4 bytes per
+# vector element), so tracking it would only cost memory.
+_UPDATE_ROWS_PER_DIM = 0.2
 
 
 class FastEngine(Engine):
@@ -80,6 +91,12 @@ class FastEngine(Engine):
         self._stale = True
         self._since_eig = 0
         self._n_eig = 0
+        # The change of C since the start, as outer products (see the module docstring);
+        # None once it grew past the limit.
+        self._upd_scale = 1.0
+        self._upd_rows: list[np.ndarray] | None = []
+        self._upd_weights: list[np.ndarray] = []
+        self._upd_limit = max(1, int(_UPDATE_ROWS_PER_DIM * self._n))
 
     # -- public -------------------------------------------------------------------------------
     @property
@@ -164,6 +181,7 @@ class FastEngine(Engine):
         if not pos.all():
             a_neg = y[~pos] * np.sqrt(-p.cmu * w_io[~pos])[:, None]
             self._C -= a_neg.T @ a_neg
+        self._track_update(decay, y, p.cmu * w_io, p.c1)
 
         self._stale = True
         self._since_eig += 1
@@ -177,9 +195,35 @@ class FastEngine(Engine):
             p_c=self._p_c.copy(),
             generation=self._g,
             rng_state=self._rng_state(),
+            cov_update=self.cov_update(),
         )
 
+    def cov_update(self) -> CovUpdate | None:
+        """The change of C since the start as outer products, or None once it grew too large.
+
+        ``C == scale * C_start + vectors.T @ diag(weights) @ vectors`` up to rounding.
+        """
+        if self._upd_rows is None:
+            return None
+        n = self._n
+        rows = np.vstack(self._upd_rows) if self._upd_rows else np.zeros((0, n))
+        weights = np.concatenate(self._upd_weights) if self._upd_weights else np.zeros(0)
+        return CovUpdate(scale=float(self._upd_scale), vectors=rows, weights=weights)
+
     # -- internals ----------------------------------------------------------------------------
+    def _track_update(self, decay: float, y: np.ndarray, w_y: np.ndarray, c1: float) -> None:
+        """Record one generation's terms: C <- decay C + sum_k w_y[k] y_k y_k^T + c1 p_c p_c^T."""
+        if self._upd_rows is None:
+            return
+        if sum(r.shape[0] for r in self._upd_rows) + y.shape[0] + 1 > self._upd_limit:
+            self._upd_rows, self._upd_weights = None, []
+            return
+        self._upd_scale *= decay
+        for w in self._upd_weights:
+            w *= decay
+        self._upd_rows.append(np.vstack([y, self._p_c[None, :]]))
+        self._upd_weights.append(np.append(w_y, c1))
+
     def _decompose(self) -> None:
         n = self._n
         if np.array_equal(self._C, np.eye(n)):

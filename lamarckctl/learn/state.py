@@ -3,6 +3,10 @@
 A :class:`CmaState` is everything needed to continue a CMA-ES run or to hand a learned
 distribution to an offspring: mean, step size, covariance, evolution paths, generation counter
 and the state of its random generator. Arrays only, no pickles.
+
+A state that an engine exports after a lifetime may also say how its covariance came about: a
+:class:`CovUpdate` (``C = scale * C_start + V^T diag(w) V``, every rank-one and rank-mu term of
+the lifetime). The store uses it to keep a short lifetime's C in factored form.
 """
 
 from __future__ import annotations
@@ -12,7 +16,34 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CmaState", "default_state"]
+__all__ = ["CmaState", "CovUpdate", "default_state"]
+
+
+@dataclass(frozen=True, eq=False)
+class CovUpdate:
+    """How a lifetime changed C: ``C = scale * C_start + vectors.T @ diag(weights) @ vectors``.
+
+    CMA-ES updates C by decaying it and adding weighted outer products (Hansen's tutorial,
+    eq. 47): one per candidate (rank-mu, weights negative for the worst half in active CMA) and
+    one of the evolution path p_c (rank-one). Over G generations that is ``scale`` = the product
+    of the decays, and (popsize + 1) G vectors whose weights have been decayed since they were
+    added. The identity holds up to floating-point rounding (the engine sums the terms
+    generation by generation, and rebuilds C from its eigendecomposition from time to time).
+
+    Attributes:
+        scale: the factor on the start covariance.
+        vectors: (r, n), one added direction per row.
+        weights: (r,), the weight of each row's outer product.
+    """
+
+    scale: float
+    vectors: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def rank(self) -> int:
+        """The number of outer products (an upper bound on the rank of the change)."""
+        return int(self.weights.shape[0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,6 +58,9 @@ class CmaState:
         p_c: evolution path for C (n,); zeros at a fresh start.
         generation: CMA generations done so far.
         rng_state: ``numpy.random.Generator.bit_generator.state`` (a JSON-able dict), or None.
+        cov_update: how ``cov`` follows from the covariance the engine started from, when the
+            engine tracked it (the ``fast`` engine does, for short lifetimes); else None. Not
+            part of :meth:`equals`.
     """
 
     mean: np.ndarray
@@ -36,6 +70,7 @@ class CmaState:
     p_c: np.ndarray
     generation: int = 0
     rng_state: dict[str, Any] | None = None
+    cov_update: CovUpdate | None = None
 
     @property
     def dim(self) -> int:

@@ -6,13 +6,13 @@ read on demand, so listing a generation never loads a covariance matrix.
 
 Inheritance must read a donor's final state back through :meth:`IndividualsMixin.get_cma_state`
 (never from the driver's memory): then a resumed run inherits exactly what an uninterrupted one
-did, whatever the covariance codec.
+did, whatever the covariance codec. How covariances are encoded, and start covariances rebuilt
+instead of stored, is :mod:`lamarckctl.store.covariance`.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 
 import numpy as np
 from sqlalchemy import select
@@ -20,14 +20,9 @@ from sqlalchemy.orm import Session
 
 from lamarckctl.errors import NotFoundError, StoreError
 from lamarckctl.learn.state import CmaState
-from lamarckctl.store.base import StoreBase, from_db_time
-from lamarckctl.store.codecs import (
-    VECTOR_DTYPE,
-    decode_cov,
-    decode_vector,
-    encode_cov,
-    encode_vector,
-)
+from lamarckctl.store.base import from_db_time
+from lamarckctl.store.codecs import VECTOR_DTYPE, decode_vector, encode_vector
+from lamarckctl.store.covariance import CovariancesMixin
 from lamarckctl.store.models import (
     BestParams,
     CmaStateRow,
@@ -58,13 +53,7 @@ _ROLES = {
 }
 
 
-@dataclass(frozen=True)
-class _EncodedState:
-    phase: Phase
-    row: dict[str, object]
-
-
-def _encode_state(state: CmaState, phase: Phase, codec: str) -> _EncodedState:
+def _check_state(state: CmaState, phase: Phase) -> None:
     n = state.dim
     for name in ("p_sigma", "p_c"):
         if np.shape(getattr(state, name)) != (n,):
@@ -75,27 +64,9 @@ def _encode_state(state: CmaState, phase: Phase, codec: str) -> _EncodedState:
         json.dumps(state.rng_state)
     except (TypeError, ValueError) as exc:
         raise StoreError(f"{phase.value} CMA state: rng_state is not plain JSON ({exc})") from None
-    cov = encode_cov(state.cov, codec)
-    return _EncodedState(
-        phase,
-        {
-            "phase": phase.value,
-            "dim": n,
-            "sigma": float(state.sigma),
-            "generation": int(state.generation),
-            "dtype": VECTOR_DTYPE,
-            "mean": encode_vector(state.mean),
-            "p_sigma": encode_vector(state.p_sigma),
-            "p_c": encode_vector(state.p_c),
-            "cov_codec": codec,
-            "cov": cov,
-            "cov_bytes": len(cov),
-            "rng_state": state.rng_state,
-        },
-    )
 
 
-class IndividualsMixin(StoreBase):
+class IndividualsMixin(CovariancesMixin):
     """Adding individuals and reading them back."""
 
     def add_individual(self, ind: NewIndividual) -> int:
@@ -113,12 +84,12 @@ class IndividualsMixin(StoreBase):
             RunStateError: the run is done, or another driver took it over.
         """
         self._check_shapes(ind)
-        # Encode before taking the write lock: compressing a covariance takes a while.
-        states = [
-            _encode_state(st, ph, self._cov_codec)
-            for st, ph in ((ind.start_state, Phase.START), (ind.final_state, Phase.FINAL))
-            if st is not None
-        ]
+        for st, ph in ((ind.start_state, Phase.START), (ind.final_state, Phase.FINAL)):
+            if st is not None:
+                _check_state(st, ph)
+        # Encode before taking the write lock: rebuilding and compressing a covariance takes a
+        # while. What is read meanwhile (the donor's final state) never changes once written.
+        states = self._encode_states(ind)
         params = None if ind.best_params is None else encode_vector(ind.best_params)
         with self._write() as s:
             self._writable_run(s, ind.run_id)
@@ -169,8 +140,8 @@ class IndividualsMixin(StoreBase):
                         descriptor_distance=_opt_float(link.descriptor_distance),
                     )
                 )
-            for enc in states:
-                s.add(CmaStateRow(individual_id=row.id, **enc.row))
+            for values in states:
+                s.add(CmaStateRow(individual_id=row.id, **values))
             if ind.curve is not None:
                 s.add_all(
                     LearningCurvePoint(
@@ -269,10 +240,14 @@ class IndividualsMixin(StoreBase):
     ) -> CmaState | None:
         """The CMA state where the individual's learning started or ended (None if none).
 
-        Mean, paths and σ are exact; C is within the codec's tolerance and exactly symmetric.
+        Mean, paths and σ are exact; C is within the codec's tolerance (``cma_state.cov_error``
+        holds the error measured when it was written) and exactly symmetric. A start C that was
+        not stored is rebuilt: the identity, or the donor's final C mapped (SPEC §6), exactly
+        the C the lifetime started from.
 
         Raises:
-            StoreError: the covariance was pruned by the ``covariance`` retention setting.
+            StoreError: the covariance was pruned by the ``covariance`` retention setting (for
+                an inherited start: the donor's final covariance was).
         """
         ph = Phase(phase)
         with self._read() as s:
@@ -280,21 +255,7 @@ class IndividualsMixin(StoreBase):
             if row is None:
                 self._individual_row(s, individual_id)
                 return None
-            if row.cov is None:
-                raise StoreError(
-                    f"the {ph.value} covariance of individual {individual_id} was pruned by the "
-                    "covariance retention setting; keep it with covariance = all"
-                )
-            n = row.dim
-            return CmaState(
-                mean=decode_vector(row.mean, n, row.dtype),
-                sigma=float(row.sigma),
-                cov=decode_cov(row.cov, n, row.cov_codec),
-                p_sigma=decode_vector(row.p_sigma, n, row.dtype),
-                p_c=decode_vector(row.p_c, n, row.dtype),
-                generation=row.generation,
-                rng_state=row.rng_state,
-            )
+            return self._state(row, self._cov_of(s, row))
 
     def best_params(self, individual_id: int) -> np.ndarray | None:
         """The best controller parameters (n_params,) float64, exact; None if it never learned."""

@@ -188,6 +188,7 @@ class CmaStateRow(Base):
     cov_codec: Mapped[str] = mapped_column(String(24))
     cov: Mapped[bytes | None] = mapped_column(LargeBinary)
     cov_bytes: Mapped[int] = mapped_column(Integer)
+    cov_error: Mapped[float | None] = mapped_column(Float)
     rng_state: Mapped[dict[str, Any] | None] = mapped_column(JSON)
 
 

@@ -12,7 +12,7 @@ from hypothesis.extra.numpy import arrays
 
 from lamarckctl.errors import StoreError
 from lamarckctl.store.codecs import (
-    COV_CODECS,
+    DENSE_CODECS,
     cov_tolerance,
     decode_cov,
     decode_vector,
@@ -47,7 +47,7 @@ def _spd(n: int, scale: float, seed: int) -> np.ndarray:
     n=st.integers(1, 40),
     log_scale=st.floats(-8, -1),
     seed=st.integers(0, 2**32 - 1),
-    codec=st.sampled_from(COV_CODECS),
+    codec=st.sampled_from(DENSE_CODECS),
 )
 def test_covariance_round_trip_within_tolerance_and_symmetric(
     n: int, log_scale: float, seed: int, codec: str

@@ -36,8 +36,11 @@ def _fixture_module():  # type: ignore[no-untyped-def]
     return mod
 
 
-def _dump(path: Path) -> dict[str, list[tuple]]:
-    """Every row of every table (version table aside), in a stable order."""
+def _dump(path: Path, columns: dict[str, list[str]] | None = None) -> dict[str, list[tuple]]:
+    """Every row of every table (version table aside), in a stable order.
+
+    ``columns`` restricts tables to the named columns (those an older revision had).
+    """
     con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
     try:
         tables = [
@@ -48,7 +51,24 @@ def _dump(path: Path) -> dict[str, list[tuple]]:
                 (VERSION_TABLE,),
             )
         ]
-        return {t: sorted(con.execute(f"SELECT * FROM {t}").fetchall(), key=repr) for t in tables}
+        out = {}
+        for t in tables:
+            names = (columns or {}).get(t) or _columns(con, t)
+            out[t] = sorted(con.execute(f"SELECT {', '.join(names)} FROM {t}").fetchall(), key=repr)
+        return out
+    finally:
+        con.close()
+
+
+def _columns(con: sqlite3.Connection, table: str) -> list[str]:
+    return [r[1] for r in con.execute(f"PRAGMA table_info({table})")]
+
+
+def _all_columns(path: Path) -> dict[str, list[str]]:
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        names = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+        return {t: _columns(con, t) for t in names}
     finally:
         con.close()
 
@@ -109,6 +129,7 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     path = tmp_path / "old.db"
     shutil.copy(FIXTURES / f"store-{revision}.db", path)
     before = _dump(path)
+    old_columns = _all_columns(path)
     assert current_revision(path).revision == revision
     dry = upgrade_store(path, dry_run=True)
     assert dry.applied == tuple(revisions()[revisions().index(revision) + 1 :])
@@ -116,12 +137,14 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     upgrade_store(path)
     assert current_revision(path).state == "current"
     assert check_store(path) == []
-    after = _dump(path)
+    after = _dump(path, old_columns)  # columns added since (cma_state.cov_error) aside
     # Every old row unchanged, but for the rule older stores ran under, now written out (0003).
     configs = [json.loads(row[2]) for row in after["experiment"]]
-    assert [c["evolution"]["nonviable"] for c in configs] == ["zero"]
+    written_out = revision < "0003"
+    assert [c["evolution"]["nonviable"] for c in configs] == ["zero" if written_out else "last"]
     for c, old_row in zip(configs, before["experiment"], strict=True):
-        del c["evolution"]["nonviable"]
+        if written_out:
+            del c["evolution"]["nonviable"]
         assert c == json.loads(old_row[2])
     strip = {t: rows for t, rows in after.items() if t != "experiment"}
     assert strip == {t: rows for t, rows in before.items() if t != "experiment"}
@@ -136,6 +159,16 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
             back, want = st.get_cma_state(iid), mod.fixture_state(iid)
             assert back is not None and np.array_equal(back.mean, want.mean)
             assert np.abs(back.cov - want.cov).max() < 1e-12 and back.rng_state == want.rng_state
+            start = st.get_cma_state(iid, "start")
+            if revision >= "0003":  # start states, stored whole by the codecs of then
+                ref = mod.fixture_start_state(iid)
+                assert start is not None and np.array_equal(start.mean, ref.mean)
+                assert np.abs(start.cov - ref.cov).max() < 1e-12
+            else:
+                assert start is None
+        # Rows written before 0004 keep their codecs and have no measured error.
+        codecs = st.query("SELECT DISTINCT cov_codec, cov_error FROM cma_state").rows
+        assert set(codecs) == {("triu-delta-f32-zlib", None), ("dense-f64", None)}
         assert np.array_equal(st.best_params(3), np.arange(4.0) * 3)
         assert [e.individual_id for e in st.population(1)] == [3, 2]
         # The views of later revisions work on the old data.

@@ -1,0 +1,381 @@
+"""Covariances in the store: what is derived, what is stored, and how a C is rebuilt.
+
+A start covariance is never stored when the store can rebuild it exactly: it is the identity
+(every default start) or ``inherit(child, donor, donor's stored final state)`` (SPEC §6), the
+very call the driver makes from the same stored bytes. :meth:`CovariancesMixin._encode_states`
+checks that the rebuilt C equals the one the lifetime started from, bit for bit, and only then
+records the start as ``identity`` or ``inherited``; any other start C is encoded.
+
+A final covariance is stored with the store's codec. With ``compact`` it is the lifetime's change
+of C in factored form (``lowrank-f32``: ``C = scale * C_start + V^T diag(w) V``, relative to the
+individual's own start) when the engine handed that over, when the rebuilt C is within
+:func:`~lamarckctl.store.codecs.update_tolerance` of the lifetime's C, and when it is smaller than
+the dense ``triu-q10-zlib`` encoding; else ``triu-q10-zlib``. A Lamarckian chain of factored
+finals (a child's start is its donor's final, mapped) is rebuilt as one diagonal-or-dense matrix
+plus the mapped vectors of every level and summed once (:class:`_Factored`); a chain is cut
+(the final stored dense) once it is :data:`MAX_CHAIN_DEPTH` levels deep or its vectors number
+more than half the dimension, so rebuilding stays a fraction of a second.
+
+Rebuilding uses BLAS on one thread, so a stored C decodes to the same bits in every process on
+the same machine and library, whatever its thread settings (the lifetimes run that way too).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+from threadpoolctl import threadpool_limits
+
+from lamarckctl.errors import LamarckError, StoreError
+from lamarckctl.learn.state import CmaState, CovUpdate
+from lamarckctl.store.base import StoreBase
+from lamarckctl.store.codecs import (
+    COMPACT,
+    IDENTITY_CODEC,
+    INHERITED_CODEC,
+    LOWRANK_CODEC,
+    VECTOR_DTYPE,
+    decode_cov,
+    decode_update,
+    decode_vector,
+    encode_cov_measured,
+    encode_update,
+    encode_vector,
+    update_tolerance,
+)
+from lamarckctl.store.models import CmaStateRow, Experiment, Individual, ParentLink, Run
+from lamarckctl.store.records import NewIndividual, Phase
+
+__all__ = ["CovariancesMixin", "MAX_CHAIN_DEPTH", "MAX_CHAIN_ROWS_PER_DIM"]
+
+#: A factored final rebuilt through more Lamarckian generations than this is stored dense.
+MAX_CHAIN_DEPTH = 16
+#: ... and so is one whose chain holds more vectors than this fraction of the dimension.
+MAX_CHAIN_ROWS_PER_DIM = 0.5
+# A factored encoding this small (4 bits per triangle element) is kept without also trying the
+# dense one: triu-q10-zlib needs about 9 bits per element on a learned C.
+_SURELY_SMALLER_BITS = 4
+
+
+@dataclass(frozen=True, eq=False)
+class _Factored:
+    """``C = base + vectors.T @ diag(weights) @ vectors``; base is a diagonal (n,) or dense (n, n).
+
+    ``depth`` counts the factored levels summed in (0 for a matrix decoded whole).
+    """
+
+    base: np.ndarray
+    vectors: np.ndarray
+    weights: np.ndarray
+    depth: int
+
+    @classmethod
+    def identity(cls, n: int) -> _Factored:
+        return cls(np.ones(n), np.zeros((0, n)), np.zeros(0), 0)
+
+    @classmethod
+    def whole(cls, cov: np.ndarray) -> _Factored:
+        return cls(cov, np.zeros((0, cov.shape[0])), np.zeros(0), 0)
+
+    @property
+    def rows(self) -> int:
+        return int(self.weights.shape[0])
+
+    def then(self, update: CovUpdate) -> _Factored:
+        """The C a lifetime ends with that started from this one: ``scale * self + V^T W V``."""
+        a = update.scale
+        return _Factored(
+            self.base * a,
+            np.vstack([self.vectors, update.vectors]),
+            np.concatenate([self.weights * a, update.weights]),
+            self.depth + 1,
+        )
+
+    def mapped(self, idx_child: np.ndarray, idx_donor: np.ndarray, n_child: int) -> _Factored:
+        """SPEC §6's map onto a child's parameters: the corresponding block, identity elsewhere."""
+        if self.base.ndim == 1:
+            base = np.ones(n_child)
+            base[idx_child] = self.base[idx_donor]
+        else:
+            base = np.eye(n_child)
+            base[np.ix_(idx_child, idx_child)] = self.base[np.ix_(idx_donor, idx_donor)]
+        vectors = np.zeros((self.rows, n_child))
+        vectors[:, idx_child] = self.vectors[:, idx_donor]
+        return _Factored(base, vectors, self.weights, self.depth)
+
+    def dense(self) -> np.ndarray:
+        """C as an (n, n) matrix, exactly symmetric (two symmetric products, one thread)."""
+        c = np.diag(self.base) if self.base.ndim == 1 else np.array(self.base, dtype=float)
+        pos = self.weights >= 0
+        with threadpool_limits(limits=1):
+            if pos.any():
+                a = self.vectors[pos] * np.sqrt(self.weights[pos])[:, None]
+                c += a.T @ a
+            if not pos.all():
+                b = self.vectors[~pos] * np.sqrt(-self.weights[~pos])[:, None]
+                c -= b.T @ b
+        return c
+
+
+@dataclass(frozen=True)
+class _Encoded:
+    """One ``cma_state`` row's column values, and the start as the final's encoding needs it."""
+
+    row: dict[str, Any]
+    factored: _Factored | None = None
+
+
+class CovariancesMixin(StoreBase):
+    """Encoding CMA states for the store and rebuilding their covariances."""
+
+    # -- context --------------------------------------------------------------------------------
+    @staticmethod
+    def _learning_context(s: Session, run_id: int) -> tuple[bool, float]:
+        """The experiment's (joint_velocity_inputs, sigma0): what SPEC §6's map depends on."""
+        from lamarckctl.config import EpisodeConfig, LearningSettings
+
+        config = s.scalar(
+            select(Experiment.config).join(Run, Run.experiment_id == Experiment.id).where(
+                Run.id == run_id
+            )
+        )
+        config = config or {}
+        jv = config.get("episode", {}).get(
+            "joint_velocity_inputs", EpisodeConfig().joint_velocity_inputs
+        )
+        sigma0 = config.get("learning", {}).get("sigma0", LearningSettings().sigma0)
+        return bool(jv), float(sigma0)
+
+    # -- rebuilding -----------------------------------------------------------------------------
+    def _cov_of(self, s: Session, row: CmaStateRow) -> np.ndarray:
+        """The covariance of a stored state, rebuilt or decoded.
+
+        Raises:
+            StoreError: it (or the donor's final it derives from) was pruned, or is damaged.
+        """
+        if row.phase == Phase.START.value and row.cov_codec == INHERITED_CODEC:
+            return self._inherited_start(s, row.individual_id).cov
+        return self._factored(s, row).dense()
+
+    def _factored(self, s: Session, row: CmaStateRow) -> _Factored:
+        n = row.dim
+        if row.cov_codec == IDENTITY_CODEC:
+            return _Factored.identity(n)
+        if row.cov_codec == INHERITED_CODEC:
+            from lamarckctl.body.tree import Body
+            from lamarckctl.evolve.inheritance import correspondence
+
+            donor, child, jv = self._donor_of(s, row.individual_id)
+            parent = self._factored(s, self._donor_final(s, row.individual_id, donor))
+            idx_c, idx_d = correspondence(
+                Body.from_json(child), self._body_of(s, donor), joint_velocity_inputs=jv
+            )
+            return parent.mapped(idx_c, idx_d, n)
+        if row.cov is None:
+            raise self._pruned(row)
+        if row.cov_codec == LOWRANK_CODEC:
+            start = self._factored(s, self._state_row(s, row.individual_id, Phase.START))
+            return start.then(decode_update(row.cov, n))
+        return _Factored.whole(decode_cov(row.cov, n, row.cov_codec))
+
+    def _inherited_start(self, s: Session, individual_id: int) -> CmaState:
+        """``inherit(child, donor, donor's stored final state)``: what the driver handed over."""
+        from lamarckctl.body.tree import Body
+        from lamarckctl.evolve.inheritance import inherit
+
+        donor, child, jv = self._donor_of(s, individual_id)
+        run_id = s.scalar(select(Individual.run_id).where(Individual.id == individual_id))
+        _, sigma0 = self._learning_context(s, int(run_id or 0))
+        final = self._donor_final(s, individual_id, donor)
+        return inherit(
+            Body.from_json(child),
+            self._body_of(s, donor),
+            self._state(final, self._factored(s, final).dense()),
+            mode="lamarck",
+            sigma0=sigma0,
+            joint_velocity_inputs=jv,
+        )
+
+    def _donor_final(self, s: Session, individual_id: int, donor: int) -> CmaStateRow:
+        final = self._state_row(s, donor, Phase.FINAL)
+        if final.cov is None:
+            raise StoreError(
+                f"the start covariance of individual {individual_id} is rebuilt from the final "
+                f"covariance of its donor {donor}, which was pruned by the covariance retention "
+                "setting; keep it with covariance = all"
+            )
+        return final
+
+    @staticmethod
+    def _state(row: CmaStateRow, cov: np.ndarray) -> CmaState:
+        n = row.dim
+        return CmaState(
+            mean=decode_vector(row.mean, n, row.dtype),
+            sigma=float(row.sigma),
+            cov=cov,
+            p_sigma=decode_vector(row.p_sigma, n, row.dtype),
+            p_c=decode_vector(row.p_c, n, row.dtype),
+            generation=row.generation,
+            rng_state=row.rng_state,
+        )
+
+    def _state_row(self, s: Session, individual_id: int, phase: Phase) -> CmaStateRow:
+        row = s.get(CmaStateRow, (individual_id, phase.value))
+        if row is None:
+            raise StoreError(
+                f"individual {individual_id} has no {phase.value} CMA state, which another "
+                "covariance is derived from: the store is damaged"
+            )
+        return row
+
+    def _donor_of(self, s: Session, individual_id: int) -> tuple[int, str, bool]:
+        """(donor id, child genotype, joint_velocity_inputs) of an individual."""
+        child = s.get(Individual, individual_id)
+        donor = s.scalar(
+            select(ParentLink.parent_id).where(
+                ParentLink.child_id == individual_id, ParentLink.donor.is_(True)
+            )
+        )
+        if child is None or donor is None:
+            raise StoreError(
+                f"the start covariance of individual {individual_id} is inherited, but it has "
+                "no donor: the store is damaged"
+            )
+        jv, _ = self._learning_context(s, child.run_id)
+        return int(donor), child.genotype, jv
+
+    @staticmethod
+    def _body_of(s: Session, individual_id: int) -> Any:
+        from lamarckctl.body.tree import Body
+
+        genotype = s.scalar(select(Individual.genotype).where(Individual.id == individual_id))
+        return Body.from_json(genotype or "")
+
+    def _pruned(self, row: CmaStateRow) -> StoreError:
+        what = f"the {row.phase} covariance of individual {row.individual_id}"
+        return StoreError(
+            f"{what} was pruned by the covariance retention setting; keep it with covariance = all"
+        )
+
+    # -- encoding -------------------------------------------------------------------------------
+    def _encode_states(self, ind: NewIndividual) -> list[dict[str, Any]]:
+        """The ``cma_state`` rows of a new individual (read-only work; no lock is held).
+
+        Raises:
+            StoreError: a state that cannot be stored (shapes, rng state), or a donor that is
+                not in the store.
+        """
+        rows: list[dict[str, Any]] = []
+        start: _Encoded | None = None
+        if ind.start_state is not None:
+            start = self._encode_start(ind, ind.start_state)
+            rows.append(start.row)
+        if ind.final_state is not None:
+            rows.append(self._encode_final(ind.final_state, start))
+        return rows
+
+    def _encode_start(self, ind: NewIndividual, state: CmaState) -> _Encoded:
+        n = state.dim
+        if np.array_equal(state.cov, np.eye(n)):
+            identity = _row(state, Phase.START, IDENTITY_CODEC, None, 0.0)
+            return _Encoded(identity, _Factored.identity(n))
+        donor = next((p.parent_id for p in ind.parents if p.donor), None)
+        if donor is not None:
+            rebuilt = self._rebuild_inherited(ind, donor, state)
+            if rebuilt is not None:
+                return _Encoded(_row(state, Phase.START, INHERITED_CODEC, None, 0.0), rebuilt)
+        codec = self._dense_codec()
+        data, err = encode_cov_measured(state.cov, codec)
+        back = decode_cov(data, n, codec)
+        return _Encoded(_row(state, Phase.START, codec, data, err), _Factored.whole(back))
+
+    def _rebuild_inherited(
+        self, ind: NewIndividual, donor: int, state: CmaState
+    ) -> _Factored | None:
+        """The donor's final mapped onto the child, factored, if it rebuilds ``state.cov`` exactly."""
+        from lamarckctl.body.tree import Body
+        from lamarckctl.evolve.inheritance import inherit
+
+        with self._read() as s:
+            final = s.get(CmaStateRow, (donor, Phase.FINAL.value))
+            if final is None or final.cov is None:
+                return None
+            jv, sigma0 = self._learning_context(s, ind.run_id)
+            try:
+                child, parent = Body.from_json(ind.genotype), self._body_of(s, donor)
+                factored = self._factored(s, final)
+                rebuilt = inherit(
+                    child,
+                    parent,
+                    self._state(final, factored.dense()),
+                    mode="lamarck",
+                    sigma0=sigma0,
+                    joint_velocity_inputs=jv,
+                )
+            except (LamarckError, ValueError):
+                return None  # not a body and donor SPEC §6 maps (e.g. a hand-made state)
+            if not np.array_equal(rebuilt.cov, state.cov):
+                return None
+            from lamarckctl.evolve.inheritance import correspondence
+
+            idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv)
+            return factored.mapped(idx_c, idx_d, state.dim)
+
+    def _dense_codec(self) -> str:
+        return "triu-q10-zlib" if self._cov_codec == COMPACT else self._cov_codec
+
+    def _encode_final(self, state: CmaState, start: _Encoded | None) -> dict[str, Any]:
+        codec = self._dense_codec()
+        if self._cov_codec == COMPACT and state.cov_update is not None and start is not None:
+            factored = self._try_factored(state, start)
+            if factored is not None:
+                return factored
+        data, err = encode_cov_measured(state.cov, codec)
+        return _row(state, Phase.FINAL, codec, data, err)
+
+    def _try_factored(self, state: CmaState, start: _Encoded) -> dict[str, Any] | None:
+        """The ``lowrank-f32`` row of a final state, or None when the dense one is better."""
+        assert state.cov_update is not None and start.factored is not None
+        n = state.dim
+        update = state.cov_update
+        if update.vectors.shape[1:] != (n,) or not np.all(np.isfinite(update.vectors)):
+            return None
+        chain = start.factored
+        if chain.depth + 1 > MAX_CHAIN_DEPTH or chain.rows + update.rank > (
+            MAX_CHAIN_ROWS_PER_DIM * n
+        ):
+            return None
+        data = encode_update(update)
+        stored = decode_update(data, n)  # the float32 vectors, as they will be read back
+        err = float(np.abs(chain.then(stored).dense() - state.cov).max(initial=0.0))
+        if not err <= update_tolerance(stored, state.cov):
+            return None
+        if len(data) * 8 > _SURELY_SMALLER_BITS * n * (n - 1) // 2:
+            dense, _ = encode_cov_measured(state.cov, "triu-q10-zlib")
+            if len(dense) <= len(data):
+                return None
+        return _row(state, Phase.FINAL, LOWRANK_CODEC, data, err)
+
+
+def _row(
+    state: CmaState, phase: Phase, codec: str, cov: bytes | None, error: float
+) -> dict[str, Any]:
+    return {
+        "phase": phase.value,
+        "dim": state.dim,
+        "sigma": float(state.sigma),
+        "generation": int(state.generation),
+        "dtype": VECTOR_DTYPE,
+        "mean": encode_vector(state.mean),
+        "p_sigma": encode_vector(state.p_sigma),
+        "p_c": encode_vector(state.p_c),
+        "cov_codec": codec,
+        "cov": cov,
+        "cov_bytes": 0 if cov is None else len(cov),
+        "cov_error": error,
+        "rng_state": state.rng_state,
+    }
