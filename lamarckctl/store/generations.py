@@ -11,10 +11,11 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from sqlalchemy import and_, exists, select, text, update
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, aliased
 
 from lamarckctl.errors import ConfigError, RunStateError, StoreError
 from lamarckctl.store.base import StoreBase
+from lamarckctl.store.codecs import INHERITED_CODEC, LOWRANK_CODEC
 from lamarckctl.store.models import Archive, CmaStateRow, Individual, ParentLink, Population
 from lamarckctl.store.readonly import run_sqlite_query
 from lamarckctl.store.records import (
@@ -23,6 +24,7 @@ from lamarckctl.store.records import (
     CovariancePolicy,
     GenerationStats,
     LineageEntry,
+    Phase,
     PopulationEntry,
     QueryResult,
 )
@@ -43,6 +45,32 @@ _LINEAGE_OF = text(
     SELECT ancestor, MIN(depth) AS depth FROM walk GROUP BY ancestor ORDER BY depth, ancestor
     """
 )
+
+
+def _kept_for(run_id: int, generation: int) -> Any:
+    """The members of P_g, and every donor a member's factored final is rebuilt from (a CTE).
+
+    A ``lowrank-f32`` final with an ``inherited`` start needs its donor's final; that one may
+    need its own donor's, and so on.
+    """
+    start = aliased(CmaStateRow)
+    final = aliased(CmaStateRow)
+    members = select(Population.individual_id.label("id")).where(
+        Population.run_id == run_id, Population.generation == generation
+    )
+    kept = members.cte("kept", recursive=True)
+    donors = (
+        select(ParentLink.parent_id.label("id"))
+        .join(kept, ParentLink.child_id == kept.c.id)
+        .join(final, and_(final.individual_id == kept.c.id, final.phase == Phase.FINAL.value))
+        .join(start, and_(start.individual_id == kept.c.id, start.phase == Phase.START.value))
+        .where(
+            ParentLink.donor.is_(True),
+            final.cov_codec == LOWRANK_CODEC,
+            start.cov_codec == INHERITED_CODEC,
+        )
+    )
+    return kept.union(donors)
 
 
 class GenerationsMixin(StoreBase):
@@ -189,8 +217,10 @@ class GenerationsMixin(StoreBase):
 
         Called by the driver after each generation boundary. Only individuals born by the last
         committed generation and not in its population are touched, so no possible future donor
-        (and no offspring of the generation in progress) ever loses its state. Means, σ and paths
-        are kept. SQLite reuses the freed pages; ``VACUUM`` returns them to the file system.
+        (and no offspring of the generation in progress) ever loses its state. A kept final
+        covariance stored as its lifetime's change (``lowrank-f32``) is rebuilt from its start,
+        so from its donor's final: those donors keep theirs too, down the chain. Means, σ and
+        paths are kept. Freed pages go back to the file system (incremental auto-vacuum).
 
         Returns:
             How many CMA states lost their covariance.
@@ -205,15 +235,11 @@ class GenerationsMixin(StoreBase):
             current = self._run_row(s, run_id).current_generation
             if current is None:
                 return 0
-            in_population = exists().where(
-                Population.run_id == run_id,
-                Population.generation == current,
-                Population.individual_id == Individual.id,
-            )
+            kept = _kept_for(run_id, current)
             gone = select(Individual.id).where(
                 Individual.run_id == run_id,
                 Individual.birth_generation <= current,
-                ~in_population,
+                Individual.id.not_in(select(kept.c.id)),
             )
             if pol is CovariancePolicy.PARENTS:
                 was_donor = exists().where(

@@ -265,3 +265,38 @@ def test_make_engine_rejects_unknown_names() -> None:
         make_engine("fast", default_state(3), 3, np.random.default_rng(0))
     assert isinstance(make_engine("cmaes", default_state(3), 4, np.random.default_rng(0)),
                       CmaesEngine)  # fmt: skip
+
+
+def _run_fast(start: CmaState, gens: int, eig: str = "lazy", pop: int = 8) -> FastEngine:
+    engine = FastEngine(start, pop, np.random.default_rng(5), eig_mode=eig)
+    target = np.random.default_rng(6).normal(size=start.dim)
+    for _ in range(gens):
+        x = engine.ask()
+        f = -np.sum((x - target) ** 2, axis=1)
+        f[-1] = np.nan  # a failed candidate ranks last and still enters the update
+        engine.tell(x, f)
+    return engine
+
+
+@pytest.mark.parametrize("eig", ["lazy", "every"])
+@pytest.mark.parametrize("start", ["default", "spread"])
+def test_the_fast_engine_hands_over_c_as_scale_times_start_plus_outer_products(eig, start):
+    n = 300  # room for 60 vectors: six generations of 8 candidates and p_c
+    st = default_state(n) if start == "default" else _spread_state(n)
+    engine = _run_fast(st, gens=6, eig=eig)
+    upd = engine.state().cov_update
+    assert upd is not None and upd.rank == 6 * (8 + 1)  # every candidate and p_c, per generation
+    assert upd.vectors.shape == (upd.rank, n)
+    assert 0 < upd.scale <= 1 and (upd.weights < 0).any()  # decay, and active CMA's negatives
+    rebuilt = upd.scale * st.cov + (upd.vectors.T * upd.weights) @ upd.vectors
+    cov = engine.state().cov
+    assert np.abs(rebuilt - cov).max() < 1e-13
+    assert np.abs(cov - st.cov).max() > 1e-4  # C really moved, so the check means something
+    if eig == "every":
+        assert engine.n_decompositions >= 5  # rebuilding C from B D^2 B^T keeps the identity
+
+
+def test_the_engine_stops_tracking_once_the_update_outgrows_n_over_5():
+    n = 100  # 20 vectors at most: two generations of 8 + 1 fit, three do not
+    assert _run_fast(default_state(n), gens=2).state().cov_update.rank == 18
+    assert _run_fast(default_state(n), gens=3).state().cov_update is None

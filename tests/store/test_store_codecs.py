@@ -1,4 +1,5 @@
-"""Array codecs: vectors exact, covariances within the documented tolerance and symmetric."""
+"""Array codecs: vectors exact, covariances within the documented tolerance and symmetric;
+the compact encodings (10-bit triangle, factored update) at their documented precision."""
 
 from __future__ import annotations
 
@@ -11,13 +12,18 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from lamarckctl.errors import StoreError
+from lamarckctl.learn.state import CovUpdate
 from lamarckctl.store.codecs import (
     DENSE_CODECS,
     cov_tolerance,
     decode_cov,
+    decode_update,
     decode_vector,
     encode_cov,
+    encode_cov_measured,
+    encode_update,
     encode_vector,
+    update_tolerance,
 )
 
 floats = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -99,3 +105,73 @@ def test_damaged_or_unknown_covariances_are_store_errors() -> None:
         encode_cov(np.eye(2), "lz4")
     with pytest.raises(ValueError, match="must be square"):
         encode_cov(np.zeros((2, 3)))
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(1, 40),
+    log_scale=st.floats(-8, -1),
+    seed=st.integers(0, 2**32 - 1),
+    codec=st.sampled_from(DENSE_CODECS),
+)
+def test_the_measured_error_is_the_decoders(n: int, log_scale: float, seed: int, codec: str) -> None:
+    c = _spd(n, 10.0**log_scale, seed)
+    data, err = encode_cov_measured(c, codec)
+    assert data == encode_cov(c, codec)
+    assert err == float(np.abs(decode_cov(data, n, codec) - c).max())
+
+
+def test_q10_keeps_the_diagonal_and_rounds_the_rest_to_ten_bits() -> None:
+    c = _spd(300, 1e-4, 5)
+    data = encode_cov(c, "triu-q10-zlib")
+    back = decode_cov(data, 300, "triu-q10-zlib")
+    np.testing.assert_array_equal(np.diagonal(back), np.diagonal(c))
+    off = np.abs(c - np.diag(np.diagonal(c))).max()
+    err = np.abs(back - c).max()
+    assert 2.0**-12 * off < err <= 2.0**-10 * off  # really 10 bits: not more, not fewer
+    # About 1.2 bytes per triangle element (int16 whose high bytes deflate), not 4 (float32).
+    assert len(data) < 1.5 * 300 * 299 / 2 + 8 * 300
+    # A diagonal matrix (a default start) is exact.
+    d = np.diag(np.linspace(1, 2, 50))
+    assert np.array_equal(decode_cov(encode_cov(d, "triu-q10-zlib"), 50, "triu-q10-zlib"), d)
+    with pytest.raises(ValueError, match="finite"):
+        encode_cov(np.full((2, 2), np.nan), "triu-q10-zlib")
+
+
+def test_an_update_round_trips_with_float32_vectors() -> None:
+    rng = np.random.default_rng(1)
+    upd = CovUpdate(scale=0.999_999_7, vectors=rng.normal(size=(9, 30)), weights=rng.normal(size=9))
+    back = decode_update(encode_update(upd), 30)
+    assert back.scale == upd.scale and np.array_equal(back.weights, upd.weights)
+    np.testing.assert_array_equal(back.vectors, upd.vectors.astype(np.float32))
+    assert back.vectors.dtype == np.float64
+    # Stored once more, float32 vectors come back bit for bit (an inherited chain re-reads them).
+    again = decode_update(encode_update(back), 30)
+    assert np.array_equal(again.vectors, back.vectors)
+    empty = decode_update(encode_update(CovUpdate(1.0, np.zeros((0, 4)), np.zeros(0))), 4)
+    assert empty.rank == 0
+
+
+def test_the_update_tolerance_bounds_float32_vectors() -> None:
+    rng = np.random.default_rng(2)
+    v = rng.normal(size=(45, 200))
+    w = rng.normal(scale=1e-6, size=45)
+    exact = np.eye(200) * 0.99 + (v.T * w) @ v
+    f32 = v.astype(np.float32).astype(np.float64)
+    rounded = np.eye(200) * 0.99 + (f32.T * w) @ f32
+    tol = update_tolerance(CovUpdate(0.99, f32, w), exact)
+    assert 0 < np.abs(rounded - exact).max() <= tol < 1e-10
+
+
+def test_damaged_compact_encodings_are_store_errors() -> None:
+    with pytest.raises(StoreError, match="too few"):
+        decode_cov(b"\0" * 4, 2, "triu-q10-zlib")
+    with pytest.raises(StoreError, match="expected 18"):
+        decode_cov(b"\0" * 8 + zlib.compress(b"\0" * 10), 2, "triu-q10-zlib")
+    good = encode_update(CovUpdate(1.0, np.ones((2, 3)), np.ones(2)))
+    with pytest.raises(StoreError, match="expected 2 x 4"):
+        decode_update(good, 4)
+    with pytest.raises(StoreError, match="does not inflate"):
+        decode_update(good[:-3] + b"xyz", 3)
+    with pytest.raises(StoreError, match="too few"):
+        decode_update(b"\1\0", 3)
