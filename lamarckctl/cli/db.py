@@ -1,8 +1,9 @@
-"""``lamarckctl db``: upgrade a store's schema, show its revision, check it.
+"""``lamarckctl db``: upgrade a store's schema, show its revision and size, check it, vacuum it.
 
 Each command takes the store as an optional PATH argument; without it, the global ``--db``
-option (or ``LAMARCKCTL_DB``) names it. Only ``upgrade`` writes, and ``--dry-run`` shows what it
-would do. A store from a newer lamarckctl, or a file that is not a store, is never changed.
+option (or ``LAMARCKCTL_DB``) names it. Only ``upgrade`` and ``vacuum`` write, and ``upgrade
+--dry-run`` shows what it would do. A store from a newer lamarckctl, or a file that is not a
+store, is never changed.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.main import db_path
 
 app = LamarckTyper(
-    help="Upgrade, show and check the store's schema revision.", no_args_is_help=True
+    help="Upgrade, show and check the store's schema revision; give free space back.",
+    no_args_is_help=True,
 )
 
 _PATH_HELP = "The store (default: the global --db)."
@@ -72,14 +74,25 @@ def current(
     path: Path | None = typer.Argument(None, help=_PATH_HELP, show_default=False),
     as_json: bool = typer.Option(False, "--json", help=_JSON_HELP),
 ) -> None:
-    """Show the store's schema revision and this lamarckctl's (read-only)."""
+    """Show the store's schema revision and this lamarckctl's, and its size (read-only)."""
     from lamarckctl.cli.console import out, print_json
     from lamarckctl.store import current_revision
+    from lamarckctl.store.space import store_space
 
     info = current_revision(_store(ctx, path))
+    space = store_space(_store(ctx, path))
     if as_json:
         print_json(
-            {"store": info.store, "revision": info.revision, "head": info.head, "state": info.state}
+            {
+                "store": info.store,
+                "revision": info.revision,
+                "head": info.head,
+                "state": info.state,
+                "file_bytes": None if space is None else space.file_bytes,
+                "wal_bytes": None if space is None else space.wal_bytes,
+                "free_bytes": None if space is None else space.free_bytes,
+                "auto_vacuum": None if space is None else space.auto_vacuum,
+            }
         )
         return
     note = {
@@ -89,6 +102,53 @@ def current(
         "empty": "(empty database, no schema yet)",
     }[info.state]
     out.print(f"{info.store}: revision {info.revision or 'none'} {note}", markup=False)
+    if space is not None:
+        out.print(f"{info.store}: {_space_line(space)}", markup=False)
+
+
+def _mb(n: int) -> str:
+    return f"{n / 1e6:.1f} MB"
+
+
+def _space_line(space) -> str:  # type: ignore[no-untyped-def]
+    hint = "" if space.auto_vacuum == "incremental" else "; `lamarckctl db vacuum` gives them back"
+    return (
+        f"file {_mb(space.file_bytes)} + log {_mb(space.wal_bytes)}, of which "
+        f"{_mb(space.free_bytes)} free pages (auto-vacuum {space.auto_vacuum}{hint})"
+    )
+
+
+@app.command("vacuum")
+def vacuum(
+    ctx: typer.Context,
+    path: Path | None = typer.Argument(None, help=_PATH_HELP, show_default=False),
+    as_json: bool = typer.Option(False, "--json", help=_JSON_HELP),
+) -> None:
+    """Rewrite the store without free pages and with incremental auto-vacuum from then on.
+
+    Stores created by this lamarckctl give pruned space back as they run; use this once on an
+    older store. It rewrites the whole file: it needs about the file's size in free disk space,
+    and no other process may use the store meanwhile.
+    """
+    from lamarckctl.cli.console import out, print_json
+    from lamarckctl.store.space import vacuum_store
+
+    result = vacuum_store(_store(ctx, path))
+    if as_json:
+        print_json(
+            {
+                "store": result.store,
+                "before_bytes": result.before.total_bytes,
+                "after_bytes": result.after.total_bytes,
+                "auto_vacuum": result.after.auto_vacuum,
+            }
+        )
+        return
+    out.print(
+        f"{result.store}: {_mb(result.before.total_bytes)} -> {_mb(result.after.total_bytes)} "
+        f"(auto-vacuum {result.after.auto_vacuum})",
+        markup=False,
+    )
 
 
 @app.command("check")

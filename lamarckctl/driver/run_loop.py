@@ -361,6 +361,7 @@ class RunLoop:
         self.store.commit_generation(self.run.id, g, entries, [r.id for r in offspring])
         if self.config.store.covariance != "all":
             self.store.prune_covariances(self.run.id, self.config.store.covariance)
+            self.store.reclaim_space()  # the file shrinks, not only the live data
         by_key = {Key(c.generation, c.slot): c for c in candidates}
         fit = [by_key[s.key].fitness for s in outcome.survivors]
         real = [float(f) for f in fit if f is not None]

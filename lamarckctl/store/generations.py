@@ -29,6 +29,7 @@ from lamarckctl.store.records import (
     QueryResult,
 )
 from lamarckctl.store.schema import check_read, guarded, raw_sqlite
+from lamarckctl.store.space import StoreSpace, reclaim, space_of
 
 __all__ = ["GenerationsMixin"]
 
@@ -252,6 +253,26 @@ class GenerationsMixin(StoreBase):
                 .values(cov=None)
             )
             return int(getattr(result, "rowcount", 0) or 0)
+
+    # -- file space ----------------------------------------------------------------------------
+    def space(self) -> StoreSpace | None:
+        """The store file's size, log and free pages; None for a store that is not a file."""
+        if self._target.path is None:
+            return None
+        with guarded(self.label), self._engine.connect() as conn:
+            return space_of(raw_sqlite(conn), self._target.path)
+
+    def reclaim_space(self) -> int:
+        """Hand the file's free pages back to the file system; how many pages were freed.
+
+        The driver calls it after every pruning. It needs incremental auto-vacuum, which every
+        store created by this lamarckctl has (``lamarckctl db vacuum`` converts an older one);
+        elsewhere it does nothing.
+        """
+        if self._target.path is None or self._readonly:
+            return 0
+        with guarded(self.label), self._engine.connect() as conn:
+            return reclaim(raw_sqlite(conn))
 
     # -- plain SQL -----------------------------------------------------------------------------
     def query(

@@ -17,6 +17,11 @@ polling ``inspect runs``) follows a driver that starts or stops. An immutable re
 lock: should a driver start and fold its log into the file during that one read, the read is
 refused (:func:`check_read`) rather than trusted.
 
+A store file created by this lamarckctl uses incremental auto-vacuum (set before its first page
+is written; ``lamarckctl db vacuum`` converts an older file), so space freed by pruning
+covariances can be handed back to the file system (:mod:`lamarckctl.store.space`); the
+write-ahead log is truncated to :data:`WAL_LIMIT_BYTES` after a checkpoint.
+
 Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` (the top-level
 ``migrations/`` directory of the source tree); they run programmatically, no ``alembic.ini``.
 """
@@ -60,6 +65,8 @@ __all__ = [
 
 VERSION_TABLE = "lamarckctl_alembic_version"
 BUSY_TIMEOUT_S = 30.0
+#: The write-ahead log is cut back to this size after a checkpoint (SQLite keeps it otherwise).
+WAL_LIMIT_BYTES = 64 * 1024 * 1024
 
 
 @dataclass(frozen=True)
@@ -171,8 +178,12 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         dbapi_con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
         dbapi_con.execute("PRAGMA foreign_keys = ON")
         if wal:
+            # Only takes effect on a file with no page yet (a new store); on an existing one it
+            # changes nothing until a VACUUM. It must come before WAL, which writes the header.
+            dbapi_con.execute("PRAGMA auto_vacuum = INCREMENTAL")
             dbapi_con.execute("PRAGMA journal_mode = WAL")
             dbapi_con.execute("PRAGMA synchronous = NORMAL")
+            dbapi_con.execute(f"PRAGMA journal_size_limit = {WAL_LIMIT_BYTES}")
         if query_only:
             dbapi_con.execute("PRAGMA query_only = ON")
 
