@@ -366,3 +366,7 @@ def learn_bench(
 from lamarckctl.cli.bench_workers import workers_bench  # noqa: E402
 
 app.command("workers")(workers_bench)
+# `bench store` too: bytes and seconds per stored covariance.
+from lamarckctl.cli.bench_store import store_bench  # noqa: E402
+
+app.command("store")(store_bench)

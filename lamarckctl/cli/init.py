@@ -35,7 +35,8 @@ def init(
     """Create the store (at the schema head) with one experiment and its resolved config.
 
     An existing store gets one more experiment (names are unique). With --write-config, write
-    a commented config file to edit and pass back with --config.
+    a commented config file to edit and pass back with --config. Prints what one run of the
+    config will cost: lifetimes, physics steps and store size (upper bounds).
     """
     from lamarckctl.cli.checks import output_file
     from lamarckctl.cli.console import err, out, print_json
@@ -79,8 +80,19 @@ def init(
         store.close()
         assert made is not None
         exp, created = made, True
+    from lamarckctl.cli.costs import print_projected_cost, projected_cost
+
+    cost = projected_cost(cfg)
     if as_json:
-        print_json({"store": str(path), "created": created, "experiment": exp.id, "name": exp.name})
+        print_json(
+            {
+                "store": str(path),
+                "created": created,
+                "experiment": exp.id,
+                "name": exp.name,
+                "projected": cost,
+            }
+        )
         return
     if created:
         err.print(f"created store {path}", markup=False)
@@ -91,3 +103,4 @@ def init(
         f"{cfg.episode.active_steps} steps per lifetime",
         markup=False,
     )
+    print_projected_cost(cost)

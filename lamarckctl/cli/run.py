@@ -316,6 +316,7 @@ def _new_choice(condition: Any, seed: int) -> RunChoice:
 
 def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: bool) -> None:
     from lamarckctl.cli.console import print_json, print_table, table
+    from lamarckctl.cli.costs import print_projected_cost, projected_cost
 
     total = cfg.evolution.generations
     rows: list[dict[str, Any]] = []
@@ -332,8 +333,10 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
                 "generations": total,
             }
         )
+    todo = [ch.condition.inheritance for ch in choices if ch.action in ("new", "continue")]
+    cost = projected_cost(cfg, todo)
     if as_json:
-        print_json(rows)
+        print_json({"runs": rows, "projected": cost})
         return
     t = table(("condition", "seed", "run", "action", "from generation"), right=("seed", "run"))
     for r in rows:
@@ -345,6 +348,7 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
             "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
         )
     print_table(t)
+    print_projected_cost(cost)
 
 
 def resume(

@@ -109,15 +109,18 @@ class _Factored:
 
     def dense(self) -> np.ndarray:
         """C as an (n, n) matrix, exactly symmetric (two symmetric products, one thread)."""
-        c = np.diag(self.base) if self.base.ndim == 1 else np.array(self.base, dtype=float)
+        n = self.base.shape[0]
         pos = self.weights >= 0
         with threadpool_limits(limits=1):
-            if pos.any():
-                a = self.vectors[pos] * np.sqrt(self.weights[pos])[:, None]
-                c += a.T @ a
+            a = self.vectors[pos] * np.sqrt(self.weights[pos])[:, None]
+            c = a.T @ a  # a symmetric product: one triangle computed, mirrored exactly
             if not pos.all():
                 b = self.vectors[~pos] * np.sqrt(-self.weights[~pos])[:, None]
                 c -= b.T @ b
+        if self.base.ndim == 1:
+            c.flat[:: n + 1] += self.base
+        else:
+            c += self.base
         return c
 
 
@@ -351,7 +354,7 @@ class CovariancesMixin(StoreBase):
             return None
         data = encode_update(update)
         stored = decode_update(data, n)  # the float32 vectors, as they will be read back
-        err = float(np.abs(chain.then(stored).dense() - state.cov).max(initial=0.0))
+        err = _max_abs_difference(chain.then(stored).dense(), state.cov)
         if not err <= update_tolerance(stored, state.cov):
             return None
         if len(data) * 8 > _SURELY_SMALLER_BITS * n * (n - 1) // 2:
@@ -359,6 +362,13 @@ class CovariancesMixin(StoreBase):
             if len(dense) <= len(data):
                 return None
         return _row(state, Phase.FINAL, LOWRANK_CODEC, data, err)
+
+
+def _max_abs_difference(mine: np.ndarray, other: np.ndarray) -> float:
+    """max |mine - other|, computed in ``mine``'s memory (it is consumed)."""
+    np.subtract(mine, other, out=mine)
+    np.abs(mine, out=mine)
+    return float(mine.max(initial=0.0))
 
 
 def _row(
