@@ -178,9 +178,10 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
         dbapi_con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
         dbapi_con.execute("PRAGMA foreign_keys = ON")
         if wal:
-            # Only takes effect on a file with no page yet (a new store); on an existing one it
-            # changes nothing until a VACUUM. It must come before WAL, which writes the header.
-            dbapi_con.execute("PRAGMA auto_vacuum = INCREMENTAL")
+            # A new file (no page yet) gets incremental auto-vacuum, before WAL writes its
+            # header. Only then: on an existing file the pragma would write to it.
+            if dbapi_con.execute("PRAGMA page_count").fetchone()[0] == 0:
+                dbapi_con.execute("PRAGMA auto_vacuum = INCREMENTAL")
             dbapi_con.execute("PRAGMA journal_mode = WAL")
             dbapi_con.execute("PRAGMA synchronous = NORMAL")
             dbapi_con.execute(f"PRAGMA journal_size_limit = {WAL_LIMIT_BYTES}")
