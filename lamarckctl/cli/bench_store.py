@@ -1,9 +1,11 @@
-"""``lamarckctl bench store``: bytes and seconds per stored covariance, for learned matrices.
+"""``lamarckctl bench store``: bytes and seconds per stored covariance; reclaiming free pages.
 
-For each case (controller size P, learning budget and CMA-ES population) it learns one C with
-the ``fast`` engine from the default start on a synthetic fitness (a noisy sphere: no physics,
-so a lifetime takes seconds; what C looks like depends on the ranks of the samples, not on
-where they come from), then encodes it as the store would:
+For each case (controller size P, learning budget and CMA-ES population) it learns a lineage of
+``--chain`` lifetimes with the ``fast`` engine on a synthetic fitness (a noisy sphere: no
+physics, so a lifetime takes seconds; what C looks like depends on the ranks of the samples, not
+on where they come from). The first starts from the default; each next one from the previous
+final state as the store hands it over (mean, σ and the decoded C, every parameter
+corresponding: the most a Lamarckian child inherits). Each final C is encoded as the store would:
 
 - ``rows``: the vectors of the lifetime's factored change, (popsize + 1) x generations, or
   none when the engine stopped tracking it (more than n / 5);
@@ -13,7 +15,12 @@ where they come from), then encodes it as the store would:
 - ``compact``: what the ``compact`` codec stores (the smaller of the first two) and its bytes;
 - ``*_error``: the largest element-wise error of each, and ``max_delta`` = max|C − I|;
 - ``*_encode_s``, ``*_decode_s``: seconds to encode (the factored form is also rebuilt and
-  checked against C, as the store does) and to decode, the best of 3, on one BLAS thread.
+  checked against C, as the store does) and to decode, the best of 3, on one BLAS thread; a
+  factored final is rebuilt through its whole lineage (``depth`` factored levels).
+
+Then (unless ``--quick``) what it costs to give pruned space back to the file system, on a
+store of ``covariance = none`` runs filled with blobs of the size of the paper's dense finals:
+incremental auto-vacuum after every generation, against one ``VACUUM`` at the end.
 """
 
 from __future__ import annotations
@@ -25,14 +32,16 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import typer
 
-__all__ = ["store_bench", "CovBench", "bench_cov"]
+__all__ = ["store_bench", "CovBench", "ReclaimBench", "bench_cov", "bench_lineage", "bench_reclaim"]
 
-#: (P, budget, popsize): the test preset, the demo and the paper, at 4 and 12 hinges.
+#: (P, budget, popsize): the test preset, the demo, the replication study and the paper, at 4
+#: and 12 hinges.
 CASES = [
     (1652, 8, 4),
     (2172, 8, 4),
-    (1652, 40, 8),
-    (2172, 40, 8),
+    (1652, 48, 8),
+    (2172, 48, 8),
+    (2172, 400, 20),
     (1652, 1000, 20),
     (2172, 1000, 20),
 ]
@@ -46,6 +55,8 @@ class CovBench:
     n: int
     budget: int
     popsize: int
+    lifetime: int
+    depth: int
     rows: int | None
     max_delta: float
     lowrank_bytes: int | None
@@ -74,23 +85,51 @@ def _best(fn, repeats: int = REPEATS):  # type: ignore[no-untyped-def]
     return best, value
 
 
-def _learned(n: int, budget: int, popsize: int, seed: int = 0):  # type: ignore[no-untyped-def]
+def _learned(start, budget: int, popsize: int, seed: int):  # type: ignore[no-untyped-def]
     from lamarckctl.learn.fast import FastEngine
     from lamarckctl.learn.loop import n_generations
-    from lamarckctl.learn.state import default_state
 
     rng = np.random.default_rng(seed)
     noise = np.random.default_rng(seed + 1)
-    target = noise.normal(size=n)
-    engine = FastEngine(default_state(n), popsize, rng)
+    target = np.random.default_rng(0).normal(size=start.dim)  # one goal for the lineage
+    engine = FastEngine(start, popsize, rng)
     for _ in range(n_generations(budget, popsize)):
         x = engine.ask()
         engine.tell(x, -np.sum((x - target) ** 2, axis=1) + noise.normal(size=popsize))
     return engine.state()
 
 
-def bench_cov(n: int, budget: int, popsize: int) -> CovBench:
-    """Learn one C at (n, budget, popsize) and measure every encoding of it."""
+def bench_lineage(n: int, budget: int, popsize: int, lifetimes: int) -> list[CovBench]:
+    """Learn ``lifetimes`` Cs in a line at (n, budget, popsize); measure every encoding."""
+    from lamarckctl.learn.state import CmaState, default_state
+    from lamarckctl.store.codecs import decode_cov, decode_update
+    from lamarckctl.store.covariance import MAX_CHAIN_DEPTH, MAX_CHAIN_ROWS_PER_DIM, _Factored
+
+    out = []
+    start, chain = default_state(n), _Factored.identity(n)
+    for k in range(lifetimes):
+        final = _learned(start, budget, popsize, seed=k)
+        res, data = bench_cov(final, chain, budget, popsize, k)
+        out.append(res)
+        # What the store hands the next lifetime: the final as stored, decoded.
+        upd = final.cov_update
+        factored = (
+            res.compact == "lowrank-f32"
+            and upd is not None
+            and chain.depth + 1 <= MAX_CHAIN_DEPTH
+            and chain.rows + upd.rank <= MAX_CHAIN_ROWS_PER_DIM * n
+        )
+        if factored:
+            chain = chain.then(decode_update(data["lowrank"], n))
+        else:
+            chain = _Factored.whole(decode_cov(data["q10"], n, "triu-q10-zlib"))
+        cov = chain.dense()
+        start = CmaState(final.mean, final.sigma, cov, np.zeros(n), np.zeros(n))
+    return out
+
+
+def bench_cov(final, chain, budget: int, popsize: int, lifetime: int):  # type: ignore[no-untyped-def]
+    """Measure every encoding of one learned final state (its start rebuilt as ``chain``)."""
     from lamarckctl.store.codecs import (
         decode_cov,
         decode_update,
@@ -98,12 +137,12 @@ def bench_cov(n: int, budget: int, popsize: int) -> CovBench:
         encode_update,
         update_tolerance,
     )
-    from lamarckctl.store.covariance import _Factored
 
-    state = _learned(n, budget, popsize)
+    state = final
+    n = state.dim
     cov = state.cov
     upd = state.cov_update
-    identity = _Factored.identity(n)
+    identity = chain
 
     def encode_lowrank() -> tuple[bytes, float]:
         assert upd is not None
@@ -115,6 +154,7 @@ def bench_cov(n: int, budget: int, popsize: int) -> CovBench:
 
     lr_enc = lr_dec = lr_err = None
     lr_bytes = None
+    data = b""
     if upd is not None:
         lr_enc, (data, lr_err) = _best(encode_lowrank)
         lr_dec, _ = _best(lambda: identity.then(decode_update(data, n)).dense())
@@ -128,6 +168,8 @@ def bench_cov(n: int, budget: int, popsize: int) -> CovBench:
         n=n,
         budget=budget,
         popsize=popsize,
+        lifetime=lifetime,
+        depth=chain.depth + 1,
         rows=None if upd is None else upd.rank,
         max_delta=float(np.abs(cov - np.eye(n)).max()),
         lowrank_bytes=lr_bytes,
@@ -145,13 +187,125 @@ def bench_cov(n: int, budget: int, popsize: int) -> CovBench:
         dense_bytes=8 * n * n,
         compact=compact,
         compact_bytes=lr_bytes if compact == "lowrank-f32" and lr_bytes else len(q_data),
-    )
+    ), {"lowrank": data, "q10": q_data}
+
+
+@dataclass(frozen=True)
+class ReclaimBench:
+    """Giving pruned space back, one way (see the module docstring).
+
+    Attributes:
+        strategy: ``incremental`` (after every generation) or ``vacuum`` (once, at the end).
+        blob_bytes: the size of each final covariance written.
+        written_bytes: everything written (every individual's final).
+        seconds: time spent giving space back (all generations, or the one VACUUM).
+        peak_file_bytes: the largest the file (and its log) grew.
+        file_bytes: the file and its log at the end.
+        live_bytes: the pages in use at the end.
+    """
+
+    strategy: str
+    blob_bytes: int
+    written_bytes: int
+    seconds: float
+    peak_file_bytes: int
+    file_bytes: int
+    live_bytes: int
+
+
+def bench_reclaim(strategy: str, n: int = 600, mu: int = 12, generations: int = 6) -> ReclaimBench:
+    """One (mu + mu) run of ``generations`` with ``covariance = none`` and dense-f64 blobs."""
+    import sqlite3
+    import tempfile
+    from pathlib import Path
+
+    from lamarckctl.learn.state import CmaState
+    from lamarckctl.store import NewIndividual, PopulationEntry, Store
+
+    rng = np.random.default_rng(0)
+    eye = np.eye(n)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "reclaim.db"
+        Store.open(path, create=True).close()
+        if strategy == "vacuum":  # a file as stores were made before: no auto-vacuum
+            con = sqlite3.connect(path, isolation_level=None)
+            con.execute("PRAGMA auto_vacuum = NONE")
+            con.execute("VACUUM")
+            con.close()
+        spent, peak = 0.0, 0
+        with Store.open(path, cov_codec="dense-f64") as st:
+            exp = st.create_experiment("reclaim", {})
+            run = st.create_run(exp.id, "darwin", False, seed=1).id
+            members: list[tuple[float, int]] = []
+            for g in range(generations + 1):
+                born = []
+                for k in range(mu):
+                    d = rng.normal(scale=1e-5, size=(n, n))
+                    cov = eye + (d + d.T)
+                    state = CmaState(np.zeros(n), 0.5, cov, np.zeros(n), np.zeros(n))
+                    fit = float(rng.normal())
+                    iid = st.add_individual(
+                        NewIndividual(
+                            run_id=run,
+                            generation=g,
+                            slot=k,
+                            origin="init",
+                            genotype='{"type":"core"}',
+                            genotype_hash=f"{g}-{k}",
+                            n_modules=5,
+                            n_hinges=4,
+                            n_params=n,
+                            descriptors=[0.5] * 8,
+                            viable=True,
+                            fitness=fit,
+                            start_state=CmaState(np.zeros(n), 0.5, eye, np.zeros(n), np.zeros(n)),
+                            final_state=state,
+                        )
+                    )
+                    born.append((fit, iid))
+                members = sorted(members + born, reverse=True)[:mu]
+                st.commit_generation(
+                    run, g, [PopulationEntry(i, rank=r) for r, (_, i) in enumerate(members)]
+                )
+                st.prune_covariances(run, "none")
+                space = st.space()
+                assert space is not None
+                peak = max(peak, space.total_bytes)
+                if strategy == "incremental":
+                    t0 = time.perf_counter()
+                    st.reclaim_space()
+                    spent += time.perf_counter() - t0
+        if strategy == "vacuum":
+            con = sqlite3.connect(path, isolation_level=None)
+            t0 = time.perf_counter()
+            con.execute("VACUUM")
+            con.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchall()
+            spent = time.perf_counter() - t0
+            con.close()
+        from lamarckctl.store.space import store_space
+
+        end = store_space(path)
+        assert end is not None
+        return ReclaimBench(
+            strategy=strategy,
+            blob_bytes=8 * n * n,
+            written_bytes=8 * n * n * mu * (generations + 1),
+            seconds=spent,
+            peak_file_bytes=peak,
+            file_bytes=end.total_bytes,
+            live_bytes=end.file_bytes - end.free_bytes,
+        )
 
 
 def store_bench(
     json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
     quick: bool = typer.Option(
-        False, "--quick", help="Only the short budgets (the test preset's and the demo's)."
+        False,
+        "--quick",
+        help="Only the short budgets (the test preset's and the demo's), no reclaim runs.",
+    ),
+    chain: int = typer.Option(
+        3, "--chain", min=1, help="Lifetimes per lineage (each inherits the previous final)."
     ),
 ) -> None:
     """Measure bytes, errors and encode/decode seconds of learned covariances, per codec."""
@@ -159,14 +313,17 @@ def store_bench(
 
     from lamarckctl.cli.console import err, out, print_json
 
-    cases = [c for c in CASES if not quick or c[1] < 1000]
-    results = []
+    cases = [c for c in CASES if not quick or c[1] < 400]
+    results: list[CovBench] = []
     with threadpool_limits(limits=1):
         for n, budget, popsize in cases:
-            err.print(f"learning a C at P = {n}, budget {budget}, popsize {popsize} ...")
-            results.append(bench_cov(n, budget, popsize))
+            err.print(f"learning {chain} Cs at P = {n}, budget {budget}, popsize {popsize} ...")
+            results.extend(bench_lineage(n, budget, popsize, chain))
+    reclaims = [] if quick else [bench_reclaim(s) for s in ("incremental", "vacuum")]
     if json_out:
-        print_json({"cases": [asdict(r) for r in results]})
+        print_json(
+            {"cases": [asdict(r) for r in results], "reclaim": [asdict(r) for r in reclaims]}
+        )
         return
     from rich.table import Table
 
@@ -175,6 +332,8 @@ def store_bench(
         ("P", "n", "{}"),
         ("budget", "budget", "{}"),
         ("pop", "popsize", "{}"),
+        ("life", "lifetime", "{}"),
+        ("depth", "depth", "{}"),
         ("rows", "rows", "{}"),
         ("max|C-I|", "max_delta", "{:.2e}"),
         ("lowrank MB", "lowrank_bytes", "{:.3f}"),
@@ -198,3 +357,26 @@ def store_bench(
             row[f"{key}_s"] = None if enc is None else enc + dec
         table.add_row(*["-" if row[k] is None else fmt.format(row[k]) for _, k, fmt in cols])
     out.print(table)
+    if reclaims:
+        rt = Table(title="reclaiming pruned space (covariance = none, 12 + 12, 6 generations)")
+        for title in (
+            "strategy",
+            "blob MB",
+            "written MB",
+            "seconds",
+            "peak MB",
+            "file MB",
+            "live MB",
+        ):
+            rt.add_column(title, justify="right")
+        for rb in reclaims:
+            rt.add_row(
+                rb.strategy,
+                f"{rb.blob_bytes / 1e6:.2f}",
+                f"{rb.written_bytes / 1e6:.0f}",
+                f"{rb.seconds:.2f}",
+                f"{rb.peak_file_bytes / 1e6:.0f}",
+                f"{rb.file_bytes / 1e6:.0f}",
+                f"{rb.live_bytes / 1e6:.0f}",
+            )
+        out.print(rt)

@@ -32,7 +32,10 @@ def projected_cost(cfg: ExperimentConfig, runs: Sequence[str] = ()) -> dict[str,
         "per_run": {
             "lifetimes": proj.individuals,
             "physics_steps": proj.physics_steps,
-            "store_bytes": {"darwin": round(proj.darwin_bytes), "lamarck": round(proj.lamarck_bytes)},
+            "store_bytes": {
+                "darwin": round(proj.darwin_bytes),
+                "lamarck": round(proj.lamarck_bytes),
+            },
         },
     }
     if runs:

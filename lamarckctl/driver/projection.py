@@ -107,4 +107,3 @@ def project(cfg: ExperimentConfig) -> Projection:
         lamarck_bytes=lamarck,
         final_codec="lowrank-f32" if usable else ("triu-q10-zlib" if codec == COMPACT else codec),
     )
-

@@ -65,7 +65,12 @@ VECTOR_DTYPE = "<f8"
 #: The compact policy: per matrix, the factored form when it is smaller, else ``triu-q10-zlib``.
 COMPACT = "compact"
 #: Self-contained encodings of a whole matrix (what :func:`encode_cov` writes).
-DENSE_CODECS: tuple[str, ...] = ("triu-q10-zlib", "triu-delta-f32-zlib", "triu-delta-f32", "dense-f64")
+DENSE_CODECS: tuple[str, ...] = (
+    "triu-q10-zlib",
+    "triu-delta-f32-zlib",
+    "triu-delta-f32",
+    "dense-f64",
+)
 #: What a store can be told to write (``store.codec``); existing experiments keep theirs.
 COV_CODECS: tuple[str, ...] = (COMPACT, "triu-delta-f32-zlib", "triu-delta-f32", "dense-f64")
 DEFAULT_COV_CODEC = COMPACT
@@ -216,9 +221,7 @@ def decode_cov(data: bytes, n: int, codec: str) -> np.ndarray:
         body = _inflate(data[_Q_HEADER.size :])
         m = n * (n - 1) // 2
         if len(body) != 8 * n + 2 * m:
-            raise StoreError(
-                f"stored covariance has {len(body)} bytes, expected {8 * n + 2 * m}"
-            )
+            raise StoreError(f"stored covariance has {len(body)} bytes, expected {8 * n + 2 * m}")
         q = _unshuffle(body[8 * n :], "<i2")
         c = np.zeros((n, n))
         c[np.triu_indices(n, 1)] = q * step
@@ -240,7 +243,9 @@ def encode_update(update: CovUpdate) -> bytes:
     v = np.asarray(update.vectors, dtype=np.float64)
     w = np.asarray(update.weights, dtype=np.float64)
     if v.ndim != 2 or w.shape != (v.shape[0],):
-        raise ValueError(f"an update needs vectors (r, n) and weights (r,), got {v.shape}, {w.shape}")
+        raise ValueError(
+            f"an update needs vectors (r, n) and weights (r,), got {v.shape}, {w.shape}"
+        )
     head = _UPDATE_HEADER.pack(v.shape[0], float(update.scale)) + w.astype("<f8").tobytes()
     return head + zlib.compress(_shuffle(v.astype("<f4")), _ZLIB_LEVEL)
 

@@ -97,6 +97,7 @@ class _Factored:
 
     def mapped(self, idx_child: np.ndarray, idx_donor: np.ndarray, n_child: int) -> _Factored:
         """SPEC §6's map onto a child's parameters: the corresponding block, identity elsewhere."""
+        base: np.ndarray
         if self.base.ndim == 1:
             base = np.ones(n_child)
             base[idx_child] = self.base[idx_donor]
@@ -142,9 +143,9 @@ class CovariancesMixin(StoreBase):
         from lamarckctl.config import EpisodeConfig, LearningSettings
 
         config = s.scalar(
-            select(Experiment.config).join(Run, Run.experiment_id == Experiment.id).where(
-                Run.id == run_id
-            )
+            select(Experiment.config)
+            .join(Run, Run.experiment_id == Experiment.id)
+            .where(Run.id == run_id)
         )
         config = config or {}
         jv = config.get("episode", {}).get(
@@ -299,7 +300,7 @@ class CovariancesMixin(StoreBase):
     def _rebuild_inherited(
         self, ind: NewIndividual, donor: int, state: CmaState
     ) -> _Factored | None:
-        """The donor's final mapped onto the child, factored, if it rebuilds ``state.cov`` exactly."""
+        """The donor's final mapped onto the child, if that rebuilds ``state.cov`` exactly."""
         from lamarckctl.body.tree import Body
         from lamarckctl.evolve.inheritance import inherit
 

@@ -114,7 +114,9 @@ def test_damaged_or_unknown_covariances_are_store_errors() -> None:
     seed=st.integers(0, 2**32 - 1),
     codec=st.sampled_from(DENSE_CODECS),
 )
-def test_the_measured_error_is_the_decoders(n: int, log_scale: float, seed: int, codec: str) -> None:
+def test_the_measured_error_is_the_decoders(
+    n: int, log_scale: float, seed: int, codec: str
+) -> None:
     c = _spd(n, 10.0**log_scale, seed)
     data, err = encode_cov_measured(c, codec)
     assert data == encode_cov(c, codec)

@@ -122,7 +122,10 @@ def test_finals_are_the_factored_update_through_the_whole_chain(family):
         np.testing.assert_array_equal(back.cov, back.cov.T)
     # The last C really carries what A and B learned: its change from I is not just its own.
     own = family.used[2][1].cov_update
-    assert own is not None and family.used[2][0].cov.tobytes() != np.eye(own.vectors.shape[1]).tobytes()
+    assert (
+        own is not None
+        and family.used[2][0].cov.tobytes() != np.eye(own.vectors.shape[1]).tobytes()
+    )
 
 
 def test_a_start_the_store_cannot_rebuild_is_stored():
