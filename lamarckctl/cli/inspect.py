@@ -350,7 +350,43 @@ def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:
             for p in store.parents(ind.id)
         ],
         "children": [c.child_id for c in store.children(ind.id)],
+        "cma": _cma_rows(store, ind.id),
     }
+
+
+def _cma_rows(store: Store, individual_id: int) -> list[dict[str, Any]]:
+    """Where learning started and ended: σ, and how the store keeps C (nothing is decoded)."""
+    res = store.query(
+        "SELECT phase, sigma, generation, cov_codec, cov IS NOT NULL, cov_bytes, cov_error "
+        "FROM cma_state WHERE individual_id = :id ORDER BY phase = 'final'",
+        {"id": individual_id},
+    )
+    return [
+        {
+            "phase": phase,
+            "sigma": sigma,
+            "generation": gen,
+            "codec": codec,
+            "kept": bool(kept) or codec in ("identity", "inherited"),
+            "stored_bytes": size,
+            "error": error,
+        }
+        for phase, sigma, gen, codec, kept, size, error in res.rows
+    ]
+
+
+def _cma_line(c: dict[str, Any]) -> str:
+    how = {
+        "identity": "C = I, rebuilt (nothing stored)",
+        "inherited": "C = the donor's final C mapped, rebuilt (nothing stored)",
+    }.get(c["codec"])
+    if how is None:
+        err = "" if c["error"] is None else f", read back within {c['error']:.1e}"
+        kept = f"{c['stored_bytes'] / 1e3:,.0f} kB{err}" if c["kept"] else "pruned"
+        how = f"C as {c['codec']}, {kept}"
+    return (
+        f"cma {c['phase']:<7} σ {_num(c['sigma'])} after {c['generation']} CMA generations, {how}"
+    )
 
 
 @app.command("individual")
@@ -396,6 +432,7 @@ def individual_cmd(
             f"in P_{h['generation']:<8} rank {h['rank']}, novelty {_num(h['novelty'])}, "
             f"combined {_num(h['combined_fitness'])}"
         )
+    lines.extend(_cma_line(c) for c in info["cma"])
     lines.append(f"children    {len(info['children'])}")
     for line in lines:
         out.print(line, markup=False)

@@ -42,6 +42,24 @@ def test_inspect_individual_shows_parents_and_novelty_history(runner, finished_s
     assert Body.from_dict(json.loads(res.stdout)).n_modules == child["modules"]
 
 
+def test_inspect_individual_says_how_its_covariances_are_kept(runner, finished_store):
+    info = _json(runner, finished_store, "individual", "5")
+    start, final = info["cma"]
+    assert (start["phase"], start["codec"], start["stored_bytes"], start["error"]) == (
+        "start",
+        "identity",
+        0,
+        0.0,
+    )
+    assert final["phase"] == "final" and final["codec"] == "lowrank-f32" and final["kept"]
+    assert 0 < final["error"] < 1e-11 and final["stored_bytes"] > 0
+    res = runner.invoke(app, ["--db", str(finished_store), "inspect", "individual", "5"])
+    assert "cma start   σ 0.5 after 0 CMA generations, C = I, rebuilt (nothing stored)" in (
+        res.stdout
+    )
+    assert "C as lowrank-f32" in res.stdout
+
+
 def test_inspect_lineage_reaches_the_initial_population(runner, finished_store):
     tree = _json(runner, finished_store, "lineage", "9")  # born in generation 2
     assert tree["generation"] == 2
