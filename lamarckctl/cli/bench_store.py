@@ -18,9 +18,10 @@ corresponding: the most a Lamarckian child inherits). Each final C is encoded as
   checked against C, as the store does) and to decode, the best of 3, on one BLAS thread; a
   factored final is rebuilt through its whole lineage (``depth`` factored levels).
 
-Then (unless ``--quick``) what it costs to give pruned space back to the file system, on a
-store of ``covariance = none`` runs filled with blobs of the size of the paper's dense finals:
-incremental auto-vacuum after every generation, against one ``VACUUM`` at the end.
+Then (unless ``--quick``) what it costs to give pruned space back to the file system, in a store
+that 6 ``covariance = none`` runs (12 + 12, 6 generations) fill one after another with finals
+the size of the paper's (2.9 MB): incremental auto-vacuum after every generation, against a
+``VACUUM`` whenever a run finishes.
 """
 
 from __future__ import annotations
@@ -213,17 +214,17 @@ class ReclaimBench:
     live_bytes: int
 
 
-def bench_reclaim(strategy: str, n: int = 600, mu: int = 12, generations: int = 6) -> ReclaimBench:
-    """One (mu + mu) run of ``generations`` with ``covariance = none`` and dense-f64 blobs."""
+def bench_reclaim(
+    strategy: str, n: int = 600, mu: int = 12, generations: int = 6, runs: int = 6
+) -> ReclaimBench:
+    """``runs`` (mu + mu) runs of ``generations`` with ``covariance = none``, dense-f64 blobs."""
     import sqlite3
     import tempfile
     from pathlib import Path
 
-    from lamarckctl.learn.state import CmaState
-    from lamarckctl.store import NewIndividual, PopulationEntry, Store
+    from lamarckctl.store import Store
 
     rng = np.random.default_rng(0)
-    eye = np.eye(n)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "reclaim.db"
         Store.open(path, create=True).close()
@@ -233,55 +234,9 @@ def bench_reclaim(strategy: str, n: int = 600, mu: int = 12, generations: int = 
             con.execute("VACUUM")
             con.close()
         spent, peak = 0.0, 0
-        with Store.open(path, cov_codec="dense-f64") as st:
-            exp = st.create_experiment("reclaim", {})
-            run = st.create_run(exp.id, "darwin", False, seed=1).id
-            members: list[tuple[float, int]] = []
-            for g in range(generations + 1):
-                born = []
-                for k in range(mu):
-                    d = rng.normal(scale=1e-5, size=(n, n))
-                    cov = eye + (d + d.T)
-                    state = CmaState(np.zeros(n), 0.5, cov, np.zeros(n), np.zeros(n))
-                    fit = float(rng.normal())
-                    iid = st.add_individual(
-                        NewIndividual(
-                            run_id=run,
-                            generation=g,
-                            slot=k,
-                            origin="init",
-                            genotype='{"type":"core"}',
-                            genotype_hash=f"{g}-{k}",
-                            n_modules=5,
-                            n_hinges=4,
-                            n_params=n,
-                            descriptors=[0.5] * 8,
-                            viable=True,
-                            fitness=fit,
-                            start_state=CmaState(np.zeros(n), 0.5, eye, np.zeros(n), np.zeros(n)),
-                            final_state=state,
-                        )
-                    )
-                    born.append((fit, iid))
-                members = sorted(members + born, reverse=True)[:mu]
-                st.commit_generation(
-                    run, g, [PopulationEntry(i, rank=r) for r, (_, i) in enumerate(members)]
-                )
-                st.prune_covariances(run, "none")
-                space = st.space()
-                assert space is not None
-                peak = max(peak, space.total_bytes)
-                if strategy == "incremental":
-                    t0 = time.perf_counter()
-                    st.reclaim_space()
-                    spent += time.perf_counter() - t0
-        if strategy == "vacuum":
-            con = sqlite3.connect(path, isolation_level=None)
-            t0 = time.perf_counter()
-            con.execute("VACUUM")
-            con.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchall()
-            spent = time.perf_counter() - t0
-            con.close()
+        for seed in range(1, runs + 1):
+            a, b = _reclaim_run(path, strategy, n, mu, generations, seed, rng)
+            spent, peak = spent + a, max(peak, b)
         from lamarckctl.store.space import store_space
 
         end = store_space(path)
@@ -289,12 +244,76 @@ def bench_reclaim(strategy: str, n: int = 600, mu: int = 12, generations: int = 
         return ReclaimBench(
             strategy=strategy,
             blob_bytes=8 * n * n,
-            written_bytes=8 * n * n * mu * (generations + 1),
+            written_bytes=8 * n * n * mu * (generations + 1) * runs,
             seconds=spent,
             peak_file_bytes=peak,
             file_bytes=end.total_bytes,
             live_bytes=end.file_bytes - end.free_bytes,
         )
+
+
+def _reclaim_run(path, strategy, n, mu, generations, seed, rng):  # type: ignore[no-untyped-def]
+    """One run of :func:`bench_reclaim`: (seconds spent giving space back, peak file bytes)."""
+    import sqlite3
+
+    from lamarckctl.learn.state import CmaState
+    from lamarckctl.store import NewIndividual, PopulationEntry, Store
+
+    eye = np.eye(n)
+    spent, peak = 0.0, 0
+    with Store.open(path, cov_codec="dense-f64") as st:
+        exp = st.list_experiments()[0].id if st.list_experiments() else None
+        if exp is None:
+            exp = st.create_experiment("reclaim", {}).id
+        run = st.create_run(exp, "darwin", False, seed=seed).id
+        members: list[tuple[float, int]] = []
+        for g in range(generations + 1):
+            born = []
+            for k in range(mu):
+                d = rng.normal(scale=1e-5, size=(n, n))
+                cov = eye + (d + d.T)
+                state = CmaState(np.zeros(n), 0.5, cov, np.zeros(n), np.zeros(n))
+                fit = float(rng.normal())
+                iid = st.add_individual(
+                    NewIndividual(
+                        run_id=run,
+                        generation=g,
+                        slot=k,
+                        origin="init",
+                        genotype='{"type":"core"}',
+                        genotype_hash=f"{g}-{k}",
+                        n_modules=5,
+                        n_hinges=4,
+                        n_params=n,
+                        descriptors=[0.5] * 8,
+                        viable=True,
+                        fitness=fit,
+                        start_state=CmaState(np.zeros(n), 0.5, eye, np.zeros(n), np.zeros(n)),
+                        final_state=state,
+                    )
+                )
+                born.append((fit, iid))
+            members = sorted(members + born, reverse=True)[:mu]
+            st.commit_generation(
+                run, g, [PopulationEntry(i, rank=r) for r, (_, i) in enumerate(members)]
+            )
+            st.prune_covariances(run, "none")
+            space = st.space()
+            assert space is not None
+            peak = max(peak, space.total_bytes)
+            if strategy == "incremental":
+                t0 = time.perf_counter()
+                st.reclaim_space()
+                spent += time.perf_counter() - t0
+
+    if strategy == "vacuum":  # when the run finishes
+        con = sqlite3.connect(path, isolation_level=None)
+        t0 = time.perf_counter()
+        con.execute("VACUUM")
+        con.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchall()
+        spent += time.perf_counter() - t0
+        con.close()
+    return spent, peak
 
 
 def store_bench(
@@ -358,7 +377,7 @@ def store_bench(
         table.add_row(*["-" if row[k] is None else fmt.format(row[k]) for _, k, fmt in cols])
     out.print(table)
     if reclaims:
-        rt = Table(title="reclaiming pruned space (covariance = none, 12 + 12, 6 generations)")
+        rt = Table(title="reclaiming pruned space (6 runs, covariance = none, 12 + 12, 6 gens)")
         for title in (
             "strategy",
             "blob MB",
