@@ -81,7 +81,8 @@ FORCE = typer.Option(False, "--force", help="Write over output files that exist.
 CLUSTER = typer.Option(
     None,
     "--cluster",
-    help="Run lifetimes on Dask: local:N (N local worker processes), a scheduler address "
-    "tcp://HOST:8786, or a scheduler file PATH.json. Needs the dask extra.",
+    help="Run lifetimes on Dask: local:N (N local worker processes), slurm:N (N SLURM worker "
+    "jobs; needs the slurm extra), a scheduler address tcp://HOST:8786, or a scheduler file "
+    "PATH.json. Needs the dask extra.",
     show_default=False,
 )

@@ -2,8 +2,9 @@
 
 ``--cluster tcp://HOST:8786`` connects to a running scheduler (a SLURM allocation, a lab
 server); ``--cluster local:N`` starts a :class:`~distributed.LocalCluster` of N single-threaded
-worker processes on this machine; ``--cluster PATH.json`` reads the address from a scheduler file
-(``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version, and nothing else:
+worker processes on this machine; ``--cluster slurm:N`` starts a scheduler here and N worker jobs
+on SLURM (:mod:`lamarckctl.workers.slurm`); ``--cluster PATH.json`` reads the address from a
+scheduler file (``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version, and nothing else:
 a task carries its body, start state, settings and seed, and a result is plain data. The store
 never leaves the driver.
 
@@ -65,42 +66,48 @@ class ClusterSpec:
     """Where the Dask workers are, parsed from ``--cluster``.
 
     Attributes:
-        kind: ``local`` (start a LocalCluster), ``address`` (connect to a running scheduler) or
-            ``file`` (a scheduler file written by ``dask scheduler --scheduler-file``).
-        n_workers: worker processes of a local cluster; None otherwise.
+        kind: ``local`` (start a LocalCluster), ``slurm`` (start a scheduler here and worker
+            jobs on SLURM), ``address`` (connect to a running scheduler) or ``file`` (a scheduler
+            file written by ``dask scheduler --scheduler-file``).
+        n_workers: worker processes of a local cluster, worker jobs of a SLURM one; None
+            otherwise.
         target: the scheduler address or the scheduler file path; None for a local cluster.
     """
 
-    kind: Literal["local", "address", "file"]
+    kind: Literal["local", "slurm", "address", "file"]
     n_workers: int | None = None
     target: str | None = None
 
     def __str__(self) -> str:
-        return f"local:{self.n_workers}" if self.kind == "local" else str(self.target)
+        if self.kind in ("local", "slurm"):
+            return f"{self.kind}:{self.n_workers}"
+        return str(self.target)
 
 
 def parse_cluster(text: str) -> ClusterSpec:
-    """Parse a ``--cluster`` value: ``local:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
+    """Parse a ``--cluster`` value: ``local:N``, ``slurm:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
 
     Raises:
-        ConfigError: anything else, or a local cluster of fewer than one worker.
+        ConfigError: anything else, or a local or SLURM cluster of fewer than one worker.
     """
     value = text.strip()
-    if value.startswith("local:"):
-        count = value.removeprefix("local:")
-        if not (count.isascii() and count.isdigit() and len(count) <= 6) or not (
-            1 <= int(count) <= MAX_WORKERS
-        ):
-            raise ConfigError(
-                f"--cluster: local:N needs a worker count N of 1..{MAX_WORKERS}, got {text[:40]!r}"
-            )
-        return ClusterSpec("local", n_workers=int(count))
+    for kind, what in (("local", "worker"), ("slurm", "job")):
+        if value.startswith(f"{kind}:"):
+            count = value.removeprefix(f"{kind}:")
+            if not (count.isascii() and count.isdigit() and len(count) <= 6) or not (
+                1 <= int(count) <= MAX_WORKERS
+            ):
+                raise ConfigError(
+                    f"--cluster: {kind}:N needs a {what} count N of 1..{MAX_WORKERS}, "
+                    f"got {text[:40]!r}"
+                )
+            return ClusterSpec(kind, n_workers=int(count))  # type: ignore[arg-type]
     if "://" in value and value.split("://", 1)[1]:
         return ClusterSpec("address", target=value)
     if value.endswith(".json"):
         return ClusterSpec("file", target=value)
     raise ConfigError(
-        f"--cluster: expected local:N, a scheduler address like tcp://HOST:8786 or a "
+        f"--cluster: expected local:N, slurm:N, a scheduler address like tcp://HOST:8786 or a "
         f"scheduler file ending in .json, got {text!r}"
     )
 
@@ -191,7 +198,8 @@ class DaskWorkers(Workers):
     ) -> None:
         self.spec = cluster if isinstance(cluster, ClusterSpec) else parse_cluster(cluster)
         self.max_resubmits = max_resubmits
-        self._cluster: LocalCluster | None = None
+        self._cluster: Any = None  # a LocalCluster or SLURMCluster started here
+        self._keeper: Any = None  # keeps a SLURM cluster at its job count
         if connect_timeout_s is None:
             connect_timeout_s = float(
                 parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"))
@@ -233,6 +241,15 @@ class DaskWorkers(Workers):
                 )
                 client = Client(self._cluster, timeout=timeout_s)
                 client.wait_for_workers(spec.n_workers, timeout=timeout_s)
+            elif spec.kind == "slurm":
+                from lamarckctl.workers.slurm import JobKeeper, start_slurm_cluster
+
+                assert spec.n_workers is not None
+                # Jobs may wait in SLURM's queue for long: no waiting for workers here; the
+                # capacity follows the workers as they join.
+                self._cluster = start_slurm_cluster(spec.n_workers)
+                self._keeper = JobKeeper(self._cluster, spec.n_workers)
+                client = Client(self._cluster, timeout=timeout_s)
             elif spec.kind == "file":
                 if not os.path.exists(str(spec.target)):
                     raise ConfigError(
@@ -278,6 +295,8 @@ class DaskWorkers(Workers):
         Read from the scheduler at most every few seconds, so the driver keeps a cluster that
         grows (workers joining from queued SLURM jobs) busy too.
         """
+        if self._keeper is not None:
+            self._keeper.check()
         threads, when = self._threads
         now = time.monotonic()
         if now - when >= _THREADS_EVERY_S and self._client.status == "running":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 
 from lamarckctl.errors import ConfigError
 from lamarckctl.workers.base import ProgressSink, Workers
@@ -25,8 +26,9 @@ def make_workers(
         backend: ``inline`` (in this process, one at a time) or ``process`` (a local pool).
         n_workers: pool size for ``process``; None = one per CPU core. Ignored by ``inline``.
         on_progress: receives CMA-generation progress of running lifetimes.
-        cluster: a Dask cluster (``local:N``, ``tcp://HOST:PORT`` or a scheduler file); when
-            given, lifetimes run there and ``backend`` and ``n_workers`` are not used.
+        cluster: a Dask cluster (``local:N``, ``slurm:N``, ``tcp://HOST:PORT`` or a scheduler
+            file); when given, lifetimes run there and ``backend`` and ``n_workers`` are not
+            used.
 
     Raises:
         ConfigError: an unknown back end or a worker count below 1.
@@ -60,6 +62,15 @@ def check_cluster(cluster: str, backend: str | None = None, n_workers: int | Non
             "--workers: not used with --cluster (the cluster has its own workers; use local:N)"
         )
     spec = _dask_backend().parse_cluster(cluster)
+    if spec.kind == "slurm":
+        try:
+            import dask_jobqueue  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError(
+                f"--cluster slurm:N needs dask-jobqueue ({exc}): pip install 'lamarckctl[slurm]'"
+            ) from None
+        if shutil.which("sbatch") is None:
+            raise ConfigError("--cluster slurm:N: no sbatch on PATH; run on a SLURM submit host")
     if spec.kind == "file" and not os.path.exists(str(spec.target)):
         raise ConfigError(
             f"--cluster: scheduler file {spec.target} does not exist; start "
