@@ -6,10 +6,10 @@ STAMP  := $(VENV)/.installed
 DB     ?= demo/lamarckctl.db
 
 .DEFAULT_GOAL := help
-.PHONY: help venv demo test test-slow lint format bench clean docs
+.PHONY: help venv demo test test-slow test-slurm lint format bench clean docs
 
 help:  ## list the targets
-	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-10s %s\n", $$1, $$2}'
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-11s %s\n", $$1, $$2}'
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -25,8 +25,12 @@ demo: $(STAMP)  ## run a small real experiment end to end (demo preset)
 test: $(STAMP)  ## run the default (fast) test suite
 	$(BIN)/python -m pytest
 
-test-slow: $(STAMP)  ## run every test, the slow ones too
-	$(BIN)/python -m pytest -m ''
+test-slow: $(STAMP)  ## run every test, the slow ones too (not the SLURM ones)
+	$(BIN)/python -m pytest -m 'not slurm'
+
+test-slurm: $(STAMP)  ## SLURM on this machine: up, runs through it, down (root; installs slurm)
+	$(BIN)/pip install --quiet -e '.[dev,slurm]'
+	$(BIN)/python -m pytest -m slurm tests/slurm -v --timeout=1200
 
 lint: $(STAMP)  ## ruff (lint + format check) and mypy
 	$(BIN)/ruff check lamarckctl tests
