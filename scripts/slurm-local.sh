@@ -5,11 +5,13 @@
 #                                  configuration, start munged (unless one runs), slurmctld and
 #                                  slurmd, wait until `sinfo` shows the node idle
 #   scripts/slurm-local.sh down    stop exactly the daemons `up` started (by their recorded pids)
-#   scripts/slurm-local.sh env     print the export line the SLURM commands need
+#   scripts/slurm-local.sh env     print the exports the SLURM commands and `--cluster slurm:N`
+#                                  need here (SLURM_CONF; Dask on the loopback interface)
 #
 # Everything lives under $SLURM_LOCAL_DIR (default /tmp/slurm-local): slurm.conf, state, spool,
 # logs and the pids of what `up` started. Nothing is written under /etc/slurm: the SLURM
 # commands find the configuration through SLURM_CONF (`eval "$(scripts/slurm-local.sh env)"`).
+# The same line puts Dask's scheduler and workers on the loopback interface (127.0.0.1).
 # All addresses are 127.0.0.1; the node has this machine's CPUs and memory (`slurmd -C`).
 set -euo pipefail
 
@@ -137,7 +139,7 @@ up() {
     done
     [ "$state" = idle ] || die "node $host is '${state:-unknown}', not idle, after ${WAIT_S} s; see $DIR/log"
     sinfo
-    say "up; export SLURM_CONF=$CONF"
+    say "up; now: eval \"\$($0 env)\""
 }
 
 down() {
@@ -165,6 +167,6 @@ down() {
 case "${1:-}" in
     up) up ;;
     down) down ;;
-    env) echo "export SLURM_CONF=$CONF" ;;
+    env) echo "export SLURM_CONF=$CONF DASK_JOBQUEUE__SLURM__INTERFACE=lo" ;;
     *) echo "usage: $0 up|down|env" >&2; exit 2 ;;
 esac

@@ -4,9 +4,9 @@
 server); ``--cluster local:N`` starts a :class:`~distributed.LocalCluster` of N single-threaded
 worker processes on this machine; ``--cluster slurm:N`` starts a scheduler here and N worker jobs
 on SLURM (:mod:`lamarckctl.workers.slurm`); ``--cluster PATH.json`` reads the address from a
-scheduler file (``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version, and nothing else:
-a task carries its body, start state, settings and seed, and a result is plain data. The store
-never leaves the driver.
+scheduler file (``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version,
+and nothing else: a task carries its body, start state, settings and seed, and a result is plain
+data. The store never leaves the driver.
 
 Faults: a worker that dies mid-lifetime is noticed by the scheduler, which runs the task again
 elsewhere (``distributed.scheduler.allowed-failures``); should the scheduler give up
@@ -85,7 +85,7 @@ class ClusterSpec:
 
 
 def parse_cluster(text: str) -> ClusterSpec:
-    """Parse a ``--cluster`` value: ``local:N``, ``slurm:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
+    """Parse ``--cluster``: ``local:N``, ``slurm:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
 
     Raises:
         ConfigError: anything else, or a local or SLURM cluster of fewer than one worker.

@@ -1,11 +1,12 @@
 """Dask workers as SLURM jobs, for ``--cluster slurm:N`` (extra ``lamarckctl[slurm]``).
 
 The driver starts a Dask scheduler in its own process and submits N worker jobs through
-dask-jobqueue's :class:`~dask_jobqueue.SLURMCluster`. What a job asks SLURM for comes from Dask's
-configuration, key ``jobqueue.slurm`` (``~/.config/dask/jobqueue.yaml`` or ``DASK_JOBQUEUE__SLURM__*``
-variables: ``queue``, ``account``, ``walltime``, ``cores``, ``memory``, ``job-extra-directives``,
-``job-script-prologue``, ``interface``, ...), with lamarckctl's defaults where it sets none: one
-core and 2 GB per job. Every job runs one worker process of one thread per core.
+dask-jobqueue's :class:`~dask_jobqueue.SLURMCluster`. What a job asks SLURM for comes from
+Dask's configuration, key ``jobqueue.slurm`` (``~/.config/dask/jobqueue.yaml`` or
+``DASK_JOBQUEUE__SLURM__*`` variables: ``queue``, ``account``, ``walltime``, ``cores``,
+``memory``, ``job-extra-directives``, ``job-script-prologue``, ``interface``, ...), with
+lamarckctl's defaults where it sets none: one core and 2 GB per job. Every job runs one worker
+process of one thread per core.
 
 Worker jobs belong to their driver: the driver cancels them when it stops (``scancel``), and a
 worker whose scheduler is gone exits on its own after ``jobqueue.slurm.death-timeout`` (60 s)
@@ -68,7 +69,9 @@ def start_slurm_cluster(n_jobs: int) -> Any:  # -> dask_jobqueue.SLURMCluster
     except Exception as exc:
         with contextlib.suppress(Exception):
             cluster.close()
-        raise WorkersError(f"--cluster slurm:{n_jobs}: could not submit the worker jobs: {exc}")
+        raise WorkersError(
+            f"--cluster slurm:{n_jobs}: could not submit the worker jobs: {exc}"
+        ) from None
     return cluster
 
 

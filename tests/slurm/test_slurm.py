@@ -42,9 +42,11 @@ def slurm() -> Iterator[dict[str, str]]:
     ours = up.returncode == 0
     if not ours and "already up" not in up.stderr:
         pytest.fail(f"slurm-local.sh up failed:\n{up.stderr}")
-    conf = subprocess.run(["bash", str(SCRIPT), "env"], capture_output=True, text=True)
+    exports = subprocess.run(["bash", str(SCRIPT), "env"], capture_output=True, text=True)
     env = dict(os.environ)
-    env["SLURM_CONF"] = conf.stdout.strip().split("=", 1)[1]
+    # "export SLURM_CONF=... DASK_JOBQUEUE__SLURM__INTERFACE=lo": everything on 127.0.0.1.
+    env.update(kv.split("=", 1) for kv in exports.stdout.split()[1:])
+    assert env["SLURM_CONF"] and env["DASK_JOBQUEUE__SLURM__INTERFACE"] == "lo"
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}"
     try:
         yield env
@@ -130,6 +132,10 @@ def test_a_run_on_slurm_worker_jobs_equals_the_process_pool(tmp_path, slurm, ref
     _equal_to_reference(path, reference)
     # The driver cancelled its worker jobs when it finished.
     _wait_for(lambda: not _jobs(slurm, "lamarck-worker"), timeout_s=30)
+    # Both jobs' workers ran here, on the loopback interface (sbatch's slurm-JOB.out files).
+    logs = [p.read_text() for p in tmp_path.glob("slurm-*.out")]
+    assert len(logs) == 2, logs
+    assert all("Registered to:" in log and "tcp://127.0.0.1:" in log for log in logs), logs
 
 
 def test_a_cancelled_worker_job_leaves_the_run_equal(tmp_path, slurm, reference):

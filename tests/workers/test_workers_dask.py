@@ -104,19 +104,59 @@ def cluster(events: list):
     [
         ("local:2", ClusterSpec("local", n_workers=2)),
         (" local:16 ", ClusterSpec("local", n_workers=16)),
+        ("slurm:4", ClusterSpec("slurm", n_workers=4)),
         ("tcp://10.0.0.5:8786", ClusterSpec("address", target="tcp://10.0.0.5:8786")),
         ("tls://head:8786", ClusterSpec("address", target="tls://head:8786")),
         ("run/scheduler.json", ClusterSpec("file", target="run/scheduler.json")),
     ],
 )
-def test_parse_cluster_accepts_the_three_forms(text: str, spec: ClusterSpec) -> None:
+def test_parse_cluster_accepts_the_four_forms(text: str, spec: ClusterSpec) -> None:
     assert parse_cluster(text) == spec
 
 
-@pytest.mark.parametrize("text", ["local:0", "local:", "local:two", "head:8786", "tcp://", ""])
+@pytest.mark.parametrize(
+    "text",
+    ["local:0", "local:", "local:two", "slurm:0", "slurm:", "slurm:x", "head:8786", "tcp://", ""],
+)
 def test_parse_cluster_rejects_anything_else_naming_the_option(text: str) -> None:
     with pytest.raises(ConfigError, match="--cluster"):
         parse_cluster(text)
+
+
+def test_slurm_without_sbatch_is_refused_before_anything_starts(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    pytest.importorskip("dask_jobqueue")
+    from lamarckctl.workers.factory import check_cluster
+
+    monkeypatch.setenv("PATH", "")
+    with pytest.raises(ConfigError, match="no sbatch on PATH"):
+        check_cluster("slurm:2")
+
+
+def test_the_job_keeper_submits_again_the_jobs_that_ended() -> None:
+    from lamarckctl.workers import slurm
+
+    class FakeCluster:  # what JobKeeper reads of a SLURMCluster: its open jobs and scale
+        def __init__(self) -> None:
+            self.workers = {"0": "job", "1": "job"}
+            self.scaled: list[int] = []
+
+        def scale(self, jobs: int) -> None:
+            self.scaled.append(jobs)
+            self.workers = {str(i): "job" for i in range(jobs)}
+
+    fake = FakeCluster()
+    keeper = slurm.JobKeeper(fake, 2)
+    keeper._last = -np.inf
+    keeper.check()
+    assert fake.scaled == [] and keeper.resubmitted == 0  # both jobs open: nothing to do
+    del fake.workers["1"]  # dask-jobqueue forgot a job whose workers left
+    keeper.check()
+    assert fake.scaled == [], "checked again within a few seconds"
+    keeper._last = -np.inf
+    keeper.check()
+    assert fake.scaled == [2] and keeper.resubmitted == 1 and len(fake.workers) == 2
 
 
 def test_a_worker_with_another_version_refuses_to_set_up_and_to_run() -> None:
