@@ -141,7 +141,7 @@ def test_a_run_on_slurm_worker_jobs_equals_the_process_pool(tmp_path, slurm, ref
 def test_a_cancelled_worker_job_leaves_the_run_equal(tmp_path, slurm, reference):
     path = _new_store(slurm, tmp_path, "scancel.db")
     driver = subprocess.Popen(
-        [sys.executable, "-m", "lamarckctl", *_run_args(path, "1"), "--cluster", "slurm:2"],
+        [sys.executable, "-m", "lamarckctl", *_run_args(path, SEEDS), "--cluster", "slurm:2"],
         env=slurm,
         cwd=tmp_path,
         stdout=subprocess.PIPE,
@@ -153,11 +153,17 @@ def test_a_cancelled_worker_job_leaves_the_run_equal(tmp_path, slurm, reference)
         _wait_for(lambda: _committed(path) > 0, poll_s=0.1)
         assert driver.poll() is None, "the run ended before a job could be cancelled"
         subprocess.run(["scancel", jobs[0]], env=slurm, check=True)
+        # The driver submits a job in its place once the cancelled job's worker has left.
+        seen: set[str] = set()
+        while driver.poll() is None:
+            seen.update(_jobs(slurm, "lamarck-worker"))
+            time.sleep(0.5)
         _, err = driver.communicate(timeout=TIMEOUT_S)
     finally:
         if driver.poll() is None:
             driver.kill()
     assert driver.returncode == 0, err[-3000:]
+    assert seen - set(jobs), "no job was submitted in place of the cancelled one"
     _equal_to_reference(path, reference)
     _wait_for(lambda: not _jobs(slurm, "lamarck-worker"), timeout_s=30)
 
