@@ -88,6 +88,12 @@ def _jobs(env, name: str) -> list[str]:
     return out.stdout.split()
 
 
+def _registered(cwd: Path, job: str) -> bool:
+    """Whether the worker of ``job`` has joined its scheduler (from sbatch's slurm-JOB.out)."""
+    log = cwd / f"slurm-{job}.out"
+    return log.exists() and "Registered to:" in log.read_text()
+
+
 def _committed(path: Path) -> int:
     if not path.exists():
         return 0
@@ -150,7 +156,10 @@ def test_a_cancelled_worker_job_leaves_the_run_equal(tmp_path, slurm, reference)
     )
     try:
         jobs = _wait_for(lambda: len(j := _jobs(slurm, "lamarck-worker")) == 2 and j)
-        _wait_for(lambda: _committed(path) > 0, poll_s=0.1)
+        # Both workers have joined the scheduler (a job cancelled before its worker joined is
+        # never noticed, so never replaced), and lifetimes are under way on them.
+        _wait_for(lambda: all(_registered(tmp_path, job) for job in jobs), poll_s=0.5)
+        time.sleep(5.0)
         assert driver.poll() is None, "the run ended before a job could be cancelled"
         subprocess.run(["scancel", jobs[0]], env=slurm, check=True)
         # The driver submits a job in its place once the cancelled job's worker has left.
