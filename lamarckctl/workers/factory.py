@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 
@@ -63,12 +64,11 @@ def check_cluster(cluster: str, backend: str | None = None, n_workers: int | Non
         )
     spec = _dask_backend().parse_cluster(cluster)
     if spec.kind == "slurm":
-        try:
-            import dask_jobqueue  # noqa: F401
-        except ImportError as exc:
+        # Found, not imported: importing it replaces the SIGINT handler (see workers.slurm).
+        if importlib.util.find_spec("dask_jobqueue") is None:
             raise ConfigError(
-                f"--cluster slurm:N needs dask-jobqueue ({exc}): pip install 'lamarckctl[slurm]'"
-            ) from None
+                "--cluster slurm:N needs dask-jobqueue: pip install 'lamarckctl[slurm]'"
+            )
         if shutil.which("sbatch") is None:
             raise ConfigError("--cluster slurm:N: no sbatch on PATH; run on a SLURM submit host")
     if spec.kind == "file" and not os.path.exists(str(spec.target)):

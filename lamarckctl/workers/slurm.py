@@ -20,6 +20,8 @@ This module imports ``dask_jobqueue``; only ``--cluster slurm:N`` imports this m
 from __future__ import annotations
 
 import contextlib
+import signal
+import threading
 import time
 from typing import Any
 
@@ -44,12 +46,18 @@ def start_slurm_cluster(n_jobs: int) -> Any:  # -> dask_jobqueue.SLURMCluster
         ConfigError: dask-jobqueue is not installed, or ``sbatch`` could not be run.
         WorkersError: SLURM refused the job (``sbatch``'s message is in the error).
     """
+    # Importing dask_jobqueue replaces the process's SIGINT handler with ``sys.exit``
+    # (dask_jobqueue/runner.py); keep the driver's own, so Ctrl-C still stops a run cleanly.
+    previous = signal.getsignal(signal.SIGINT)
     try:
         from dask_jobqueue import SLURMCluster
     except ImportError as exc:
         raise ConfigError(
             f"--cluster slurm:N needs dask-jobqueue ({exc}): pip install 'lamarckctl[slurm]'"
         ) from None
+    finally:
+        if threading.current_thread() is threading.main_thread() and previous is not None:
+            signal.signal(signal.SIGINT, previous)
     conf = dask.config.get("jobqueue.slurm", default={}) or {}
     cores = int(conf.get("cores") or 1)
     kwargs: dict[str, Any] = {

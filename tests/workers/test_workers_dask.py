@@ -134,6 +134,30 @@ def test_slurm_without_sbatch_is_refused_before_anything_starts(
         check_cluster("slurm:2")
 
 
+def test_starting_a_slurm_cluster_keeps_the_drivers_sigint_handler(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    pytest.importorskip("dask_jobqueue")
+    import signal
+    import sys
+
+    from lamarckctl.workers import slurm
+
+    def handler(*_):
+        pass
+
+    previous = signal.signal(signal.SIGINT, handler)
+    for name in [m for m in sys.modules if m.split(".")[0] == "dask_jobqueue"]:
+        monkeypatch.delitem(sys.modules, name)  # imported afresh: its handler is set again
+    monkeypatch.setenv("PATH", "")  # no sbatch: SLURMCluster fails after the import
+    try:
+        with pytest.raises(Exception):  # noqa: B017 - whatever it fails with, after importing
+            slurm.start_slurm_cluster(1)
+        assert signal.getsignal(signal.SIGINT) is handler
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def test_the_job_keeper_submits_again_the_jobs_that_ended() -> None:
     from lamarckctl.workers import slurm
 
