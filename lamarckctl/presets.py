@@ -17,14 +17,17 @@ __all__ = ["PRESETS", "preset_mapping", "PRESET_HELP"]
 PRESETS: dict[str, dict[str, Any]] = {
     # The paper's scale: every key at the specification's default.
     "paper": {},
-    # A real but small experiment: all four conditions of two seeds in a few minutes on 2 cores.
-    # 4 s episodes and 6 CMA-ES generations per lifetime: long enough for learned gaits to
-    # move the core forward, so fitness rises from generation 0 to the last (docs/config.md).
+    # A real but small experiment: all four conditions of two seeds in under 4 minutes on 2
+    # cores. 4 s episodes and 5 CMA-ES generations per lifetime: long enough for learned gaits
+    # to move the core forward, so fitness rises from generation 0 to the last
+    # (docs/config.md). It keeps the covariances that were or may be inherited (`parents`,
+    # which never changes results), so the store stays under 50 MB (docs/store.md).
     "demo": {
         "body": {"init_per_depth": 2},
-        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 5},
-        "learning": {"budget": 48, "popsize": 8},
+        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 4},
+        "learning": {"budget": 40, "popsize": 8},
         "episode": {"settle_steps": 250, "active_steps": 2000},
+        "store": {"covariance": "parents"},
     },
     # The replication study (docs/replication.md): the paper's algorithm and CMA-ES population
     # at a scale whose 20 runs (4 conditions × 5 seeds) take about 2 hours on 2 cores. Chosen

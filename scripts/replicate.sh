@@ -11,7 +11,9 @@
 # Rerunning the script continues the campaign where it stopped: `run` continues interrupted
 # runs of the same seeds and skips finished ones, so a killed campaign loses only the lifetimes
 # in flight. When every run is done it writes OUT/runs.csv (one row per run), OUT/summary.json
-# (`stats summary --json` with the paired tests), OUT/costs.json and the paper's figures.
+# (`stats summary --json` with the paired tests), OUT/costs.json, OUT/nonviable.csv (the share
+# of non-viable bodies per condition and generation), OUT/inherited.json (what Lamarckian
+# children started from) and the paper's figures.
 set -euo pipefail
 
 DB="${1:-replication/lamarckctl.db}"
@@ -21,6 +23,10 @@ HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
 if [ ! -x "$LAMARCKCTL" ]; then
     LAMARCKCTL="lamarckctl"
+fi
+PYTHON="${PYTHON:-$HERE/../.venv/bin/python}"
+if [ ! -x "$PYTHON" ]; then
+    PYTHON="python3"
 fi
 L() { "$LAMARCKCTL" --db "$DB" "$@"; }
 
@@ -35,5 +41,8 @@ echo "campaign: this call ran ${SECONDS} s" >&2
 L query --csv --param experiment=replication -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
 L stats summary --experiment replication --json > "$OUT/summary.json"
 L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
+L query --csv --param experiment=replication -- "$(cat "$HERE/nonviable.sql")" > "$OUT/nonviable.csv"
+"$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication \
+    --json "$OUT/inherited.json"
 L plot all --experiment replication -o "$OUT" --force >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2

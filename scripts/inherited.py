@@ -1,0 +1,138 @@
+"""What Lamarckian inheritance carried in an experiment (docs/replication.md).
+
+For every offspring of a Lamarckian run whose donor learned, the start of its lifetime against
+the Darwinian default (mean 0, σ₀, C = I):
+
+- ``mapped_share``: the share of the child's controller parameters that have a corresponding
+  donor parameter (SPEC §6: the shared blocks plus every hinge whose path signature the donor
+  has); the rest start at 0;
+- ``mean_abs_mu``: the mean of |μ_i| over the child's parameters (0 for a Darwinian start),
+  and ``mean_abs_mu_mapped`` over the mapped ones only;
+- ``sigma``: the start step size (σ₀ = 0.5 for a Darwinian start);
+- ``max_abs_c_minus_i``: max |C − I| over the start covariance (0 for a Darwinian start);
+- ``initial_fitness`` (the inherited controller before learning) and the donor's fitness.
+
+Reads the store only (start covariances are rebuilt from the donors' kept finals, so the
+experiment's covariance retention must keep them: ``parents`` or ``all``).
+
+    .venv/bin/python scripts/inherited.py STORE --experiment NAME --csv OUT.csv --json OUT.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+
+
+def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
+    import numpy as np
+
+    from lamarckctl.body.tree import Body
+    from lamarckctl.evolve.inheritance import correspondence
+    from lamarckctl.store.api import Store
+
+    store = Store.open(store_path, readonly=True)
+    try:
+        exp = store.find_experiment(experiment)
+        jvi = bool(exp.config.get("brain", {}).get("joint_velocity_inputs", False))
+        rows: list[dict[str, object]] = []
+        for run in store.list_runs(exp.id):
+            if str(run.inheritance) != "lamarck":
+                continue
+            condition = "lamarck," + ("novelty" if run.novelty else "no-novelty")
+            for ind in store.individuals(run.id):
+                if ind.generation == 0 or ind.status != "ok":
+                    continue
+                donor_id = store.donor(ind.id)
+                if donor_id is None:
+                    continue
+                donor = store.get_individual(donor_id)
+                if donor.status != "ok":
+                    continue
+                start = store.get_cma_state(ind.id, "start")
+                if start is None:
+                    continue
+                child_body = Body.from_json(ind.genotype)
+                donor_body = Body.from_json(donor.genotype)
+                idx_c, _ = correspondence(child_body, donor_body, joint_velocity_inputs=jvi)
+                diff = start.cov - np.eye(start.dim)
+                rows.append(
+                    {
+                        "condition": condition,
+                        "seed": run.seed,
+                        "individual": ind.id,
+                        "generation": ind.generation,
+                        "donor": donor_id,
+                        "n_params": ind.n_params,
+                        "mapped_share": len(idx_c) / ind.n_params,
+                        "mean_abs_mu": float(np.mean(np.abs(start.mean))),
+                        "mean_abs_mu_mapped": float(np.mean(np.abs(start.mean[idx_c]))),
+                        "sigma": float(start.sigma),
+                        "max_abs_c_minus_i": float(np.max(np.abs(diff))),
+                        "initial_fitness": ind.initial_fitness,
+                        "donor_fitness": donor.fitness,
+                    }
+                )
+        return rows
+    finally:
+        store.close()
+
+
+def _summary(rows: list[dict[str, object]]) -> dict[str, object]:
+    out: dict[str, object] = {}
+    for condition in sorted({str(r["condition"]) for r in rows}):
+        mine = [r for r in rows if r["condition"] == condition]
+        cond: dict[str, object] = {"offspring": len(mine)}
+        for key in (
+            "mapped_share",
+            "mean_abs_mu",
+            "mean_abs_mu_mapped",
+            "sigma",
+            "max_abs_c_minus_i",
+            "initial_fitness",
+        ):
+            values = [float(r[key]) for r in mine if r[key] is not None]  # type: ignore[arg-type]
+            values = [v for v in values if math.isfinite(v)]
+            cond[key] = {
+                "mean": statistics.fmean(values) if values else None,
+                "median": statistics.median(values) if values else None,
+                "min": min(values) if values else None,
+                "max": max(values) if values else None,
+            }
+        out[condition] = cond
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("store", type=Path)
+    ap.add_argument("--experiment", required=True)
+    ap.add_argument("--csv", type=Path, help="one row per inherited start")
+    ap.add_argument("--json", type=Path, help="the summary per condition")
+    args = ap.parse_args(argv)
+    if not args.store.exists():
+        print(f"error: no store at {args.store}", file=sys.stderr)
+        return 2
+    rows = _rows(args.store, args.experiment)
+    if args.csv:
+        with args.csv.open("w", newline="") as fh:
+            if rows:
+                w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+    summary = _summary(rows)
+    text = json.dumps(summary, indent=2)
+    if args.json:
+        args.json.write_text(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
