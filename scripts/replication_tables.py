@@ -1,0 +1,339 @@
+"""The result tables of docs/replication.md, written from the campaign's committed files.
+
+Reads DIR/summary.json (``stats summary --json``), DIR/runs.csv, DIR/costs.json,
+DIR/nonviable.csv and DIR/inherited.json (all written by scripts/replicate.sh) and prints the
+tables as Markdown; with ``--update FILE`` it replaces the part of FILE between the markers
+``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead, so every number in that part
+comes from the files and can be regenerated:
+
+    .venv/bin/python scripts/replication_tables.py docs/replication --update docs/replication.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+from typing import Any
+
+BEGIN = "<!-- tables:begin -->"
+END = "<!-- tables:end -->"
+
+#: The paper's four comparisons of final-generation mean fitness (20 runs per condition,
+#: Welch's t-test): (a, b, the direction the paper reports, its p).
+PAPER = [
+    ("lamarck,no-novelty", "darwin,no-novelty", "a > b", 0.039),
+    ("lamarck,novelty", "darwin,novelty", "a > b (n.s.)", 0.136),
+    ("lamarck,no-novelty", "lamarck,novelty", "a > b", 0.016),
+    ("darwin,no-novelty", "darwin,novelty", "a > b (n.s.)", 0.071),
+]
+PAPER_N = 20
+
+#: What the paper reports (in words; it gives no p-values) for the similarity analyses.
+PAPER_SIMILARITY = {
+    ("darwin,no-novelty:more", "darwin,no-novelty:less"): "no difference (insensitive)",
+    ("darwin,novelty:more", "darwin,novelty:less"): "no difference (insensitive)",
+    ("lamarck,no-novelty:more", "lamarck,no-novelty:less"): "more > less (strong)",
+    ("lamarck,novelty:more", "lamarck,novelty:less"): "more > less",
+    ("darwin,no-novelty:more", "darwin,novelty:more"): "not stated",
+    ("darwin,no-novelty:less", "darwin,novelty:less"): "not stated",
+    ("lamarck,no-novelty:more", "lamarck,novelty:more"): "no-novelty > novelty (significant)",
+    ("lamarck,no-novelty:less", "lamarck,novelty:less"): "not significant",
+}
+PAPER_CAPPED = {
+    "darwin": "no difference",
+    "lamarck": "no-novelty > novelty (significant)",
+}
+
+CONDITIONS = ["darwin,no-novelty", "darwin,novelty", "lamarck,no-novelty", "lamarck,novelty"]
+
+
+def _f(x: Any, digits: int = 3) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    x = float(x)
+    if x != 0 and abs(x) < 10**-(digits):
+        return f"{x:.1e}"
+    return f"{x:.{digits}f}"
+
+
+def _p(x: Any) -> str:
+    if x is None:
+        return "n/a"
+    x = float(x)
+    return f"{x:.3f}" if x >= 0.001 else f"{x:.1e}"
+
+
+def _ci(t: dict[str, Any], key: str, digits: int = 3) -> str:
+    lo, hi = t.get(f"{key}_low"), t.get(f"{key}_high")
+    if lo is None or hi is None:
+        return "n/a"
+    return f"[{_f(lo, digits)}, {_f(hi, digits)}]"
+
+
+def _find(tests: list[dict[str, Any]], test: str, a: str, b: str) -> dict[str, Any] | None:
+    for t in tests:
+        if t["test"] == test and t["a"] == a and t["b"] == b:
+            return t
+    return None
+
+
+def _sign(x: float | None) -> str:
+    if x is None:
+        return "n/a"
+    return "a > b" if x > 0 else "a < b" if x < 0 else "a = b"
+
+
+def fitness_table(summary: dict[str, Any]) -> str:
+    tests = summary["tests"]
+    out = [
+        "| a vs b | paper: direction, p (n = 20 + 20) | ours: mean a, mean b (n) | Welch p "
+        "| a − b [95 % CI] | Hedges' g [95 % CI] | paired t p | d_z [95 % CI] | Wilcoxon p "
+        "| direction agrees |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for a, b, direction, p in PAPER:
+        w = _find(tests, "welch", a, b)
+        pt = _find(tests, "paired-t", a, b)
+        wx = _find(tests, "wilcoxon", a, b)
+        if w is None:
+            out.append(f"| {a} vs {b} | {direction}, {p} | missing | | | | | | | |")
+            continue
+        ours = _sign(w.get("difference"))
+        agrees = "yes" if direction.startswith(ours) else "no"
+        out.append(
+            f"| {a} vs {b} | {direction}, {p} | {_f(w['center_a'])}, {_f(w['center_b'])} "
+            f"({w['n_a']} + {w['n_b']}) | {_p(w['p'])} | {_f(w.get('difference'))} "
+            f"{_ci(w, 'difference')} | {_f(w.get('effect'), 2)} {_ci(w, 'effect', 2)} "
+            f"| {_p(pt['p']) if pt else 'n/a'} "
+            f"| {(_f(pt.get('effect'), 2) + ' ' + _ci(pt, 'effect', 2)) if pt else 'n/a'} "
+            f"| {_p(wx['p']) if wx else 'n/a'} | {agrees} ({ours}) |"
+        )
+    return "\n".join(out)
+
+
+def similarity_table(summary: dict[str, Any]) -> str:
+    out = [
+        "| group a vs group b | paper (in words) | median a | median b | n a, n b | "
+        "Mann–Whitney p | rank-biserial r [95 % CI] |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for t in summary["tests"]:
+        if t["section"] != "similarity":
+            continue
+        paper = PAPER_SIMILARITY.get((t["a"], t["b"]), "")
+        out.append(
+            f"| {t['a']} vs {t['b']} | {paper} | {_f(t['center_a'])} | {_f(t['center_b'])} "
+            f"| {t['n_a']}, {t['n_b']} | {_p(t['p'])} | {_f(t.get('effect'), 2)} "
+            f"{_ci(t, 'effect', 2)} |"
+        )
+    out.append("")
+    out.append(
+        f"Groups split at the median parent–offspring descriptor distance of all offspring "
+        f"({_f(summary.get('median_distance'))}); `more` = at most the median (more similar)."
+    )
+    return "\n".join(out)
+
+
+def capped_table(summary: dict[str, Any]) -> str:
+    out = [
+        "| comparison | paper (in words) | median a | median b | n a, n b | Mann–Whitney p "
+        "| rank-biserial r [95 % CI] | note |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for t in summary["tests"]:
+        if t["section"] != "capped":
+            continue
+        paper = PAPER_CAPPED["lamarck" if t["a"].startswith("lamarck") else "darwin"]
+        out.append(
+            f"| {t['a']} vs {t['b']} | {paper} | {_f(t['center_a'])} | {_f(t['center_b'])} "
+            f"| {t['n_a']}, {t['n_b']} | {_p(t['p'])} | {_f(t.get('effect'), 2)} "
+            f"{_ci(t, 'effect', 2)} | {t.get('note', '')} |"
+        )
+    return "\n".join(out)
+
+
+def runs_table(runs: list[dict[str, str]]) -> str:
+    out = [
+        "| condition | runs | final mean fitness: mean (sd) | per seed | final max: mean |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for c in CONDITIONS:
+        mine = sorted((r for r in runs if r["condition"] == c), key=lambda r: int(r["seed"]))
+        if not mine:
+            continue
+        means = [float(r["final_mean_fitness"]) for r in mine]
+        maxes = [float(r["final_max_fitness"]) for r in mine]
+        sd = statistics.stdev(means) if len(means) > 1 else float("nan")
+        per_seed = ", ".join(_f(m) for m in means)
+        out.append(
+            f"| {c} | {len(mine)} | {_f(statistics.fmean(means))} ({_f(sd)}) | {per_seed} "
+            f"| {_f(statistics.fmean(maxes))} |"
+        )
+    return "\n".join(out)
+
+
+def power_table(n: int, n_pairs: int) -> str:
+    from scipy import stats as sps
+
+    from lamarckctl.analysis.power import detectable_effect, runs_needed
+
+    d_min = detectable_effect(n)
+    dz_min = detectable_effect(n_pairs, paired=True)
+    out = [
+        f"With {n} runs per condition the two-sided Welch/t comparison has 80 % power "
+        f"(α = 0.05) only for effects of d ≥ {_f(d_min, 2)}; the paired t-test over "
+        f"{n_pairs} seeds for d_z ≥ {_f(dz_min, 2)}. The paper's effects, as implied by its "
+        f"p-values with 20 + 20 runs (d = t·√(2/20), t the two-sided quantile of p at "
+        f"df = 38), are far smaller:",
+        "",
+        "| comparison | paper p | implied d | runs per condition for 80 % power "
+        f"| power with our {n} + {n} |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    from lamarckctl.analysis.power import power
+
+    for a, b, _direction, p in PAPER:
+        t = float(sps.t.ppf(1 - p / 2, 2 * PAPER_N - 2))
+        d = t * math.sqrt(2 / PAPER_N)
+        out.append(f"| {a} vs {b} | {p} | {_f(d, 2)} | {runs_needed(d)} | {_f(power(d, n), 2)} |")
+    return "\n".join(out)
+
+
+def inherited_table(inherited: dict[str, Any]) -> str:
+    out = [
+        "| condition | inherited starts | mapped share | mean abs(μ) | mean abs(μ) over mapped "
+        "| σ | max abs(C − I) | initial fitness |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+
+    def cell(d: dict[str, Any], digits: int = 3) -> str:
+        return (
+            f"{_f(d['mean'], digits)} (median {_f(d['median'], digits)}, "
+            f"{_f(d['min'], digits)}–{_f(d['max'], digits)})"
+        )
+
+    for c, d in inherited.items():
+        out.append(
+            f"| {c} | {d['offspring']} | {cell(d['mapped_share'], 2)} | {cell(d['mean_abs_mu'])} "
+            f"| {cell(d['mean_abs_mu_mapped'])} | {cell(d['sigma'])} "
+            f"| {cell(d['max_abs_c_minus_i'], 6)} | {cell(d['initial_fitness'])} |"
+        )
+    out.append("")
+    out.append(
+        "Darwinian starts are mean 0, σ₀ = 0.5, C = I: abs(μ) = 0 and max abs(C − I) = 0. "
+        "Means over the Lamarckian offspring whose donor learned (median, min–max)."
+    )
+    return "\n".join(out)
+
+
+def nonviable_table(rows: list[dict[str, str]]) -> str:
+    gens = sorted({int(r["generation"]) for r in rows})
+    out = [
+        "| condition | " + " | ".join(f"gen {g}" for g in gens) + " |",
+        "| --- | " + " | ".join("---" for _ in gens) + " |",
+    ]
+    for c in CONDITIONS:
+        mine = {int(r["generation"]): r for r in rows if r["condition"] == c}
+        if not mine:
+            continue
+        cells = []
+        for g in gens:
+            r = mine.get(g)
+            if r is None:
+                cells.append("")
+                continue
+            cells.append(
+                f"{int(r['nonviable_born'])}/{int(r['born'])} "
+                f"({100 * float(r['nonviable_share_born']):.0f} %), "
+                f"{int(r['nonviable_members'] or 0)} in P"
+            )
+        out.append(f"| {c} | " + " | ".join(cells) + " |")
+    out.append("")
+    out.append(
+        "Each cell: non-viable bodies among those born in the generation (generation 0: the "
+        "initial population), summed over seeds, and how many non-viable bodies the "
+        "population P_g kept."
+    )
+    return "\n".join(out)
+
+
+def costs_text(costs: list[dict[str, Any]] | dict[str, Any], runs: list[dict[str, str]]) -> str:
+    c = costs[0] if isinstance(costs, list) else costs
+    core_h = float(c["core_s"]) / 3600.0
+    return (
+        f"{c['runs']} runs, {c['individuals']} individuals: {c['lifetimes']} lifetimes learned, "
+        f"{c['nonviable']} non-viable bodies (not simulated), {c['failed']} failed. The "
+        f"lifetimes took {core_h:.2f} core-hours (the sum of their wall times on a core shared "
+        f"with other work)."
+    )
+
+
+def render(d: Path) -> str:
+    summary = json.loads((d / "summary.json").read_text())
+    runs = list(csv.DictReader((d / "runs.csv").open()))
+    costs = json.loads((d / "costs.json").read_text())
+    nonviable = list(csv.DictReader((d / "nonviable.csv").open()))
+    inherited = json.loads((d / "inherited.json").read_text())
+    n = min(sum(1 for r in runs if r["condition"] == c) for c in CONDITIONS if any(runs))
+    parts = [
+        "### Final fitness per condition",
+        "",
+        runs_table(runs),
+        "",
+        "### The paper's four comparisons",
+        "",
+        fitness_table(summary),
+        "",
+        "### Initial fitness by parent–offspring similarity (Fig. 4)",
+        "",
+        similarity_table(summary),
+        "",
+        "### The capped comparison (Fig. 5)",
+        "",
+        capped_table(summary),
+        "",
+        "### What Lamarckian inheritance carried",
+        "",
+        inherited_table(inherited),
+        "",
+        "### Non-viable bodies per condition and generation",
+        "",
+        nonviable_table(nonviable),
+        "",
+        "### Power",
+        "",
+        power_table(n, n),
+        "",
+        "### Cost",
+        "",
+        costs_text(costs, runs),
+    ]
+    return "\n".join(parts) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("dir", type=Path, help="the campaign's output folder")
+    ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
+    args = ap.parse_args(argv)
+    text = render(args.dir)
+    if args.update is None:
+        sys.stdout.write(text)
+        return 0
+    doc = args.update.read_text()
+    if BEGIN not in doc or END not in doc:
+        print(f"error: {args.update} has no {BEGIN} … {END} block", file=sys.stderr)
+        return 2
+    head, rest = doc.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    args.update.write_text(head + BEGIN + "\n" + text + END + tail)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
