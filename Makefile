@@ -13,8 +13,9 @@ help:  ## list the targets
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[dev]'
+	$(BIN)/pip install --quiet --disable-pip-version-check --upgrade pip
+	@# -qq: errors only; setuptools' notice that every editable install gets is not a warning.
+	$(BIN)/pip install -qq -e '.[dev]'
 	@touch $(STAMP)
 
 venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras

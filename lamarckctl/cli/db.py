@@ -13,7 +13,7 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.main import db_path
+from lamarckctl.cli.options import db_path
 
 app = LamarckTyper(
     help="Upgrade, show and check the store's schema revision; give free space back.",

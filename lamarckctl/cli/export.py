@@ -7,8 +7,8 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli import checks
-from lamarckctl.cli.dataopts import EXPERIMENT, experiment_of
-from lamarckctl.cli.options import FORCE
+from lamarckctl.cli.data import experiment_of
+from lamarckctl.cli.options import EXPERIMENT, FORCE
 
 
 def export(
@@ -28,7 +28,7 @@ def export(
     from lamarckctl.analysis.data import DEFAULT_TABLES, TABLE_SQL, read_tables
     from lamarckctl.analysis.export import FORMATS, write_tables
     from lamarckctl.cli.console import err, out
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.errors import ConfigError
     from lamarckctl.store.api import Store
 

@@ -40,7 +40,7 @@ def init(
     """
     from lamarckctl.cli.checks import output_file
     from lamarckctl.cli.console import err, out, print_json
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.config import config_to_toml, load_config
     from lamarckctl.store.api import check_experiment_name
 

@@ -34,7 +34,7 @@ app = LamarckTyper(
 
 @contextmanager
 def _store(ctx: typer.Context) -> Iterator[Store]:
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.errors import NotFoundError
     from lamarckctl.store.api import Store
 
@@ -69,7 +69,7 @@ def _experiment_runs(
     store: Store, experiment: str | None
 ) -> tuple[ExperimentRecord, list[RunRecord]]:
     """The experiment ``--experiment`` means (the one rule, said on stderr) and its runs."""
-    from lamarckctl.cli.dataopts import experiment_of
+    from lamarckctl.cli.data import experiment_of
 
     exp = experiment_of(store, experiment)
     return exp, store.list_runs(exp.id)

@@ -20,6 +20,7 @@ import typer
 
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
+from lamarckctl.cli.options import JSON
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -140,7 +141,7 @@ def learn(
         help="Threads simulating the candidates of a generation.",
         callback=checks.bounded(1, MAX_WORKERS, "threads"),
     ),
-    as_json: bool = typer.Option(False, "--json", help="Print JSON instead of a table."),
+    as_json: bool = JSON,
 ) -> None:
     """Learn one body's controller with CMA-ES and report its fitness and learning curve."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn

@@ -9,17 +9,15 @@ command that failed while working, 130 for Ctrl-C, 143 for a driver stopped by S
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import typer
 
 from lamarckctl import __version__
 from lamarckctl.cli.command import LamarckTyper
+from lamarckctl.cli.options import DB
 
 __all__ = ["app", "main"]
-
-DEFAULT_DB = "lamarckctl.db"
 
 
 app = LamarckTyper(
@@ -38,27 +36,13 @@ def _version(value: bool) -> None:
 @app.callback()
 def _root(
     ctx: typer.Context,
-    db: Path = typer.Option(
-        Path(DEFAULT_DB),
-        "--db",
-        envvar="LAMARCKCTL_DB",
-        help="The experiment store (a SQLite file).",
-        show_default=True,
-        show_envvar=True,
-    ),
+    db: Path = DB,
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Show the version and exit."
     ),
 ) -> None:
     """Evolve modular robots that learn: Darwinian or Lamarckian, with or without novelty."""
     ctx.obj = {"db": db}
-
-
-def db_path(ctx: typer.Context) -> Path:
-    """The store path chosen with the global ``--db`` option (or ``LAMARCKCTL_DB``)."""
-    root = ctx.find_root()
-    obj = root.obj or {}
-    return Path(obj.get("db", os.environ.get("LAMARCKCTL_DB", DEFAULT_DB)))
 
 
 # -- command groups (each module defines `app` or registers commands) ---------------------------

@@ -1,7 +1,13 @@
-"""Options shared by the commands (init, run, resume, inspect, the analyses), defined once."""
+"""The store path and the options shared by the commands, defined once.
+
+This module imports no command module, so every command module can import it at import time
+(and be imported alone); :mod:`lamarckctl.cli.main` registers the commands.
+"""
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
 from typing import Any
 
 import typer
@@ -10,6 +16,9 @@ from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli.checks import bounded
 
 __all__ = [
+    "DEFAULT_DB",
+    "DB",
+    "db_path",
     "EXPERIMENT",
     "EXPERIMENT_HELP",
     "JSON",
@@ -20,9 +29,30 @@ __all__ = [
     "DRY_RUN",
     "CLUSTER",
     "FORCE",
+    "UNFINISHED",
     "preset_option",
     "preset_help",
 ]
+
+
+#: The store a command uses when neither ``--db`` nor ``LAMARCKCTL_DB`` names one.
+DEFAULT_DB = "lamarckctl.db"
+
+DB = typer.Option(
+    Path(DEFAULT_DB),
+    "--db",
+    envvar="LAMARCKCTL_DB",
+    help="The experiment store (a SQLite file).",
+    show_default=True,
+    show_envvar=True,
+)
+
+
+def db_path(ctx: typer.Context) -> Path:
+    """The store path chosen with the global ``--db`` option (or ``LAMARCKCTL_DB``)."""
+    root = ctx.find_root()
+    obj = root.obj or {}
+    return Path(obj.get("db", os.environ.get("LAMARCKCTL_DB", DEFAULT_DB)))
 
 
 def preset_help() -> str:
@@ -39,6 +69,11 @@ EXPERIMENT_HELP = (
 )
 EXPERIMENT = typer.Option(None, "--experiment", "-e", help=EXPERIMENT_HELP)
 JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
+UNFINISHED = typer.Option(
+    False,
+    "--include-unfinished",
+    help="Also analyse runs that are not done, using their last committed generation.",
+)
 
 
 def preset_option(default: str = "paper") -> Any:

@@ -14,8 +14,8 @@ import typer
 
 from lamarckctl.cli import checks
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.dataopts import EXPERIMENT, UNFINISHED, load_data, note_left_out
-from lamarckctl.cli.options import FORCE
+from lamarckctl.cli.data import load_data, note_left_out
+from lamarckctl.cli.options import EXPERIMENT, FORCE, UNFINISHED
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:

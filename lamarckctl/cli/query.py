@@ -16,7 +16,7 @@ from typing import Any
 
 import typer
 
-from lamarckctl.cli.main import db_path
+from lamarckctl.cli.options import db_path
 from lamarckctl.errors import ConfigError
 
 

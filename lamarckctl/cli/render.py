@@ -42,7 +42,7 @@ def _load(
 ) -> tuple[Body, np.ndarray | None, EpisodeSettings]:
     """The individual's body, best parameters and its experiment's episode settings."""
     from lamarckctl.body import Body
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.config import config_from_json
     from lamarckctl.sim.settings import EpisodeSettings
     from lamarckctl.store.api import Store

@@ -12,8 +12,8 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli import checks
-from lamarckctl.cli.dataopts import EXPERIMENT, UNFINISHED, load_data, note_left_out
-from lamarckctl.cli.options import FORCE
+from lamarckctl.cli.data import load_data, note_left_out
+from lamarckctl.cli.options import EXPERIMENT, FORCE, UNFINISHED
 from lamarckctl.cli.plot import dpi_option
 from lamarckctl.errors import ConfigError
 

@@ -245,7 +245,7 @@ def run(
     reported and left alone.
     """
     from lamarckctl.cli.console import err
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.config import load_config
     from lamarckctl.driver.setup import choose_runs, open_store, parse_seeds, pick_experiment
     from lamarckctl.errors import ConfigError
@@ -375,7 +375,7 @@ def resume(
     already stored for the generation in progress are kept, not recomputed.
     """
     from lamarckctl.cli.console import err
-    from lamarckctl.cli.main import db_path
+    from lamarckctl.cli.options import db_path
     from lamarckctl.config import config_from_json
     from lamarckctl.driver.setup import open_store, resumable_runs
     from lamarckctl.errors import ConfigError

@@ -14,7 +14,8 @@ import typer
 
 from lamarckctl.cli.checks import short
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.dataopts import EXPERIMENT, JSON, UNFINISHED, load_data, note_left_out
+from lamarckctl.cli.data import load_data, note_left_out
+from lamarckctl.cli.options import EXPERIMENT, JSON, UNFINISHED
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:

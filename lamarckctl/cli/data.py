@@ -1,4 +1,4 @@
-"""Options shared by the analysis commands (stats, plot, report, export) and loading their data."""
+"""The data of the analysis commands (stats, plot, report, export): which experiment, which runs."""
 
 from __future__ import annotations
 
@@ -6,20 +6,14 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from lamarckctl.cli.options import EXPERIMENT, JSON
+from lamarckctl.cli.options import db_path
 
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
     from lamarckctl.store.api import Store
     from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["EXPERIMENT", "UNFINISHED", "JSON", "load_data", "experiment_of", "note_left_out"]
-
-UNFINISHED = typer.Option(
-    False,
-    "--include-unfinished",
-    help="Also analyse runs that are not done, using their last committed generation.",
-)
+__all__ = ["load_data", "experiment_of", "note_left_out"]
 
 
 def load_data(ctx: typer.Context, experiment: str | None, include_unfinished: bool) -> AnalysisData:
@@ -29,7 +23,6 @@ def load_data(ctx: typer.Context, experiment: str | None, include_unfinished: bo
     had a choice, a note on stderr says which one was used and how to pick another.
     """
     from lamarckctl.analysis.data import load
-    from lamarckctl.cli.main import db_path  # here, not above: main imports this module
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
