@@ -16,7 +16,7 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-__all__ = ["out", "err", "print_json", "fail", "table", "print_table"]
+__all__ = ["out", "err", "print_json", "table", "print_table"]
 
 #: Data (tables, JSON) goes to stdout. Into a file or pipe rich would assume 80 columns and
 #: squeeze wide tables; there, tables print at their natural width instead.
@@ -29,14 +29,6 @@ def print_json(obj: Any) -> None:
     """Print ``obj`` as JSON on stdout (plain, no markup, so it always parses)."""
     sys.stdout.write(json.dumps(obj, indent=2, sort_keys=True, default=str) + "\n")
     sys.stdout.flush()
-
-
-def fail(message: str, code: int = 2) -> None:
-    """Print a one-line error on stderr and exit with ``code``."""
-    import typer
-
-    err.print(f"error: {message}", markup=False)
-    raise typer.Exit(code)
 
 
 def table(

@@ -148,14 +148,19 @@ def learn(
 
     from lamarckctl.cli.console import err, print_json
     from lamarckctl.config import EpisodeConfig, LearningSettings, settings_from_options
-    from lamarckctl.learn import default_state, n_generations, start_mean
-    from lamarckctl.learn import learn as learn_lifetime
-    from lamarckctl.seeding import Purpose, rng_for
+    from lamarckctl.learn import n_generations
 
     # The same rules as the config's [learning] and [episode] keys, named by option.
     learning = settings_from_options(
         LearningSettings,
-        {"budget": budget, "popsize": popsize, "sigma0": sigma0, "engine": engine, "eig": eig},
+        {
+            "budget": budget,
+            "popsize": popsize,
+            "sigma0": sigma0,
+            "engine": engine,
+            "eig": eig,
+            "start_mean": "random" if random_start else "zero",
+        },
         {k: f"--{k}" for k in ("budget", "popsize", "sigma0", "engine", "eig")},
     )
     episode = settings_from_options(
@@ -171,8 +176,8 @@ def learn(
             "(non-viable bodies get fitness 0 and do not learn)"
         )
 
-    from lamarckctl.sim.episode import EpisodeRunner
     from lamarckctl.sim.settings import EpisodeSettings
+    from lamarckctl.workers.lifetime import learn_body
 
     wall0 = time.perf_counter()
     settings = EpisodeSettings(
@@ -180,10 +185,6 @@ def learn(
         active_steps=episode.active_steps,
         joint_velocity_inputs=joint_velocities,
     )
-    runner = EpisodeRunner(the_body, settings, n_threads=threads)
-    n = runner.n_params
-    mean = start_mean(n, rng_for(seed, 0, 0, Purpose.START_MEAN)) if random_start else None
-    start = default_state(n, learning.sigma0, mean=mean)
     total = n_generations(budget, popsize)
 
     with Progress(
@@ -199,18 +200,16 @@ def learn(
         def on_generation(gen: int, best: float, _mean: float) -> None:
             bar.update(task, completed=gen, best=_fmt(best))
 
-        res = learn_lifetime(
-            runner,
-            start,
-            rng=rng_for(seed, 0, 0, Purpose.LEARNING),
-            budget=learning.budget,
-            popsize=learning.popsize,
-            engine=learning.engine,
-            eig_mode=learning.eig,
+        learned = learn_body(
+            the_body,
+            learning,
+            settings,
+            seed,
+            n_threads=threads,
             on_generation=on_generation,
             clock=time.perf_counter,
         )
-    rep = _report(the_body, n, res, time.perf_counter() - wall0)
+    rep = _report(the_body, learned.n_params, learned.result, time.perf_counter() - wall0)
     if as_json:
         print_json(rep)
     else:

@@ -193,8 +193,6 @@ class EpisodeRunner:
         self._paired = is_paired(self.compiled.contact_sensor_adr, self.compiled.model.nsensordata)
         self._settled, self._touch0 = self._settle()
         self._lanes: dict[int, _Lane] = {}
-        #: Active-phase physics steps simulated so far, over all candidates (for benchmarks).
-        self.active_steps_done = 0
 
     # -- settle ----------------------------------------------------------------------------------
     def _settle(self) -> tuple[np.ndarray, np.ndarray]:
@@ -295,7 +293,6 @@ class EpisodeRunner:
             before = touch[:, -1, :]
             done += nstep
 
-        self.active_steps_done += k * s.active_steps
         failed |= lane.warning[:, :, 1].any(axis=1)
         failed |= ~np.isfinite(lane.state).all(axis=1)
         displacement = lane.qpos[:, cb.core_qpos_adr] - x_start

@@ -9,13 +9,12 @@ workers (SPEC §11).
 from lamarckctl.workers.base import ProgressSink, Workers
 from lamarckctl.workers.factory import BACKENDS, make_workers
 from lamarckctl.workers.inline import InlineWorkers
-from lamarckctl.workers.lifetime import FAULT_ENV, default_start, run_lifetime
+from lamarckctl.workers.lifetime import default_start, run_lifetime
 from lamarckctl.workers.process import ProcessWorkers, pin_threads
 from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask, ProgressEvent, TaskId
 
 __all__ = [
     "BACKENDS",
-    "FAULT_ENV",
     "InlineWorkers",
     "LifetimeResult",
     "LifetimeTask",

@@ -37,8 +37,13 @@ class Workers(abc.ABC):
     def __init__(self, capacity: int, on_progress: ProgressSink | None = None) -> None:
         if capacity < 1:
             raise ValueError(f"capacity must be at least 1, got {capacity}")
-        self.capacity = capacity
+        self._capacity = capacity
         self.on_progress = on_progress
+
+    @property
+    def capacity(self) -> int:
+        """How many lifetimes run at once (a back end may follow a cluster that grows)."""
+        return self._capacity
 
     @abc.abstractmethod
     def submit(self, task: LifetimeTask) -> Future[LifetimeResult]:

@@ -288,7 +288,7 @@ class DaskWorkers(Workers):
         """Worker threads the scheduler knows of now (0 while no worker has joined)."""
         return int(sum(self._client.nthreads().values()))
 
-    @property  # type: ignore[override]
+    @property
     def capacity(self) -> int:
         """Lifetimes that run at once: the cluster's worker threads, at least 1.
 
@@ -304,22 +304,6 @@ class DaskWorkers(Workers):
                 threads = self.n_threads()
             self._threads = (threads, now)
         return max(1, threads)
-
-    @capacity.setter
-    def capacity(self, _value: int) -> None:
-        pass  # the base class sets a fixed capacity; ours follows the cluster
-
-    def worker_pids(self) -> dict[str, int]:
-        """Process id of each worker, by worker address (for fault tests)."""
-        return {k: int(v) for k, v in self._client.run(os.getpid).items()}
-
-    def round_trip_s(self, n: int = 50) -> float:
-        """Mean seconds to submit a trivial task and get its result back, one at a time."""
-        self._client.submit(_noop, -1, pure=False).result()  # warm the connection
-        t0 = time.perf_counter()
-        for i in range(n):
-            self._client.submit(_noop, i, pure=False).result()
-        return (time.perf_counter() - t0) / n
 
     # -- the Workers interface -------------------------------------------------------------
     def submit(self, task: LifetimeTask) -> Future[LifetimeResult]:

@@ -1,8 +1,9 @@
 """One lifetime: build the episode runner for a body and learn its controller (SPEC §4–5).
 
-:func:`run_lifetime` is the only place that builds an
-:class:`~lamarckctl.sim.episode.EpisodeRunner` and calls :func:`~lamarckctl.learn.loop.learn`.
-Every back end runs this same function, so results depend on the task alone. A failure of the
+:func:`learn_body` is the only place that builds an :class:`~lamarckctl.sim.episode.EpisodeRunner`
+for learning and calls :func:`~lamarckctl.learn.loop.learn` (start state, seeds, learning): every
+back end runs :func:`run_lifetime` over it, and ``lamarckctl learn`` calls it for one body, so
+results depend on the body, settings and seeds alone. A failure of the
 simulation or the learner becomes a ``failed`` result with its reason, never an exception: the
 run records it and goes on (STYLE: a failed individual is data).
 """
@@ -10,37 +11,46 @@ run records it and goes on (STYLE: a failed individual is data).
 from __future__ import annotations
 
 import math
-import os
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from lamarckctl.evolve.selection import Key
 from lamarckctl.learn.state import CmaState
 from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask, ProgressEvent
 
 if TYPE_CHECKING:
+    from lamarckctl.body.tree import Body
+    from lamarckctl.config import LearningSettings
+    from lamarckctl.learn.loop import LearningResult
     from lamarckctl.sim.episode import EpisodeRunner
+    from lamarckctl.sim.settings import EpisodeSettings
 
-__all__ = ["run_lifetime", "default_start", "FAULT_ENV"]
+__all__ = ["run_lifetime", "default_start", "learn_body", "Learned", "StartStateError"]
 
-#: Test hook: ``"G:S,G:S"`` makes the lifetimes of those (generation, slot) keys fail, in any
-#: run, as a simulation failure would. Read by the worker itself so it reaches process workers.
-FAULT_ENV = "LAMARCKCTL_TEST_FAIL"
+
+class StartStateError(ValueError):
+    """A start state whose dimension is not the controller's."""
 
 
 def default_start(task: LifetimeTask, dim: int) -> CmaState:
     """The default start of SPEC §5 for ``task``: mean 0 (or random), sigma0, C = I."""
+    return _default_start(task.learning, task.root_seed, task.key, dim)
+
+
+def _default_start(learning: LearningSettings, root_seed: int, key: Key, dim: int) -> CmaState:
     from lamarckctl.learn.loop import start_mean
     from lamarckctl.learn.state import default_state
     from lamarckctl.seeding import Purpose, rng_for
 
     mean = None
-    if task.learning.start_mean == "random":
-        rng = rng_for(task.root_seed, task.key.generation, task.key.slot, Purpose.START_MEAN)
+    if learning.start_mean == "random":
+        rng = rng_for(root_seed, key.generation, key.slot, Purpose.START_MEAN)
         mean = start_mean(dim, rng)
-    return default_state(dim, task.learning.sigma0, mean=mean)
+    return default_state(dim, learning.sigma0, mean=mean)
 
 
 class _Recorder:
@@ -69,12 +79,68 @@ class _Recorder:
         return int(np.asarray(batch.contacts)[k]), float(height if height.ndim == 0 else height[k])
 
 
-def _injected_fault(task: LifetimeTask) -> str | None:
-    spec = os.environ.get(FAULT_ENV, "")
-    wanted = {item.strip() for item in spec.split(",") if item.strip()}
-    if f"{task.key.generation}:{task.key.slot}" in wanted:
-        return f"injected failure ({FAULT_ENV})"
-    return None
+@dataclass(frozen=True)
+class Learned:
+    """What :func:`learn_body` gives back: the learning result and the episodes behind it."""
+
+    result: LearningResult
+    n_params: int
+    recorder: _Recorder
+
+
+def learn_body(
+    body: Body,
+    learning: LearningSettings,
+    episode: EpisodeSettings,
+    root_seed: int,
+    key: Key = Key(0, 0),
+    start: CmaState | None = None,
+    *,
+    n_threads: int = 1,
+    on_generation: Callable[[int, float, float], None] | None = None,
+    clock: Callable[[], float] = time.perf_counter,
+) -> Learned:
+    """One lifetime of learning of ``body`` (SPEC §4–5): the start state, the seeds, CMA-ES.
+
+    Args:
+        body: the body.
+        learning: budget, population, engine, sigma0 and start mean of a default start.
+        episode: the episode settings.
+        root_seed: the run's root seed; the streams are (root_seed, key, learning) and, for a
+            random start mean, (root_seed, key, start_mean) (SPEC §11).
+        key: the individual's (generation, slot); ``lamarckctl learn`` uses (0, 0).
+        start: an inherited start state; None = the default start of SPEC §5.
+        n_threads: threads simulating the candidates of a generation.
+        on_generation: called after every CMA-ES generation with (generation, best, mean).
+        clock: a monotonic clock in seconds.
+
+    Raises:
+        StartStateError: ``start`` has another dimension than the controller.
+    """
+    from lamarckctl.brain.layout import BrainLayout
+    from lamarckctl.learn.loop import learn
+    from lamarckctl.seeding import Purpose, rng_for
+    from lamarckctl.sim.episode import EpisodeRunner
+
+    dim = BrainLayout(body.n_hinges, episode.joint_velocity_inputs).n_params
+    start = start if start is not None else _default_start(learning, root_seed, key, dim)
+    if start.dim != dim:
+        raise StartStateError(f"start state has dimension {start.dim}, the controller has {dim}")
+    runner = EpisodeRunner(body, episode, n_threads=n_threads)
+    recorder = _Recorder(runner)
+    rng = rng_for(root_seed, key.generation, key.slot, Purpose.LEARNING)
+    res = learn(
+        recorder,
+        start,
+        rng=rng,
+        budget=learning.budget,
+        popsize=learning.popsize,
+        engine=learning.engine,
+        eig_mode=learning.eig,
+        on_generation=on_generation,
+        clock=clock,
+    )
+    return Learned(res, dim, recorder)
 
 
 def run_lifetime(
@@ -114,45 +180,34 @@ def _run_lifetime(
 
     try:
         from lamarckctl.body.tree import Body
-        from lamarckctl.brain.layout import BrainLayout
-        from lamarckctl.learn.loop import learn, n_generations
-        from lamarckctl.seeding import Purpose, rng_for
-        from lamarckctl.sim.episode import EpisodeRunner
+        from lamarckctl.learn.loop import n_generations
 
-        fault = _injected_fault(task)
-        if fault:
-            return failed(fault)
         body = Body.from_json(task.body_json)
-        dim = BrainLayout(body.n_hinges, task.episode.joint_velocity_inputs).n_params
-        start = task.start_state if task.start_state is not None else default_start(task, dim)
-        if start.dim != dim:
-            return failed(f"start state has dimension {start.dim}, the controller has {dim}")
-        runner = EpisodeRunner(body, task.episode, n_threads=1)
-        recorder = _Recorder(runner)
         total = n_generations(task.learning.budget, task.learning.popsize)
 
         def on_generation(gen: int, best: float, _mean: float) -> None:
             if on_progress is not None:
                 on_progress(ProgressEvent(task.run_id, task.key, gen, total, best))
 
-        rng = rng_for(task.root_seed, task.key.generation, task.key.slot, Purpose.LEARNING)
-        res = learn(
-            recorder,
-            start,
-            rng=rng,
-            budget=task.learning.budget,
-            popsize=task.learning.popsize,
-            engine=task.learning.engine,
-            eig_mode=task.learning.eig,
+        learned = learn_body(
+            body,
+            task.learning,
+            task.episode,
+            task.root_seed,
+            task.key,
+            task.start_state,
             on_generation=on_generation,
             clock=clock,
         )
+    except StartStateError as exc:
+        return failed(str(exc))
     except Exception as exc:  # noqa: BLE001 - any failure of one lifetime is data, not a crash
         return failed(f"{type(exc).__name__}: {exc}")
 
+    res = learned.result
     if not math.isfinite(res.fitness):
         return failed(f"every episode failed (fitness {res.fitness}, {res.n_failed} NaN)")
-    contacts, height = recorder.best_details(res.best_generation)
+    contacts, height = learned.recorder.best_details(res.best_generation)
     return LifetimeResult(
         run_id=task.run_id,
         key=task.key,

@@ -13,6 +13,7 @@ from typing import Any
 
 import pytest
 from drivertools import drive, make_store, snapshot
+from faults import worker_pids
 
 pytest.importorskip("distributed")
 
@@ -64,7 +65,7 @@ class _KillOnce:
         ]
         busy = running or [w for w, keys in processing.items() if keys]
         if busy:
-            pid = self.workers.worker_pids()[busy[0]]
+            pid = worker_pids(self.workers)[busy[0]]
             os.kill(pid, signal.SIGKILL)
             self.killed.append(pid)
 

@@ -9,6 +9,7 @@ import socket
 import numpy as np
 import pytest
 from drivertools import TINY, drive, make_store, snapshot
+from faults import INJECTED, fail_lifetimes
 
 from lamarckctl.body import Body
 from lamarckctl.config import config_from_json
@@ -16,7 +17,7 @@ from lamarckctl.driver import Driver, NullProgress
 from lamarckctl.errors import RunStateError
 from lamarckctl.evolve import inherit
 from lamarckctl.store.api import Store
-from lamarckctl.workers import FAULT_ENV, InlineWorkers, ProcessWorkers
+from lamarckctl.workers import InlineWorkers, ProcessWorkers
 
 
 def test_two_process_workers_give_the_store_of_one_inline_worker(tmp_path, reference):
@@ -40,7 +41,7 @@ def test_one_and_two_process_workers_give_identical_stores(tmp_path):
 def test_a_failed_lifetime_is_recorded_and_the_run_goes_on(tmp_path, monkeypatch):
     path = tmp_path / "fail.db"
     (run_id,) = make_store(path, conditions=(("darwin", False, 3),))
-    monkeypatch.setenv(FAULT_ENV, "0:2,1:1")
+    fail_lifetimes(monkeypatch, (0, 2), (1, 1))
     (outcome,) = drive(path)
     assert outcome.status == "done"
     with Store.open(path, readonly=True) as st:
@@ -50,7 +51,7 @@ def test_a_failed_lifetime_is_recorded_and_the_run_goes_on(tmp_path, monkeypatch
             if not bad.viable:
                 continue  # a non-viable body is never simulated, so it cannot fail
             assert bad.status.value == "failed"
-            assert "injected failure" in bad.reason
+            assert bad.reason == INJECTED
             assert bad.fitness is None and st.get_cma_state(bad.id, "final") is None
         # Darwinian: every lifetime, offspring included, starts from mean 0, sigma0, C = I.
         sigma0 = config_from_json(st.get_experiment("tiny").config).learning.sigma0

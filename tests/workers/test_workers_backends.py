@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 import pytest
+from faults import INJECTED, fail_lifetimes
 
 from lamarckctl.config import config_from_mapping
 from lamarckctl.evolve import Key, initial_plans
 from lamarckctl.learn.state import default_state
 from lamarckctl.sim.settings import EpisodeSettings
 from lamarckctl.workers import (
-    FAULT_ENV,
     InlineWorkers,
     LifetimeResult,
     LifetimeTask,
@@ -96,11 +96,13 @@ def test_a_broken_lifetime_is_a_failed_result_not_an_exception(tasks, body_json,
     assert res.fitness is None and res.wall_s >= 0
 
 
-def test_the_fault_hook_fails_the_named_individuals(tasks, monkeypatch):
+def test_injected_faults_fail_the_named_individuals_only(tasks, monkeypatch):
     key = tasks[1].key
-    monkeypatch.setenv(FAULT_ENV, f"{key.generation}:{key.slot}")
-    assert run_lifetime(tasks[1]).status == "failed"
-    assert run_lifetime(tasks[0]).ok
+    fail_lifetimes(monkeypatch, (key.generation, key.slot))
+    with InlineWorkers() as pool:
+        bad, good = pool.submit(tasks[1]).result(), pool.submit(tasks[0]).result()
+    assert bad.status == "failed" and bad.reason == INJECTED
+    assert good.ok
 
 
 def test_results_check_their_own_invariants():

@@ -13,6 +13,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from faults import worker_pids
 
 pytest.importorskip("distributed")
 
@@ -201,7 +202,7 @@ def test_no_scheduler_at_the_address_is_a_workers_error() -> None:
 # -- a 2-process LocalCluster ----------------------------------------------------------------
 def test_capacity_is_one_lifetime_per_worker_process(cluster: DaskWorkers) -> None:
     assert cluster.capacity == 2
-    assert len(set(cluster.worker_pids().values())) == 2
+    assert len(set(worker_pids(cluster).values())) == 2
 
 
 def test_blas_is_pinned_to_one_thread_in_every_worker(cluster: DaskWorkers) -> None:
@@ -268,7 +269,7 @@ def test_a_worker_killed_mid_lifetime_changes_nothing(cluster: DaskWorkers, even
     where = [w for w, keys in cluster.client.processing().items() if any(
         str(k).startswith(prefix) for k in keys)]  # fmt: skip
     assert len(where) == 1
-    victim = cluster.worker_pids()[where[0]]
+    victim = worker_pids(cluster)[where[0]]
     os.kill(victim, signal.SIGKILL)
 
     got = _collect(cluster, futures)
@@ -277,7 +278,7 @@ def test_a_worker_killed_mid_lifetime_changes_nothing(cluster: DaskWorkers, even
     # The killed lifetime ran again from its start: its first CMA generation was reported twice.
     assert sum(1 for e in events if e.key == running and e.generation == 1) >= 2
     cluster.client.wait_for_workers(2, timeout=60)
-    assert victim not in cluster.worker_pids().values()
+    assert victim not in worker_pids(cluster).values()
     # The replacement worker got the pinning plugin too.
     assert all(set(threads) == {1} for threads in cluster.client.run(_pools).values())
 
@@ -334,7 +335,7 @@ def test_capacity_follows_a_cluster_that_grows(monkeypatch: pytest.MonkeyPatch) 
         workers._cluster.scale(2)  # as an adaptive cluster or a queued SLURM job would
         workers.client.wait_for_workers(2, timeout=60)
         assert workers.capacity == 2
-        assert set(workers.client.run(_pools).keys()) == set(workers.worker_pids())
+        assert set(workers.client.run(_pools).keys()) == set(worker_pids(workers))
         assert all(set(t) == {1} for t in workers.client.run(_pools).values())
     finally:
         workers.close()
@@ -360,7 +361,7 @@ def test_a_task_the_scheduler_gives_up_on_is_submitted_again() -> None:
         where = [w for w, keys in workers.client.processing().items() if any(
             str(k).startswith(prefix) for k in keys)]  # fmt: skip
         assert len(where) == 1
-        os.kill(workers.worker_pids()[where[0]], signal.SIGKILL)
+        os.kill(worker_pids(workers)[where[0]], signal.SIGKILL)
         got = _collect(workers, futures)
     finally:
         workers.close()

@@ -1,4 +1,4 @@
-"""``lamarckctl bench workers``: lifetimes per second on the process pool and on Dask.
+"""The workers benchmark: lifetimes per second on the process pool and on Dask.
 
 Measured side by side in one run, on this machine: the same batch of short lifetimes (the
 ``spider`` body, CMA-ES population 20, a small budget, shortened episodes) on four pools started
@@ -16,7 +16,8 @@ per lifetime to the process pool at 1 worker; each also as a share of the mean l
 paper-scale lifetime is minutes long (``bench learn``), so the shares there are far smaller.
 ``identical`` checks that every pool computed the same fitnesses.
 
-``--quick`` uses fewer and shorter lifetimes and two rounds (about a minute in all).
+:data:`QUICK` uses fewer and shorter lifetimes and two rounds (about a minute in all);
+``lamarckctl bench workers`` prints the numbers.
 """
 
 from __future__ import annotations
@@ -27,9 +28,18 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
-import typer
-
-__all__ = ["workers_bench", "WorkersBench", "BenchPlan", "bench_tasks", "time_batch"]
+__all__ = [
+    "FULL",
+    "QUICK",
+    "BackendRow",
+    "BenchPlan",
+    "WorkersBench",
+    "WorkersReport",
+    "bench_tasks",
+    "measure",
+    "round_trip_s",
+    "time_batch",
+]
 
 
 @dataclass(frozen=True)
@@ -104,7 +114,7 @@ def _pools(dask_workers):  # -> list of (backend, n, workers)
 
 
 @dataclass(frozen=True)
-class _Row:
+class BackendRow:
     backend: str
     one: WorkersBench
     two: WorkersBench
@@ -120,14 +130,35 @@ def _median(values: list[float]) -> float:
     return ordered[mid] if len(ordered) % 2 else (ordered[mid - 1] + ordered[mid]) / 2
 
 
-def workers_bench(
-    json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
-    quick: bool = typer.Option(False, "--quick", help="Fewer, shorter lifetimes (about a minute)."),
-) -> None:
-    """Lifetimes per second with 1 and 2 workers: process pool and Dask, side by side."""
-    from lamarckctl.cli.console import err, out, print_json
+def round_trip_s(workers: Any, n: int = 50) -> float:
+    """Mean seconds for Dask ``workers`` to run a trivial task and return it, one at a time."""
+    client = workers.client
+    client.submit(_noop, -1, pure=False).result()  # warm the connection
+    t0 = time.perf_counter()
+    for i in range(n):
+        client.submit(_noop, i, pure=False).result()
+    return (time.perf_counter() - t0) / n
 
-    plan = QUICK if quick else FULL
+
+def _noop(x: int) -> int:
+    """A trivial task, for measuring Dask's round-trip overhead."""
+    return x
+
+
+@dataclass(frozen=True)
+class WorkersReport:
+    """Everything ``bench workers`` measured (see the module docstring)."""
+
+    meta: dict[str, Any]
+    rows: list[BackendRow]
+    dask: dict[str, float] | None
+    identical: bool
+    n_tasks: int
+    mean_lifetime_s: float
+
+
+def measure(plan: BenchPlan, say: Callable[[str], None] = lambda _line: None) -> WorkersReport:
+    """Run the benchmark of ``plan``; ``say`` hears what it is doing (one line at a time)."""
     tasks = bench_tasks(plan)
     warm = bench_tasks(BenchPlan(2, POPSIZE, plan.settle_steps, plan.active_steps))
     dask_workers: Any = None
@@ -136,9 +167,9 @@ def workers_bench(
 
         dask_workers = DaskWorkers
     except ImportError:
-        err.print("Dask is not installed (pip install 'lamarckctl[dask]'): process pool only")
+        say("Dask is not installed (pip install 'lamarckctl[dask]'): process pool only")
 
-    err.print(f"starting the pools; then {plan.rounds} rounds of {len(tasks)} lifetimes each")
+    say(f"starting the pools; then {plan.rounds} rounds of {len(tasks)} lifetimes each")
     pools = _pools(dask_workers)
     walls: dict[tuple[str, int], list[float]] = {(b, n): [] for b, n, _ in pools}
     lifetimes: list[float] = []
@@ -151,7 +182,7 @@ def workers_bench(
         for r in range(plan.rounds):
             # Alternate the order, so a drift in the machine's load hits every pool alike.
             for backend, n, pool in pools if r % 2 == 0 else pools[::-1]:
-                err.print(f"round {r + 1}: {backend}, {n} worker(s)", markup=False)
+                say(f"round {r + 1}: {backend}, {n} worker(s)")
                 wall, results = time_batch(pool, tasks)
                 walls[(backend, n)].append(wall)
                 fit = [res.fitness for res in results]
@@ -161,7 +192,7 @@ def workers_bench(
                     lifetimes.extend(res.wall_s for res in results)
         for backend, n, pool in pools:
             if (backend, n) == ("dask", 1):
-                round_trip = pool.round_trip_s()
+                round_trip = round_trip_s(pool)
     finally:
         for _, _, pool in pools:
             pool.close()
@@ -180,7 +211,7 @@ def workers_bench(
             )
             for n in (1, 2)
         )
-        rows.append(_Row(backend, one, two))
+        rows.append(BackendRow(backend, one, two))
     dask_info = None
     if round_trip is not None:
         process, dask_row = rows
@@ -194,49 +225,10 @@ def workers_bench(
             "throughput_vs_process_2": dask_row.two.lifetimes_per_s / process.two.lifetimes_per_s,
         }
     meta = {
-        "quick": quick,
         "cpu_count": os.cpu_count(),
         "load_average": list(os.getloadavg()),
         "plan": asdict(plan),
         "popsize": POPSIZE,
         "mean_lifetime_s": lifetime,
     }
-    if json_out:
-        print_json(
-            {
-                "meta": meta,
-                "backends": {
-                    r.backend: {"1": asdict(r.one), "2": asdict(r.two), "efficiency": r.efficiency}
-                    for r in rows
-                },
-                "dask": dask_info,
-                "identical": identical,
-            }
-        )
-        return
-    from lamarckctl.cli.console import print_table, table
-
-    headers = ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency")
-    t = table(
-        headers,
-        right=headers[1:],
-        title=f"bench workers ({'quick' if quick else 'full'}: {len(tasks)} lifetimes of "
-        f"{lifetime:.2f} s, median of {plan.rounds} rounds)",
-    )
-    for row in rows:
-        t.add_row(
-            row.backend,
-            f"{row.one.lifetimes_per_s:.3f}",
-            f"{row.two.lifetimes_per_s:.3f}",
-            f"{row.efficiency:.2f}",
-        )
-    print_table(t)
-    if dask_info is not None:
-        out.print(
-            f"dask: round trip of a trivial task {dask_info['round_trip_s'] * 1000:.1f} ms "
-            f"({dask_info['round_trip_share']:.2%} of a lifetime); measured extra time per "
-            f"lifetime vs the process pool {dask_info['extra_s_per_lifetime'] * 1000:+.0f} ms "
-            f"({dask_info['extra_share']:+.1%})",
-            markup=False,
-        )
-    out.print(f"identical results on every back end: {'yes' if identical else 'NO'}", markup=False)
+    return WorkersReport(meta, rows, dask_info, identical, len(tasks), lifetime)

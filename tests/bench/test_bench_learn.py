@@ -6,9 +6,9 @@ import math
 
 import pytest
 
+from lamarckctl.bench.learn import Plan, bench_body, twelve_hinge_body
 from lamarckctl.body.examples import example
 from lamarckctl.body.limits import apply_limits
-from lamarckctl.cli.bench import Plan, bench_body, twelve_hinge_body
 
 
 def test_twelve_hinge_body_is_within_the_limits() -> None:
