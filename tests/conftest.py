@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+from synthetic_store import StoreTruth, build_store
 
 
 def _writable(directory: Path) -> bool:
@@ -49,3 +50,19 @@ def read_only() -> Iterator[Callable[[Path], bool]]:
     for p in reversed(locked):
         with contextlib.suppress(OSError):
             p.chmod(0o755 if p.is_dir() else 0o644)
+
+
+@pytest.fixture(scope="session")
+def store_truth(tmp_path_factory) -> StoreTruth:
+    """One synthetic store shared by the tests that only read it."""
+    return build_store(tmp_path_factory.mktemp("store") / "synthetic.db")
+
+
+@pytest.fixture
+def make_store(tmp_path):
+    """Build a synthetic store with chosen sizes: ``make_store(runs=1)`` -> StoreTruth."""
+
+    def make(**kwargs) -> StoreTruth:
+        return build_store(tmp_path / "made.db", **kwargs)
+
+    return make

@@ -271,7 +271,7 @@ class RunLoop:
                 parent_id=self._parents[link.parent].id,
                 role=link.role,
                 donor=link.donor,
-                tree_edit_distance=link.tree_distance,
+                tree_edit_distance=link.tree_edit_distance,
                 descriptor_distance=link.descriptor_distance,
             )
             for link in plan.parents

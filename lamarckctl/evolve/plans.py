@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 from lamarckctl.body.descriptors import descriptor_distance, descriptors
 from lamarckctl.body.distance import tree_edit_distance
@@ -18,12 +17,10 @@ from lamarckctl.body.operators import crossover, mutate, random_tree
 from lamarckctl.body.tree import Body
 from lamarckctl.evolve.inheritance import choose_donor
 from lamarckctl.evolve.selection import Contestant, Key, tournaments
+from lamarckctl.origins import Origin, Role
 from lamarckctl.seeding import Purpose, rng_for
 
 __all__ = ["Origin", "Role", "ParentLink", "Plan", "initial_plans", "make_offspring"]
-
-Origin = Literal["init", "mutation", "crossover"]
-Role = Literal["mutation", "crossover_a", "crossover_b"]
 
 
 @dataclass(frozen=True)
@@ -35,14 +32,14 @@ class ParentLink:
         role: ``mutation`` (the single parent), ``crossover_a`` (gives the body) or
             ``crossover_b`` (gives the branch).
         donor: whether this parent is the child's inheritance donor (SPEC §6).
-        tree_distance: tree edit distance between parent and child bodies (SPEC §1.6).
+        tree_edit_distance: tree edit distance between parent and child bodies (SPEC §1.6).
         descriptor_distance: Euclidean distance between their descriptor vectors (SPEC §8).
     """
 
     parent: Key
     role: Role
     donor: bool
-    tree_distance: int
+    tree_edit_distance: int
     descriptor_distance: float
 
 
@@ -84,7 +81,7 @@ def initial_plans(root_seed: int, depths: Sequence[int], per_depth: int) -> list
         for _ in range(per_depth):
             slot = len(plans)
             body = random_tree(int(depth), rng_for(root_seed, 0, slot, Purpose.INIT_BODY))
-            plans.append(Plan(Key(0, slot), "init", body, (), int(depth)))
+            plans.append(Plan(Key(0, slot), Origin.INIT, body, (), int(depth)))
     return plans
 
 
@@ -93,7 +90,7 @@ def _link(parent: Key, body: Body, child: Body, role: Role, donor: bool) -> Pare
         parent=parent,
         role=role,
         donor=donor,
-        tree_distance=int(tree_edit_distance(body, child)),
+        tree_edit_distance=int(tree_edit_distance(body, child)),
         descriptor_distance=float(descriptor_distance(descriptors(body), descriptors(child))),
     )
 
@@ -138,8 +135,8 @@ def make_offspring(
     for slot in range(n_mutation):
         parent = winners[slot].key
         child = mutate(bodies[parent], rng_for(root_seed, generation, slot, Purpose.MUTATION))
-        link = _link(parent, bodies[parent], child, "mutation", donor=True)
-        plans.append(Plan(Key(generation, slot), "mutation", child, (link,)))
+        link = _link(parent, bodies[parent], child, Role.MUTATION, donor=True)
+        plans.append(Plan(Key(generation, slot), Origin.MUTATION, child, (link,)))
     for j in range(n_crossover):
         slot = n_mutation + j
         a = winners[n_mutation + 2 * j].key
@@ -148,8 +145,8 @@ def make_offspring(
         child = crossover(bodies[a], bodies[b], rng_x)
         a_is_donor = choose_donor(child, bodies[a], bodies[b]) == "a"
         links = (
-            _link(a, bodies[a], child, "crossover_a", a_is_donor),
-            _link(b, bodies[b], child, "crossover_b", not a_is_donor),
+            _link(a, bodies[a], child, Role.CROSSOVER_A, a_is_donor),
+            _link(b, bodies[b], child, Role.CROSSOVER_B, not a_is_donor),
         )
-        plans.append(Plan(Key(generation, slot), "crossover", child, links))
+        plans.append(Plan(Key(generation, slot), Origin.CROSSOVER, child, links))
     return plans

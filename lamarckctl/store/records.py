@@ -18,6 +18,7 @@ import numpy as np
 
 from lamarckctl.bounds import MAX_INTEGER
 from lamarckctl.learn.state import CmaState
+from lamarckctl.origins import Origin, Role
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
@@ -83,20 +84,8 @@ class RunStatus(StrEnum):
     FAILED = "failed"
 
 
-class Origin(StrEnum):
-    """How an individual's body came to be."""
-
-    INIT = "init"
-    MUTATION = "mutation"
-    CROSSOVER = "crossover"
-
-
-class ParentRole(StrEnum):
-    """The part a parent played in making a child (crossover: A gives the trunk, B the branch)."""
-
-    MUTATION = "mutation"
-    CROSSOVER_A = "crossover_a"
-    CROSSOVER_B = "crossover_b"
+#: The part a parent played in making a child: the store's name for evolution's :class:`Role`.
+ParentRole = Role
 
 
 class IndividualStatus(StrEnum):

@@ -58,7 +58,7 @@ def test_offspring_slots_origins_and_streams(p0):
         # The donor is the parent nearer the child in tree edit distance, A on a tie.
         d_a = tree_edit_distance(p.body, bodies[a.parent])
         d_b = tree_edit_distance(p.body, bodies[b.parent])
-        assert (a.tree_distance, b.tree_distance) == (d_a, d_b)
+        assert (a.tree_edit_distance, b.tree_edit_distance) == (d_a, d_b)
         assert p.donor == (a.parent if d_a <= d_b else b.parent)
 
 

@@ -7,7 +7,7 @@ import typer
 from lamarckctl.cli.docgen import iter_commands, render
 from lamarckctl.cli.main import app
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_every_command_has_help_text():
