@@ -52,10 +52,6 @@ def _num(value: float | None, digits: int = 4) -> str:
     return "-" if value is None else f"{value:.{digits}g}"
 
 
-def _label(run: RunRecord) -> str:
-    return f"{run.inheritance.value},{'novelty' if run.novelty else 'no-novelty'}"
-
-
 def _table(columns: list[str], rows: list[list[str]], right: set[str] | None = None) -> None:
     from lamarckctl.cli.console import print_table, table
 
@@ -117,7 +113,7 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
                     "run": r.id,
                     "experiment": exp.name,
                     "experiment_id": exp.id,
-                    "condition": _label(r),
+                    "condition": r.condition.label,
                     "seed": r.seed,
                     "status": watch.status,
                     "generation": r.current_generation,
@@ -283,7 +279,7 @@ def run_cmd(
                 "run": run.id,
                 "experiment": exp.name,
                 "experiment_id": exp.id,
-                "condition": _label(run),
+                "condition": run.condition.label,
                 "seed": run.seed,
                 "status": run.status.value,
                 "generations": rows,
@@ -291,7 +287,7 @@ def run_cmd(
         )
         return
     err.print(
-        f"run {run.id} of experiment {exp.name!r}: {_label(run)}, seed {run.seed}, "
+        f"run {run.id} of experiment {exp.name!r}: {run.condition.label}, seed {run.seed}, "
         f"{run.status.value}",
         markup=False,
     )
@@ -528,7 +524,7 @@ def best_cmd(
                 {
                     "run": r.id,
                     "experiment": exp.name,
-                    "condition": _label(r),
+                    "condition": r.condition.label,
                     "seed": r.seed,
                     "individual": ind,
                     "generation": gen,

@@ -16,6 +16,7 @@ from typing import Any
 
 from sqlalchemy import func, select
 
+from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError, RunStateError, StoreError
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
 from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC
@@ -273,8 +274,9 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
             )
             if clash is not None:
                 raise StoreError(
-                    f"experiment {experiment_id} already has a {inh.value}"
-                    f"{'+novelty' if novelty else ''} run with seed {seed} (run {clash}); "
+                    f"experiment {experiment_id} already has a "
+                    f"{Condition(inh.value, bool(novelty)).label} run with seed {seed} "
+                    f"(run {clash}); "
                     "use next_unused_seed or resume that run"
                 )
             row = Run(

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from lamarckctl.bounds import MAX_INTEGER
+from lamarckctl.conditions import Condition
 from lamarckctl.learn.state import CmaState
 from lamarckctl.origins import Origin, Role
 
@@ -188,9 +189,9 @@ class RunRecord:
     message: str | None
 
     @property
-    def condition(self) -> str:
-        """``darwin``, ``darwin+novelty``, ``lamarck`` or ``lamarck+novelty``."""
-        return self.inheritance.value + ("+novelty" if self.novelty else "")
+    def condition(self) -> Condition:
+        """The run's condition (its ``label`` is the CLI spelling, e.g. ``lamarck,novelty``)."""
+        return Condition(self.inheritance.value, self.novelty)
 
 
 @dataclass(frozen=True)

@@ -88,12 +88,12 @@ def test_runs_seeds_and_listing(store: Store) -> None:
     store.create_run(exp.id, Inheritance.DARWIN, False, 2)
     r3 = store.create_run(exp.id, "lamarck", True, 0)
     assert r0.status is RunStatus.CREATED and r0.current_generation is None
-    assert r3.condition == "lamarck+novelty" and r0.condition == "darwin"
+    assert r3.condition.label == "lamarck,novelty" and r0.condition.label == "darwin,no-novelty"
     assert store.next_unused_seed(exp.id, "darwin", False) == 1
     assert store.next_unused_seed(exp.id, "darwin", False, start=2) == 3
     assert store.next_unused_seed(exp.id, "lamarck", True) == 1
     assert store.next_unused_seed(exp.id, "lamarck", False) == 0
-    with pytest.raises(StoreError, match="already has a darwin run with seed 0"):
+    with pytest.raises(StoreError, match="already has a darwin,no-novelty run with seed 0"):
         store.create_run(exp.id, "darwin", False, 0)
     with pytest.raises(ConfigError, match="darwin or lamarck"):
         store.create_run(exp.id, "baldwin", False, 5)
