@@ -16,7 +16,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_example_files_are_package_data_in_canonical_form():
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    assert "body/examples/*.json" in data["tool"]["setuptools"]["package-data"]["lamarckctl"]
+    setuptools = data["tool"]["setuptools"]
+    assert "lamarckctl.body.examples" in setuptools["packages"]
+    assert "*.json" in setuptools["package-data"]["lamarckctl.body.examples"]
     for name in EXAMPLE_NAMES:
         text = resources.files("lamarckctl.body").joinpath("examples", f"{name}.json").read_text()
         assert text == example(name).to_json(indent=2) + "\n"
