@@ -48,7 +48,7 @@ def test_offspring_slots_origins_and_streams(p0):
         assert link.role == "mutation" and link.donor and p.donor == link.parent
         expected = mutate(bodies[link.parent], rng_for(7, 3, p.key.slot, Purpose.MUTATION))
         assert p.body == expected
-        assert link.tree_distance == tree_edit_distance(bodies[link.parent], p.body)
+        assert link.tree_edit_distance == tree_edit_distance(bodies[link.parent], p.body)
     for p in plans[5:]:
         a, b = p.parents
         assert (a.role, b.role) == ("crossover_a", "crossover_b")

@@ -99,8 +99,7 @@ def test_a_broken_lifetime_is_a_failed_result_not_an_exception(tasks, body_json,
 def test_injected_faults_fail_the_named_individuals_only(tasks, monkeypatch):
     key = tasks[1].key
     fail_lifetimes(monkeypatch, (key.generation, key.slot))
-    with InlineWorkers() as pool:
-        bad, good = pool.submit(tasks[1]).result(), pool.submit(tasks[0]).result()
+    (bad, good), _ = _collect(InlineWorkers(), [tasks[1], tasks[0]])
     assert bad.status == "failed" and bad.reason == INJECTED
     assert good.ok
 
