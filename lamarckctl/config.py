@@ -35,7 +35,7 @@ __all__ = [
     "BodySettings",
     "EvolutionSettings",
     "LearningSettings",
-    "EpisodeConfig",
+    "EpisodeSettings",
     "NoveltySettings",
     "StoreSettings",
     "WorkerSettings",
@@ -172,8 +172,21 @@ class LearningSettings(_Section):
         return self
 
 
-class EpisodeConfig(_Section):
-    """One simulated episode and its fitness (SPEC §2–4)."""
+class EpisodeSettings(_Section):
+    """One simulated episode and its fitness (SPEC §2–4).
+
+    The one type of the episode's settings: the config's ``[episode]`` section, and what
+    :mod:`lamarckctl.sim` runs an episode with (a worker task carries it as it is).
+
+    Attributes:
+        settle_steps: physics steps with ctrl = 0 before the controller starts (5.0 s).
+        active_steps: physics steps under the controller (30.0 s).
+        control_every: physics steps between controller updates (0.2 s, 5 Hz).
+        clearance_m: height of the body's lowest point above the floor at spawn.
+        contact_limit: more hinge–floor contact onsets than this give fitness −1.
+        contact_cost: fitness subtracted per hinge–floor contact onset.
+        joint_velocity_inputs: feed hinge velocities to the controller too (authors' variant).
+    """
 
     settle_steps: int = Field(
         default=2500, ge=0, le=MAX_STEPS, description="physics steps with ctrl = 0 before control"
@@ -196,6 +209,16 @@ class EpisodeConfig(_Section):
     joint_velocity_inputs: bool = Field(
         default=False, description="add joint velocities to the controller inputs (2h + 9 inputs)"
     )
+
+    @property
+    def n_updates(self) -> int:
+        """Controller updates per episode: at active step 0, ``control_every``, ... (ceil)."""
+        return -(-self.active_steps // self.control_every)
+
+    @property
+    def steps_per_episode(self) -> int:
+        """Physics steps of one episode, settle included."""
+        return self.settle_steps + self.active_steps
 
 
 class NoveltySettings(_Section):
@@ -239,7 +262,7 @@ class ExperimentConfig(_Section):
     body: BodySettings = Field(default_factory=BodySettings)
     evolution: EvolutionSettings = Field(default_factory=EvolutionSettings)
     learning: LearningSettings = Field(default_factory=LearningSettings)
-    episode: EpisodeConfig = Field(default_factory=EpisodeConfig)
+    episode: EpisodeSettings = Field(default_factory=EpisodeSettings)
     novelty: NoveltySettings = Field(default_factory=NoveltySettings)
     store: StoreSettings = Field(default_factory=StoreSettings)
     workers: WorkerSettings = Field(default_factory=WorkerSettings)

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from lamarckctl.cli.bench_store import _learned
+from lamarckctl.bench.store import _learned
 from lamarckctl.learn.state import CmaState, default_state
 from lamarckctl.store.codecs import decode_cov, encode_cov_measured
 

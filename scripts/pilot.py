@@ -62,10 +62,9 @@ def bodies(n_random: int) -> list[tuple[str, str]]:
 
 def one(job: tuple[str, str, int, int, int]) -> dict[str, object]:
     from lamarckctl.body.tree import Body
-    from lamarckctl.config import LearningSettings
+    from lamarckctl.config import EpisodeSettings, LearningSettings
     from lamarckctl.evolve.selection import Key
     from lamarckctl.sim.episode import EpisodeRunner
-    from lamarckctl.sim.settings import EpisodeSettings
     from lamarckctl.workers.lifetime import run_lifetime
     from lamarckctl.workers.tasks import LifetimeTask
 

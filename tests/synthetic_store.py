@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lamarckctl.analysis.conditions import CONDITIONS
+from lamarckctl.conditions import CONDITIONS
 
 
 @dataclass

@@ -5,6 +5,7 @@ from __future__ import annotations
 import tomllib
 
 import pytest
+from pydantic import ValidationError
 
 from lamarckctl.config import (
     ExperimentConfig,
@@ -79,13 +80,15 @@ def test_the_selection_rule_defaults_to_viable_first():
         assert load_config(preset=name).evolution.nonviable == "last"
 
 
-def test_episode_keys_match_the_simulators_settings():
-    from dataclasses import fields
+def test_the_episode_section_is_what_the_simulator_runs():
+    from lamarckctl.config import EpisodeSettings
 
-    from lamarckctl.sim.settings import EpisodeSettings
-
-    assert set(ExperimentConfig().episode.model_dump()) == {f.name for f in fields(EpisodeSettings)}
-    assert EpisodeSettings(**ExperimentConfig().episode.model_dump()) == EpisodeSettings()
+    episode = ExperimentConfig().episode
+    assert type(episode) is EpisodeSettings and episode == EpisodeSettings()
+    # SPEC §4: 5 s of settling and 30 s under a 5 Hz controller, at 0.002 s a step.
+    assert (episode.steps_per_episode, episode.n_updates) == (17500, 150)
+    with pytest.raises(ValidationError):
+        EpisodeSettings(control_every=0)
 
 
 @pytest.mark.parametrize("name", list(PRESETS))

@@ -2,7 +2,8 @@
 
 The layers, from pure to I/O:
 
-- :mod:`.conditions` — the four conditions (inheritance × novelty) and their CLI spelling.
+- :mod:`lamarckctl.conditions` (re-exported here) — the four conditions (inheritance ×
+  novelty) and their CLI spelling, shared with the run driver and the store's records.
 - :mod:`.stats` — Welch's t-test, Mann–Whitney U, t-based confidence bands, the median split
   and the cap; pure functions on numbers, pinned against SciPy.
 - :mod:`.paired`, :mod:`.effects`, :mod:`.power` — the paired t-test and Wilcoxon signed-rank
@@ -14,7 +15,7 @@ The layers, from pure to I/O:
 - :mod:`.data` — the only module that reads the store: builds :class:`AnalysisData`.
 - :mod:`.report`, :mod:`.export` — the HTML report and the CSV/Parquet tables.
 
-Only :mod:`.conditions` is imported eagerly: SciPy and matplotlib take seconds to import, and the
+Only the conditions are imported eagerly: SciPy and matplotlib take seconds to import, and the
 run driver and CLI need condition names without them. Everything else loads on first use.
 """
 
@@ -23,7 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
+from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
 
 __all__ = [
     "CONDITIONS",

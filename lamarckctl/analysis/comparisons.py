@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
 from lamarckctl.analysis.effects import (
     Effect,
     cohens_dz,
@@ -42,6 +41,7 @@ from lamarckctl.analysis.stats import (
     welch,
 )
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
 from lamarckctl.errors import ConfigError
 
 __all__ = [

@@ -6,9 +6,9 @@ over runs of a per-run value with a t-based confidence band over runs.
 
 from __future__ import annotations
 
-from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition
 from lamarckctl.analysis.stats import MeanBand, difference_ci, mean_ci
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition
 
 __all__ = ["FITNESS_STATS", "fitness_bands", "difference_bands", "distance_bands"]
 

@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from lamarckctl.analysis.conditions import CONDITIONS, Condition
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
+from lamarckctl.conditions import CONDITIONS, Condition
 from lamarckctl.errors import ConfigError
 from lamarckctl.store import choice as store_choice
 from lamarckctl.store.api import Store
@@ -35,7 +35,6 @@ from lamarckctl.store.records import ExperimentRecord, RunRecord, RunStatus
 __all__ = [
     "load",
     "load_path",
-    "choose_experiment",
     "OFFSPRING_SQL",
     "Table",
     "TABLE_SQL",
@@ -60,25 +59,10 @@ ORDER BY c.id
 """
 
 
-def choose_experiment(store: Store, key: str | None) -> ExperimentRecord:
-    """The experiment named (or numbered) ``key``, or by default the newest one.
-
-    The rule every command follows (:func:`lamarckctl.store.choice.choose_experiment`).
-
-    Raises:
-        StoreError: the store has no experiment, or none matches ``key``.
-    """
-    return store_choice.choose_experiment(store, key).experiment
-
-
 def _planned_generations(config: dict[str, Any]) -> int:
     evolution = config.get("evolution", {})
     value = evolution.get("generations") if isinstance(evolution, dict) else None
     return int(value) if isinstance(value, int) else 0
-
-
-def _condition(run: RunRecord) -> Condition:
-    return Condition(run.inheritance.value, bool(run.novelty))
 
 
 def _series(store: Store, runs: list[RunRecord], n_columns: int) -> RunSeries:
@@ -117,7 +101,7 @@ def load(
     Raises:
         StoreError: no experiment, or no such experiment.
     """
-    exp = choose_experiment(store, experiment)
+    exp = store_choice.choose_experiment(store, experiment).experiment
     runs = store.list_runs(exp.id)
     planned = _planned_generations(exp.config)
     observed = max((r.current_generation or 0) for r in runs) if runs else 0
@@ -130,12 +114,12 @@ def load(
 
     series: dict[Condition, RunSeries] = {}
     for cond in CONDITIONS:
-        chosen = [r for r in runs if _condition(r) == cond and analysed(r)]
+        chosen = [r for r in runs if r.condition == cond and analysed(r)]
         series[cond] = _series(store, chosen, n_columns)
     summaries = tuple(
         RunSummary(
             run_id=r.id,
-            condition=_condition(r),
+            condition=r.condition,
             seed=r.seed,
             status=r.status.value,
             generations_done=-1 if r.current_generation is None else r.current_generation,
@@ -144,7 +128,7 @@ def load(
         )
         for r in runs
     )
-    cond_index = {r.id: CONDITIONS.index(_condition(r)) for r in runs if analysed(r)}
+    cond_index = {r.id: CONDITIONS.index(r.condition) for r in runs if analysed(r)}
     last = {r.id: r.current_generation for r in runs if analysed(r)}
     result = store.query(OFFSPRING_SQL, {"experiment": exp.id})
     rows = [
@@ -230,7 +214,7 @@ def read_tables(
     unknown = [t for t in tables if t not in TABLE_SQL]
     if unknown:
         raise ConfigError(f"table {unknown[0]!r} is unknown; use some of {', '.join(TABLE_SQL)}")
-    exp = choose_experiment(store, experiment)
+    exp = store_choice.choose_experiment(store, experiment).experiment
     out = []
     for name in tables:
         result = store.query(TABLE_SQL[name], {"experiment": exp.id})

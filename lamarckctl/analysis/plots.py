@@ -26,11 +26,11 @@ from lamarckctl.analysis.comparisons import (
     initial_fitness,
     mann_whitney_test,
 )
-from lamarckctl.analysis.conditions import CONDITIONS, INHERITANCES, Condition
 from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness_bands
 from lamarckctl.analysis.stats import MeanBand
 from lamarckctl.analysis.summary import p_label
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -13,7 +13,6 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from html import escape
 
-from lamarckctl.analysis.conditions import CONDITIONS
 from lamarckctl.analysis.summary import (
     TEST_NAMES,
     SummaryRow,
@@ -24,6 +23,7 @@ from lamarckctl.analysis.summary import (
     fmt_p,
 )
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.conditions import CONDITIONS
 
 __all__ = ["FIGURE_CAPTIONS", "report_html"]
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lamarckctl.analysis.conditions import CONDITIONS, Condition
+from lamarckctl.conditions import CONDITIONS, Condition
 
 __all__ = ["RunSummary", "RunSeries", "Offspring", "AnalysisData"]
 
@@ -79,7 +79,7 @@ class Offspring:
     Attributes:
         individual_id: store id (n,).
         run_id: the run it belongs to (n,).
-        condition: index into :data:`~lamarckctl.analysis.conditions.CONDITIONS` (n,).
+        condition: index into :data:`~lamarckctl.conditions.CONDITIONS` (n,).
         generation: birth generation (n,).
         initial_fitness: fitness of the inherited (or default) controller before learning (n,).
         fitness: locomotion fitness after learning (n,).

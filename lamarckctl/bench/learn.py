@@ -32,10 +32,12 @@ the numbers. The raw MuJoCo rates come from :mod:`lamarckctl.sim.bench`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from lamarckctl.config import EpisodeSettings, LearningSettings
 
 if TYPE_CHECKING:
     from lamarckctl.body.tree import Body
@@ -52,11 +54,13 @@ __all__ = [
     "twelve_hinge_body",
 ]
 
+_SPEC_LEARNING, _SPEC_EPISODE = LearningSettings(), EpisodeSettings()
 #: A lifetime (SPEC §5): 1000 evaluations in generations of 20, plus the initial evaluation.
-BUDGET = 1000
-POPSIZE = 20
+BUDGET = _SPEC_LEARNING.budget
+POPSIZE = _SPEC_LEARNING.popsize
 GENERATIONS = BUDGET // POPSIZE
-FULL_SETTLE, FULL_ACTIVE = 2500, 15000
+#: A paper-scale episode (SPEC §4): 2500 settle and 15000 active steps.
+FULL_SETTLE, FULL_ACTIVE = _SPEC_EPISODE.settle_steps, _SPEC_EPISODE.active_steps
 #: The physics floor of a lifetime: 1000 active phases of 15000 steps.
 FLOOR_STEPS = BUDGET * FULL_ACTIVE
 
@@ -136,7 +140,7 @@ def _cmaes_generation_s(n: int, asks: int, rng: np.random.Generator) -> float:
     """Seconds of one stock ``cmaes.CMA`` generation at dimension n (asks sampled, rest scaled)."""
     import cmaes
 
-    opt = cmaes.CMA(mean=np.zeros(n), sigma=0.5, population_size=POPSIZE, seed=1)
+    opt = cmaes.CMA(mean=np.zeros(n), sigma=_SPEC_LEARNING.sigma0, population_size=POPSIZE, seed=1)
     times = []
     xs = []
     for _ in range(asks):
@@ -155,7 +159,9 @@ def _fast_cma_s(n: int, generations: int, rng: np.random.Generator) -> float:
     """Seconds of ask + tell of the fast engine over ``generations`` generations at dimension n."""
     from lamarckctl.learn import default_state, make_engine
 
-    engine = make_engine("fast", default_state(n, 0.5), POPSIZE, np.random.default_rng(2))
+    engine = make_engine(
+        "fast", default_state(n, _SPEC_LEARNING.sigma0), POPSIZE, np.random.default_rng(2)
+    )
     spent = 0.0
     for _ in range(generations):
         t0 = time.perf_counter()
@@ -168,7 +174,7 @@ def _fast_cma_s(n: int, generations: int, rng: np.random.Generator) -> float:
 def bench_body(name: str, body: Body, plan: Plan, n_threads: int) -> BodyBench:
     """Measure one body (see the module docstring for every number)."""
     from lamarckctl.learn import default_state, make_engine
-    from lamarckctl.sim import EpisodeRunner, EpisodeSettings
+    from lamarckctl.sim import EpisodeRunner
     from lamarckctl.sim.bench import engine_and_replay_rates, raw_step_rates
     from lamarckctl.sim.reference import reference_episode
 
@@ -184,7 +190,9 @@ def bench_body(name: str, body: Body, plan: Plan, n_threads: int) -> BodyBench:
     raw1, raw2 = raw_step_rates(runner, plan.raw_steps, plan.repeats)
 
     # Our lifetime: the initial evaluation, then whole CMA-ES generations.
-    engine = make_engine("fast", default_state(n, 0.5), POPSIZE, np.random.default_rng(1))
+    engine = make_engine(
+        "fast", default_state(n, _SPEC_LEARNING.sigma0), POPSIZE, np.random.default_rng(1)
+    )
     t0 = time.perf_counter()
     runner.evaluate(np.zeros((1, n)))
     init_s = (time.perf_counter() - t0) * active_scale
@@ -197,7 +205,9 @@ def bench_body(name: str, body: Body, plan: Plan, n_threads: int) -> BodyBench:
         engine.tell(x, f)
     engine_rate = plan.engine_generations * POPSIZE * plan.active_steps / eval_s
     eval_gen_s = eval_s / plan.engine_generations * active_scale
-    short = replace(settings, active_steps=min(plan.replay_steps, settings.active_steps))
+    short = EpisodeSettings(
+        settle_steps=plan.settle_steps, active_steps=min(plan.replay_steps, plan.active_steps)
+    )
     engine1, replay = engine_and_replay_rates(body, short, x, plan.repeats)
     cma_s = _fast_cma_s(n, plan.cma_generations, rng) * GENERATIONS / plan.cma_generations
     lifetime = setup_s + init_s + GENERATIONS * eval_gen_s + cma_s

@@ -28,6 +28,8 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from lamarckctl.config import EpisodeSettings, LearningSettings
+
 __all__ = [
     "FULL",
     "QUICK",
@@ -55,7 +57,8 @@ class BenchPlan:
 
 FULL = BenchPlan(n_tasks=8, budget=40, settle_steps=500, active_steps=1500, rounds=3)
 QUICK = BenchPlan(n_tasks=4, budget=40, settle_steps=250, active_steps=750, rounds=2)
-POPSIZE = 20
+#: CMA-ES candidates per generation: the paper's (SPEC §5).
+POPSIZE = LearningSettings().popsize
 
 
 @dataclass(frozen=True)
@@ -73,9 +76,7 @@ class WorkersBench:
 def bench_tasks(plan: BenchPlan, body_name: str = "spider") -> list:  # -> list[LifetimeTask]
     """The benchmark's lifetimes: the same body and budget, each with its own seed stream."""
     from lamarckctl.body.examples import example
-    from lamarckctl.config import LearningSettings
     from lamarckctl.evolve.selection import Key
-    from lamarckctl.sim.settings import EpisodeSettings
     from lamarckctl.workers.tasks import LifetimeTask
 
     body_json = example(body_name).to_json()

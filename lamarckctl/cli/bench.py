@@ -2,8 +2,9 @@
 
 ``bench learn`` measures one lifetime of learning against the physics floor and a naive loop
 (:mod:`lamarckctl.bench.learn` says what every number means); ``bench workers`` measures
-lifetimes per second on the process pool and on Dask (:mod:`lamarckctl.bench.workers`). This
-module only chooses the plan and prints.
+lifetimes per second on the process pool and on Dask (:mod:`lamarckctl.bench.workers`);
+``bench store`` the bytes and seconds of stored covariances (:mod:`lamarckctl.bench.store`).
+This module only chooses the plan and prints.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import typer
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
 from lamarckctl.cli.command import LamarckTyper
+from lamarckctl.cli.options import JSON_RESULTS
 
 __all__ = ["app"]
 
@@ -28,7 +30,7 @@ app = LamarckTyper(
 
 @app.command("learn")
 def learn_bench(
-    json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
+    json_out: bool = JSON_RESULTS,
     quick: bool = typer.Option(
         False, "--quick", help="Short episodes and slices, projected (about a minute)."
     ),
@@ -99,7 +101,7 @@ def learn_bench(
 
 @app.command("workers")
 def workers_bench(
-    json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
+    json_out: bool = JSON_RESULTS,
     quick: bool = typer.Option(False, "--quick", help="Fewer, shorter lifetimes (about a minute)."),
 ) -> None:
     """Lifetimes per second with 1 and 2 workers: process pool and Dask, side by side."""
@@ -152,7 +154,88 @@ def workers_bench(
     out.print(f"identical results on every back end: {'yes' if identical else 'NO'}", markup=False)
 
 
-# `bench store` too: bytes and seconds per stored covariance.
-from lamarckctl.cli.bench_store import store_bench  # noqa: E402
+@app.command("store")
+def store_bench(
+    json_out: bool = JSON_RESULTS,
+    quick: bool = typer.Option(
+        False,
+        "--quick",
+        help="Only the short budgets (the test preset's and the demo's), no reclaim runs.",
+    ),
+    chain: int = typer.Option(
+        3, "--chain", min=1, help="Lifetimes per lineage (each inherits the previous final)."
+    ),
+) -> None:
+    """Measure bytes, errors and encode/decode seconds of learned covariances, per codec."""
+    from threadpoolctl import threadpool_limits
 
-app.command("store")(store_bench)
+    from lamarckctl.bench.store import CASES, CovBench, bench_lineage, bench_reclaim
+    from lamarckctl.cli.console import err, out, print_json
+
+    cases = [c for c in CASES if not quick or c[1] < 400]
+    results: list[CovBench] = []
+    with threadpool_limits(limits=1):
+        for n, budget, popsize in cases:
+            err.print(f"learning {chain} Cs at P = {n}, budget {budget}, popsize {popsize} ...")
+            results.extend(bench_lineage(n, budget, popsize, chain))
+    reclaims = [] if quick else [bench_reclaim(s) for s in ("incremental", "vacuum")]
+    if json_out:
+        print_json(
+            {"cases": [asdict(r) for r in results], "reclaim": [asdict(r) for r in reclaims]}
+        )
+        return
+    from rich.table import Table
+
+    table = Table(title="bench store (1 BLAS thread; seconds are the best of 3)")
+    cols = [
+        ("P", "n", "{}"),
+        ("budget", "budget", "{}"),
+        ("pop", "popsize", "{}"),
+        ("life", "lifetime", "{}"),
+        ("depth", "depth", "{}"),
+        ("rows", "rows", "{}"),
+        ("max|C-I|", "max_delta", "{:.2e}"),
+        ("lowrank MB", "lowrank_bytes", "{:.3f}"),
+        ("err", "lowrank_error", "{:.1e}"),
+        ("enc+dec s", "lowrank_s", "{:.3f}"),
+        ("q10 MB", "q10_bytes", "{:.3f}"),
+        ("err", "q10_error", "{:.1e}"),
+        ("enc+dec s", "q10_s", "{:.3f}"),
+        ("f32-zlib MB", "f32_zlib_bytes", "{:.3f}"),
+        ("enc+dec s", "f32_zlib_s", "{:.3f}"),
+        ("compact", "compact", "{}"),
+    ]
+    for title, _, _ in cols:
+        table.add_column(title, justify="right")
+    for r in results:
+        row = asdict(r)
+        for key in ("lowrank_bytes", "q10_bytes", "f32_zlib_bytes"):
+            row[key] = None if row[key] is None else row[key] / 1e6
+        for key in ("lowrank", "q10", "f32_zlib"):
+            enc, dec = row[f"{key}_encode_s"], row[f"{key}_decode_s"]
+            row[f"{key}_s"] = None if enc is None else enc + dec
+        table.add_row(*["-" if row[k] is None else fmt.format(row[k]) for _, k, fmt in cols])
+    out.print(table)
+    if reclaims:
+        rt = Table(title="reclaiming pruned space (6 runs, covariance = none, 12 + 12, 6 gens)")
+        for title in (
+            "strategy",
+            "blob MB",
+            "written MB",
+            "seconds",
+            "peak MB",
+            "file MB",
+            "live MB",
+        ):
+            rt.add_column(title, justify="right")
+        for rb in reclaims:
+            rt.add_row(
+                rb.strategy,
+                f"{rb.blob_bytes / 1e6:.2f}",
+                f"{rb.written_bytes / 1e6:.0f}",
+                f"{rb.seconds:.2f}",
+                f"{rb.peak_file_bytes / 1e6:.0f}",
+                f"{rb.file_bytes / 1e6:.0f}",
+                f"{rb.live_bytes / 1e6:.0f}",
+            )
+        out.print(rt)

@@ -310,11 +310,6 @@ def run_cmd(
 
 
 def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:
-    history = store.query(
-        "SELECT generation, rank, novelty, combined_fitness FROM population "
-        "WHERE individual_id = :id ORDER BY generation",
-        {"id": ind.id},
-    )
     return {
         "id": ind.id,
         "run": ind.run_id,
@@ -334,7 +329,15 @@ def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:
         "wall_s": ind.wall_s,
         "descriptors": ind.descriptor_dict(),
         "genotype_hash": ind.genotype_hash,
-        "novelty_history": [dict(zip(history.columns, row, strict=True)) for row in history.rows],
+        "novelty_history": [
+            {
+                "generation": m.generation,
+                "rank": m.rank,
+                "novelty": m.novelty,
+                "combined_fitness": m.combined_fitness,
+            }
+            for m in store.memberships(ind.id)
+        ],
         "parents": [
             {
                 "id": p.parent_id,
@@ -352,22 +355,17 @@ def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:
 
 def _cma_rows(store: Store, individual_id: int) -> list[dict[str, Any]]:
     """Where learning started and ended: σ, and how the store keeps C (nothing is decoded)."""
-    res = store.query(
-        "SELECT phase, sigma, generation, cov_codec, cov IS NOT NULL, cov_bytes, cov_error "
-        "FROM cma_state WHERE individual_id = :id ORDER BY phase = 'final'",
-        {"id": individual_id},
-    )
     return [
         {
-            "phase": phase,
-            "sigma": sigma,
-            "generation": gen,
-            "codec": codec,
-            "kept": bool(kept) or codec in ("identity", "inherited"),
-            "stored_bytes": size,
-            "error": error,
+            "phase": c.phase.value,
+            "sigma": c.sigma,
+            "generation": c.generation,
+            "codec": c.codec,
+            "kept": c.stored or c.rebuilt,
+            "stored_bytes": c.stored_bytes,
+            "error": c.error,
         }
-        for phase, sigma, gen, codec, kept, size, error in res.rows
+        for c in store.cma_storage(individual_id)
     ]
 
 
@@ -512,25 +510,20 @@ def best_cmd(
             exp, runs = _experiment_runs(store, experiment)
         rows: list[dict[str, Any]] = []
         for r in runs:
-            found = store.query(
-                "SELECT id, birth_generation, n_hinges, fitness, initial_fitness FROM individual "
-                "WHERE run_id = :run AND fitness IS NOT NULL ORDER BY fitness DESC, id LIMIT 1",
-                {"run": r.id},
-            )
-            if not found.rows:
+            best = store.best_individual(r.id)
+            if best is None:
                 continue
-            ind, gen, hinges, fit, init = found.rows[0]
             rows.append(
                 {
                     "run": r.id,
                     "experiment": exp.name,
                     "condition": r.condition.label,
                     "seed": r.seed,
-                    "individual": ind,
-                    "generation": gen,
-                    "hinges": hinges,
-                    "fitness": fit,
-                    "initial_fitness": init,
+                    "individual": best.id,
+                    "generation": best.generation,
+                    "hinges": best.n_hinges,
+                    "fitness": best.fitness,
+                    "initial_fitness": best.initial_fitness,
                 }
             )
     if as_json:

@@ -21,6 +21,7 @@ import typer
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
 from lamarckctl.cli.options import JSON
+from lamarckctl.config import EpisodeSettings, LearningSettings
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -28,6 +29,10 @@ if TYPE_CHECKING:
     from lamarckctl.learn.loop import LearningResult
 
 __all__ = ["learn", "resolve_body"]
+
+# The options' defaults are the config's: SPEC's values, stated once (lamarckctl.config).
+_LEARNING = LearningSettings()
+_EPISODE = EpisodeSettings()
 
 
 def resolve_body(source: str) -> Body:
@@ -112,27 +117,39 @@ def learn(
     body: str = typer.Argument(
         ..., help="A body JSON file, - for stdin, or an example name (gecko, spider, snake)."
     ),
-    budget: int = typer.Option(1000, "--budget", help="Episodes to spend learning (SPEC: 1000)."),
-    popsize: int = typer.Option(20, "--popsize", help="CMA-ES population size (SPEC: 20)."),
+    budget: int = typer.Option(
+        _LEARNING.budget, "--budget", help=f"Episodes to spend learning (SPEC: {_LEARNING.budget})."
+    ),
+    popsize: int = typer.Option(
+        _LEARNING.popsize, "--popsize", help=f"CMA-ES population size (SPEC: {_LEARNING.popsize})."
+    ),
     seed: int = typer.Option(
         0, "--seed", help="Root seed of the random streams.", callback=checks.seed
     ),
-    engine: str = typer.Option("fast", "--engine", help="CMA-ES engine: fast or cmaes."),
+    engine: str = typer.Option(_LEARNING.engine, "--engine", help="CMA-ES engine: fast or cmaes."),
     eig: str = typer.Option(
-        "lazy", "--eig", help="Eigendecomposition of the fast engine: lazy or every."
+        _LEARNING.eig, "--eig", help="Eigendecomposition of the fast engine: lazy or every."
     ),
-    sigma0: float = typer.Option(0.5, "--sigma0", help="Initial step size (SPEC: 0.5)."),
+    sigma0: float = typer.Option(
+        _LEARNING.sigma0, "--sigma0", help=f"Initial step size (SPEC: {_LEARNING.sigma0})."
+    ),
     random_start: bool = typer.Option(
         False, "--random-start", help="Start from a random mean in [-1, 1] instead of 0."
     ),
     settle_steps: int = typer.Option(
-        2500, "--settle-steps", help="Physics steps of the settle phase (SPEC: 2500)."
+        _EPISODE.settle_steps,
+        "--settle-steps",
+        help=f"Physics steps of the settle phase (SPEC: {_EPISODE.settle_steps}).",
     ),
     active_steps: int = typer.Option(
-        15000, "--active-steps", help="Physics steps of the active phase (SPEC: 15000)."
+        _EPISODE.active_steps,
+        "--active-steps",
+        help=f"Physics steps of the active phase (SPEC: {_EPISODE.active_steps}).",
     ),
     joint_velocities: bool = typer.Option(
-        False, "--joint-velocities", help="Feed hinge velocities to the controller too."
+        _EPISODE.joint_velocity_inputs,
+        "--joint-velocities",
+        help="Feed hinge velocities to the controller too.",
     ),
     threads: int = typer.Option(
         1,
@@ -147,7 +164,7 @@ def learn(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
     from lamarckctl.cli.console import err, print_json
-    from lamarckctl.config import EpisodeConfig, LearningSettings, settings_from_options
+    from lamarckctl.config import settings_from_options
     from lamarckctl.learn import n_generations
 
     # The same rules as the config's [learning] and [episode] keys, named by option.
@@ -163,10 +180,18 @@ def learn(
         },
         {k: f"--{k}" for k in ("budget", "popsize", "sigma0", "engine", "eig")},
     )
-    episode = settings_from_options(
-        EpisodeConfig,
-        {"settle_steps": settle_steps, "active_steps": active_steps},
-        {"settle_steps": "--settle-steps", "active_steps": "--active-steps"},
+    settings = settings_from_options(
+        EpisodeSettings,
+        {
+            "settle_steps": settle_steps,
+            "active_steps": active_steps,
+            "joint_velocity_inputs": joint_velocities,
+        },
+        {
+            "settle_steps": "--settle-steps",
+            "active_steps": "--active-steps",
+            "joint_velocity_inputs": "--joint-velocities",
+        },
     )
 
     the_body = resolve_body(body)
@@ -176,15 +201,9 @@ def learn(
             "(non-viable bodies get fitness 0 and do not learn)"
         )
 
-    from lamarckctl.sim.settings import EpisodeSettings
     from lamarckctl.workers.lifetime import learn_body
 
     wall0 = time.perf_counter()
-    settings = EpisodeSettings(
-        settle_steps=episode.settle_steps,
-        active_steps=episode.active_steps,
-        joint_velocity_inputs=joint_velocities,
-    )
     total = n_generations(budget, popsize)
 
     with Progress(

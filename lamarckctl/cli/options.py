@@ -22,6 +22,7 @@ __all__ = [
     "EXPERIMENT",
     "EXPERIMENT_HELP",
     "JSON",
+    "JSON_RESULTS",
     "PRESET",
     "CONFIG",
     "WORKERS",
@@ -69,6 +70,8 @@ EXPERIMENT_HELP = (
 )
 EXPERIMENT = typer.Option(None, "--experiment", "-e", help=EXPERIMENT_HELP)
 JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
+#: ``--json`` of the benchmarks.
+JSON_RESULTS = typer.Option(False, "--json", help="Print the results as JSON.")
 UNFINISHED = typer.Option(
     False,
     "--include-unfinished",

@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     import numpy as np
 
     from lamarckctl.body import Body
-    from lamarckctl.sim.settings import EpisodeSettings
+    from lamarckctl.config import EpisodeSettings
 
 VIDEO_SUFFIXES = (".gif", ".mp4")
 STILL_SUFFIXES = (".png", ".jpg", ".jpeg")
@@ -44,7 +44,6 @@ def _load(
     from lamarckctl.body import Body
     from lamarckctl.cli.options import db_path
     from lamarckctl.config import config_from_json
-    from lamarckctl.sim.settings import EpisodeSettings
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
@@ -52,7 +51,7 @@ def _load(
         run = store.get_run(ind.run_id)
         config = config_from_json(store.get_experiment(run.experiment_id).config)
         params = store.best_params(individual_id)
-    return Body.from_json(ind.genotype), params, EpisodeSettings(**config.episode.model_dump())
+    return Body.from_json(ind.genotype), params, config.episode
 
 
 def individual_body(ctx: typer.Context, individual_id: int) -> tuple[Body, float]:
@@ -153,9 +152,8 @@ def render(
     from PIL import Image
 
     from lamarckctl.cli.console import err, out
-    from lamarckctl.sim.model import build_model
+    from lamarckctl.sim.model import TIMESTEP_S, build_model
     from lamarckctl.sim.playback import Camera, frame_every, play, render_frames
-    from lamarckctl.sim.settings import TIMESTEP_S
 
     body, params, settings = _load(ctx, individual_id)
     if video is not None and params is None:

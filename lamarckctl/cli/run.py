@@ -37,7 +37,7 @@ __all__ = ["run", "resume"]
 
 
 def _conditions(inheritance: str | None, novelty: bool | None, conditions: list[str] | None):
-    from lamarckctl.analysis.conditions import CONDITIONS, Condition, parse_condition
+    from lamarckctl.conditions import CONDITIONS, Condition, parse_condition
     from lamarckctl.errors import ConfigError
 
     if conditions:
@@ -76,8 +76,6 @@ def _check_backend(backend: str | None, workers: int | None, cluster: str | None
 
 
 def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
-    from lamarckctl.analysis.conditions import Condition
-
     rows: list[dict[str, Any]] = []
     planned: dict[int, int] = {}
     for r in runs:
@@ -90,7 +88,7 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
         rows.append(
             {
                 "run": r.id,
-                "condition": Condition(r.inheritance.value, r.novelty).label,
+                "condition": r.condition.label,
                 "seed": r.seed,
                 "status": r.status.value,
                 "generation": r.current_generation,
@@ -137,7 +135,6 @@ def _drive(
     cluster: str | None = None,
 ) -> None:
     """Run ``runs`` on shared workers, show progress, print the summary, exit accordingly."""
-    from lamarckctl.analysis.conditions import Condition
     from lamarckctl.cli.console import err
     from lamarckctl.cli.runview import RunInfo, RunView
     from lamarckctl.config import config_from_json
@@ -153,15 +150,8 @@ def _drive(
                 store.get_experiment(r.experiment_id).config
             )
         ev = configs[r.experiment_id].evolution
-        label = f"run {r.id} {Condition(r.inheritance.value, r.novelty).label} seed {r.seed}"
+        label = f"run {r.id} {r.condition.label} seed {r.seed}"
         infos[r.id] = RunInfo(label, ev.mu, ev.lambda_, ev.generations)
-    if store.cov_codec != config.store.codec:
-        # Covariances are written with the codec the store was opened with: the experiment's.
-        from lamarckctl.store.api import Store as _Store
-
-        with _Store.open(store.label, cov_codec=config.store.codec) as own:
-            _drive(own, runs, config, workers, backend, as_json, cluster)
-        return
     view = RunView(err, infos)
     chosen_backend = backend or config.workers.backend
     n = workers or config.workers.n_workers

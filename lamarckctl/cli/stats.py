@@ -168,8 +168,8 @@ def welch_cmd(
     novelty, then no novelty vs novelty for each inheritance.
     """
     from lamarckctl.analysis.comparisons import METRICS, paper_welch, welch_test
-    from lamarckctl.analysis.conditions import parse_condition
     from lamarckctl.analysis.summary import welch_row
+    from lamarckctl.conditions import parse_condition
 
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
@@ -244,8 +244,8 @@ def capped_cmd(
     novelty condition's offspring are dropped first (Mann–Whitney U, two-sided).
     """
     from lamarckctl.analysis.comparisons import capped_test
-    from lamarckctl.analysis.conditions import INHERITANCES
     from lamarckctl.analysis.summary import capped_row
+    from lamarckctl.conditions import INHERITANCES
 
     if inheritance is not None and inheritance not in INHERITANCES:
         raise ConfigError(
@@ -295,8 +295,8 @@ def paired_cmd(
     Without --a/--b: the paper's four comparisons, as for welch.
     """
     from lamarckctl.analysis.comparisons import METRICS, paired_test, paper_paired
-    from lamarckctl.analysis.conditions import parse_condition
     from lamarckctl.analysis.summary import paired_rows
+    from lamarckctl.conditions import parse_condition
 
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")

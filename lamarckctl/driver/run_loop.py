@@ -21,10 +21,9 @@ import numpy as np
 from lamarckctl.body.descriptors import descriptors
 from lamarckctl.body.tree import Body
 from lamarckctl.brain.layout import BrainLayout
-from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.progress import NullProgress, Progress
-from lamarckctl.errors import ConfigError, RunStateError
+from lamarckctl.errors import RunStateError
 from lamarckctl.evolve import (
     Candidate,
     Key,
@@ -38,7 +37,6 @@ from lamarckctl.evolve import (
     make_offspring,
 )
 from lamarckctl.learn.state import CmaState
-from lamarckctl.sim.settings import EpisodeSettings
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import (
     IndividualRecord,
@@ -98,10 +96,9 @@ class RunLoop:
         self.store = store
         self.run = run
         self.config = config
-        self.condition = Condition(run.inheritance.value, run.novelty)
+        self.condition = run.condition
         self.progress = progress or NullProgress()
         self._critical: Critical = critical or nullcontext
-        self._episode = EpisodeSettings(**config.episode.model_dump())
         self._selection = SurvivorSettings(
             mu=config.evolution.mu,
             novelty=run.novelty,
@@ -127,11 +124,6 @@ class RunLoop:
     # -- starting ------------------------------------------------------------------------------
     def begin(self) -> None:
         """Pick up the run where the store has it: the generation after the last committed."""
-        if self.store.cov_codec != self.config.store.codec:
-            raise ConfigError(
-                f"{self.label}: its experiment stores covariances as {self.config.store.codec}, "
-                f"but the store was opened with {self.store.cov_codec}"
-            )
         last = self.store.last_complete_generation(self.run.id)
         generations = self.config.evolution.generations
         self.progress.run_started(
@@ -220,7 +212,7 @@ class RunLoop:
             body_json=plan.body.to_json(),
             start_state=self._start_state(plan),
             learning=self.config.learning,
-            episode=self._episode,
+            episode=self.config.episode,
             root_seed=self.run.seed,
         )
 

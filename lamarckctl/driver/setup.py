@@ -18,7 +18,7 @@ from lamarckctl.bounds import MAX_INTEGER, MAX_SEEDS
 from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
-from lamarckctl.errors import ConfigError, NotFoundError, StoreError
+from lamarckctl.errors import ConfigError, NotFoundError
 from lamarckctl.store.api import Store
 from lamarckctl.store.choice import ExperimentChoice, choose_experiment
 from lamarckctl.store.records import ExperimentRecord, RunRecord, RunStatus
@@ -89,7 +89,7 @@ def open_store(
                 "(or `lamarckctl run ...`, which creates it)"
             )
         return Store.open(path), None
-    store = Store.open(path, create=True, cov_codec=create_with.store.codec)
+    store = Store.open(path, create=True)
     try:
         return store, store.create_experiment(name, create_with.to_dict())
     except BaseException:
@@ -129,10 +129,8 @@ def pick_experiment(
     if want is None:
         return choose_experiment(store)
     experiments = store.list_experiments()
-    if not experiments:
-        raise StoreError(f"{store.label} has no experiment; add one with `lamarckctl init`")
     matching = [e for e in experiments if same_science(config_from_json(e.config), want)]
-    if not matching:
+    if experiments and not matching:
         raise ConfigError(
             "no experiment in the store has the config asked for (--preset/--config); "
             "add one with `lamarckctl init --preset NAME --name NAME`, or drop the option"

@@ -17,7 +17,7 @@ from lamarckctl.sim.episode import STATE_SPEC, EpisodeRunner
 
 if TYPE_CHECKING:
     from lamarckctl.body.tree import Body
-    from lamarckctl.sim.settings import EpisodeSettings
+    from lamarckctl.config import EpisodeSettings
 
 __all__ = ["raw_step_rates", "engine_and_replay_rates"]
 

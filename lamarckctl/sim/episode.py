@@ -38,11 +38,11 @@ from mujoco.batch import SimulationError as BatchError
 from lamarckctl.body.tree import Body
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.brain.network import Brain
+from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import ConfigError, SimulationError
 from lamarckctl.sim.fitness import fitness, height_penalty
 from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody, build_model
 from lamarckctl.sim.observe import Observer
-from lamarckctl.sim.settings import EpisodeSettings
 
 __all__ = ["EpisodeBatch", "EpisodeRunner", "STATE_SPEC", "touch_flags", "count_onsets"]
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from lamarckctl.body.modules import MODULE_BOXES, ModuleType
-from lamarckctl.sim.settings import EpisodeSettings
+from lamarckctl.config import EpisodeSettings
 
 __all__ = ["CORE_HALF_HEIGHT_M", "height_penalty", "fitness"]
 

@@ -40,9 +40,19 @@ from lamarckctl.body.modules import (
 )
 from lamarckctl.body.tree import Body, Path, path_name
 from lamarckctl.errors import SimulationError
-from lamarckctl.sim.settings import TIMESTEP_S
 
-__all__ = ["CompiledBody", "build_spec", "build_model", "mjcf_xml", "CORE_CENTER", "SERVO_KP"]
+__all__ = [
+    "CompiledBody",
+    "build_spec",
+    "build_model",
+    "mjcf_xml",
+    "CORE_CENTER",
+    "SERVO_KP",
+    "TIMESTEP_S",
+]
+
+#: Physics time step in seconds [ARIEL] (SPEC §2). Episode lengths are step counts, never times.
+TIMESTEP_S = 0.002
 
 #: Servo gains and control range (SPEC §1.1).
 SERVO_KP = 1.0

@@ -20,10 +20,10 @@ import numpy as np
 
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.brain.network import Brain
+from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import SimulationError
-from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody
+from lamarckctl.sim.model import CTRL_LIMIT, TIMESTEP_S, CompiledBody
 from lamarckctl.sim.observe import Observer
-from lamarckctl.sim.settings import TIMESTEP_S, EpisodeSettings
 
 __all__ = ["Frame", "Camera", "play", "settle", "render_frames", "frame_every"]
 

@@ -17,12 +17,12 @@ import numpy as np
 from lamarckctl.body.tree import Body, path_name
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.brain.network import Brain
+from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import ConfigError
 from lamarckctl.sim.episode import EpisodeBatch, touch_flags
 from lamarckctl.sim.fitness import fitness, height_penalty
 from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody, build_model
 from lamarckctl.sim.observe import Observer
-from lamarckctl.sim.settings import EpisodeSettings
 
 __all__ = ["reference_episode", "hinge_of_geom"]
 

@@ -19,7 +19,6 @@ from sqlalchemy import func, select
 from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError, RunStateError, StoreError
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
-from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC
 from lamarckctl.store.generations import GenerationsMixin
 from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
@@ -98,7 +97,6 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
         *,
         create: bool = False,
         readonly: bool = False,
-        cov_codec: str = DEFAULT_COV_CODEC,
         clock: Clock | None = None,
     ) -> Store:
         """Open a store.
@@ -109,8 +107,6 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
             create: make a new store (at the head revision) if the file is missing or an empty
                 database; an existing store is opened as it is.
             readonly: open without write access (SQLite ``mode=ro``); every write refuses.
-            cov_codec: how covariance matrices are written (see :mod:`lamarckctl.store.codecs`);
-                any stored codec is read.
             clock: the source of UTC times (tests pass a fake one).
 
         Raises:
@@ -119,10 +115,6 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
                 newer (written by a newer lamarckctl) than this lamarckctl's. A refused store is
                 not modified.
         """
-        if cov_codec not in COV_CODECS:
-            raise ConfigError(
-                f"cov_codec must be one of {', '.join(COV_CODECS)}, got {cov_codec!r}"
-            )
         target = resolve(url_or_path)
         label = target.label
         if readonly and create:
@@ -130,9 +122,7 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
         if target.memory:
             engine = make_engine(target, readonly=False)
             migrate_engine(engine, target)
-            return cls(
-                engine, target, readonly=readonly, cov_codec=cov_codec, clock=clock or utc_now
-            )
+            return cls(engine, target, readonly=readonly, clock=clock or utc_now)
         if target.path is not None:
             if target.path.is_dir():
                 raise StoreError(f"{label} is a directory, not a store file")
@@ -152,7 +142,7 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
         engine = make_engine(target, readonly=readonly, create=create)
         if revision is None:
             migrate_engine(engine, target)
-        return cls(engine, target, readonly=readonly, cov_codec=cov_codec, clock=clock or utc_now)
+        return cls(engine, target, readonly=readonly, clock=clock or utc_now)
 
     def __enter__(self) -> Store:
         return self
@@ -220,7 +210,7 @@ class Store(IndividualsMixin, GenerationsMixin, StoreBase):
             if row is None:
                 raise NotFoundError(
                     f"no experiment {key!r} in {self.label}; "
-                    "`lamarckctl query 'SELECT id, name FROM experiment'` lists them"
+                    "`lamarckctl inspect experiments` lists them"
                 )
             return _experiment(row)
 

@@ -41,14 +41,13 @@ def from_db_time(dt: datetime | None) -> datetime | None:
 class StoreBase:
     """The engine, the transaction helpers and the driver claims of one open store."""
 
-    def __init__(
-        self, engine: Engine, target: Target, *, readonly: bool, cov_codec: str, clock: Clock
-    ) -> None:
+    def __init__(self, engine: Engine, target: Target, *, readonly: bool, clock: Clock) -> None:
         self._engine = engine
         self._target = target
         self._readonly = readonly
-        self._cov_codec = cov_codec
         self._clock = clock
+        # run id -> the covariance codec of its experiment (an experiment's config never changes).
+        self._codecs: dict[int, str] = {}
         # run id -> (host, pid) of the claims this Store holds (see Store.claim_run).
         self._claims: dict[int, tuple[str, int]] = {}
 
@@ -71,11 +70,6 @@ class StoreBase:
     def readonly(self) -> bool:
         """Whether every write refuses."""
         return self._readonly
-
-    @property
-    def cov_codec(self) -> str:
-        """The codec new covariance matrices are written with."""
-        return self._cov_codec
 
     # -- transactions ----------------------------------------------------------------------------
     @contextmanager

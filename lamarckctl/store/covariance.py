@@ -6,7 +6,8 @@ very call the driver makes from the same stored bytes. :meth:`CovariancesMixin._
 checks that the rebuilt C equals the one the lifetime started from, bit for bit, and only then
 records the start as ``identity`` or ``inherited``; any other start C is encoded.
 
-A final covariance is stored with the store's codec. With ``compact`` it is the lifetime's change
+A final covariance is stored with its experiment's codec (the config's ``store.codec``, read
+from the stored config of the individual's run). With ``compact`` it is the lifetime's change
 of C in factored form (``lowrank-f32``: ``C = scale * C_start + V^T diag(w) V``, relative to the
 individual's own start) when the engine handed that over, when the rebuilt C is within
 :func:`~lamarckctl.store.codecs.update_tolerance` of the lifetime's C, and when it is smaller than
@@ -35,6 +36,7 @@ from lamarckctl.learn.state import CmaState, CovUpdate
 from lamarckctl.store.base import StoreBase
 from lamarckctl.store.codecs import (
     COMPACT,
+    COV_CODECS,
     IDENTITY_CODEC,
     INHERITED_CODEC,
     LOWRANK_CODEC,
@@ -48,7 +50,7 @@ from lamarckctl.store.codecs import (
     update_tolerance,
 )
 from lamarckctl.store.models import CmaStateRow, Experiment, Individual, ParentLink, Run
-from lamarckctl.store.records import NewIndividual, Phase
+from lamarckctl.store.records import MAX_INTEGER, NewIndividual, Phase
 
 __all__ = ["CovariancesMixin", "MAX_CHAIN_DEPTH", "MAX_CHAIN_ROWS_PER_DIM"]
 
@@ -138,21 +140,54 @@ class CovariancesMixin(StoreBase):
 
     # -- context --------------------------------------------------------------------------------
     @staticmethod
-    def _learning_context(s: Session, run_id: int) -> tuple[bool, float]:
-        """The experiment's (joint_velocity_inputs, sigma0): what SPEC §6's map depends on."""
-        from lamarckctl.config import EpisodeConfig, LearningSettings
-
+    def _experiment_config(s: Session, run_id: int) -> dict[str, Any]:
+        """The stored config of the run's experiment ({} for an unknown run)."""
         config = s.scalar(
             select(Experiment.config)
             .join(Run, Run.experiment_id == Experiment.id)
             .where(Run.id == run_id)
         )
-        config = config or {}
+        return config if isinstance(config, dict) else {}
+
+    @classmethod
+    def _learning_context(cls, s: Session, run_id: int) -> tuple[bool, float]:
+        """The experiment's (joint_velocity_inputs, sigma0): what SPEC §6's map depends on."""
+        from lamarckctl.config import EpisodeSettings, LearningSettings
+
+        config = cls._experiment_config(s, run_id)
         jv = config.get("episode", {}).get(
-            "joint_velocity_inputs", EpisodeConfig().joint_velocity_inputs
+            "joint_velocity_inputs", EpisodeSettings().joint_velocity_inputs
         )
         sigma0 = config.get("learning", {}).get("sigma0", LearningSettings().sigma0)
         return bool(jv), float(sigma0)
+
+    def _codec_of(self, run_id: int) -> str:
+        """How the run's covariances are written: its experiment's ``store.codec``.
+
+        A stored config without the key takes the config's default, as the driver reads it.
+
+        Raises:
+            StoreError: the stored codec is not one the store can write.
+        """
+        codec = self._codecs.get(run_id)
+        if codec is None:
+            from lamarckctl.config import StoreSettings
+
+            with self._read() as s:
+                known = 0 <= run_id <= MAX_INTEGER and s.get(Run, run_id) is not None
+                config = self._experiment_config(s, run_id) if known else {}
+            section = config.get("store")
+            default = StoreSettings().codec
+            stored = section.get("codec", default) if isinstance(section, dict) else default
+            if stored not in COV_CODECS:
+                raise StoreError(
+                    f"run {run_id}: its experiment's store.codec is {stored!r}, not one of "
+                    f"{', '.join(COV_CODECS)}"
+                )
+            codec = str(stored)
+            if known:  # an unknown run is refused where the individual is written, as before
+                self._codecs[run_id] = codec
+        return codec
 
     # -- rebuilding -----------------------------------------------------------------------------
     def _cov_of(self, s: Session, row: CmaStateRow) -> np.ndarray:
@@ -274,15 +309,18 @@ class CovariancesMixin(StoreBase):
                 not in the store.
         """
         rows: list[dict[str, Any]] = []
+        if ind.start_state is None and ind.final_state is None:
+            return rows
+        codec = self._codec_of(ind.run_id)
         start: _Encoded | None = None
         if ind.start_state is not None:
-            start = self._encode_start(ind, ind.start_state)
+            start = self._encode_start(ind, ind.start_state, codec)
             rows.append(start.row)
         if ind.final_state is not None:
-            rows.append(self._encode_final(ind.final_state, start))
+            rows.append(self._encode_final(ind.final_state, start, codec))
         return rows
 
-    def _encode_start(self, ind: NewIndividual, state: CmaState) -> _Encoded:
+    def _encode_start(self, ind: NewIndividual, state: CmaState, codec: str) -> _Encoded:
         n = state.dim
         if np.array_equal(state.cov, np.eye(n)):
             identity = _row(state, Phase.START, IDENTITY_CODEC, None, 0.0)
@@ -292,10 +330,10 @@ class CovariancesMixin(StoreBase):
             rebuilt = self._rebuild_inherited(ind, donor, state)
             if rebuilt is not None:
                 return _Encoded(_row(state, Phase.START, INHERITED_CODEC, None, 0.0), rebuilt)
-        codec = self._dense_codec()
-        data, err = encode_cov_measured(state.cov, codec)
-        back = decode_cov(data, n, codec)
-        return _Encoded(_row(state, Phase.START, codec, data, err), _Factored.whole(back))
+        dense = _dense_codec(codec)
+        data, err = encode_cov_measured(state.cov, dense)
+        back = decode_cov(data, n, dense)
+        return _Encoded(_row(state, Phase.START, dense, data, err), _Factored.whole(back))
 
     def _rebuild_inherited(
         self, ind: NewIndividual, donor: int, state: CmaState
@@ -329,17 +367,14 @@ class CovariancesMixin(StoreBase):
             idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv)
             return factored.mapped(idx_c, idx_d, state.dim)
 
-    def _dense_codec(self) -> str:
-        return "triu-q10-zlib" if self._cov_codec == COMPACT else self._cov_codec
-
-    def _encode_final(self, state: CmaState, start: _Encoded | None) -> dict[str, Any]:
-        codec = self._dense_codec()
-        if self._cov_codec == COMPACT and state.cov_update is not None and start is not None:
+    def _encode_final(self, state: CmaState, start: _Encoded | None, codec: str) -> dict[str, Any]:
+        if codec == COMPACT and state.cov_update is not None and start is not None:
             factored = self._try_factored(state, start)
             if factored is not None:
                 return factored
-        data, err = encode_cov_measured(state.cov, codec)
-        return _row(state, Phase.FINAL, codec, data, err)
+        dense = _dense_codec(codec)
+        data, err = encode_cov_measured(state.cov, dense)
+        return _row(state, Phase.FINAL, dense, data, err)
 
     def _try_factored(self, state: CmaState, start: _Encoded) -> dict[str, Any] | None:
         """The ``lowrank-f32`` row of a final state, or None when the dense one is better."""
@@ -363,6 +398,11 @@ class CovariancesMixin(StoreBase):
             if len(dense) <= len(data):
                 return None
         return _row(state, Phase.FINAL, LOWRANK_CODEC, data, err)
+
+
+def _dense_codec(codec: str) -> str:
+    """The whole-matrix encoding ``codec`` writes (``compact``'s is ``triu-q10-zlib``)."""
+    return "triu-q10-zlib" if codec == COMPACT else codec
 
 
 def _max_abs_difference(mine: np.ndarray, other: np.ndarray) -> float:

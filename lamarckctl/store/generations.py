@@ -24,6 +24,7 @@ from lamarckctl.store.records import (
     CovariancePolicy,
     GenerationStats,
     LineageEntry,
+    Membership,
     Phase,
     PopulationEntry,
     QueryResult,
@@ -182,6 +183,19 @@ class GenerationsMixin(StoreBase):
             )
             return [
                 PopulationEntry(r.individual_id, r.rank, r.novelty, r.combined_fitness)
+                for r in s.scalars(stmt)
+            ]
+
+    def memberships(self, individual_id: int) -> list[Membership]:
+        """Every generation whose P_g held the individual, oldest first (none: never selected)."""
+        stmt = (
+            select(Population)
+            .where(Population.individual_id == individual_id)
+            .order_by(Population.generation)
+        )
+        with self._read() as s:
+            return [
+                Membership(r.generation, r.rank, r.novelty, r.combined_fitness)
                 for r in s.scalars(stmt)
             ]
 

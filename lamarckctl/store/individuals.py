@@ -33,14 +33,15 @@ from lamarckctl.store.models import (
 from lamarckctl.store.records import (
     DESCRIPTOR_COLUMNS,
     MAX_INTEGER,
+    CmaStorage,
     IndividualRecord,
     IndividualStatus,
     LearningCurve,
     NewIndividual,
     Origin,
     ParentLinkRecord,
-    ParentRole,
     Phase,
+    Role,
 )
 
 __all__ = ["IndividualsMixin"]
@@ -48,8 +49,8 @@ __all__ = ["IndividualsMixin"]
 # The parent roles each origin must come with (SPEC §1.5).
 _ROLES = {
     Origin.INIT: (),
-    Origin.MUTATION: (ParentRole.MUTATION,),
-    Origin.CROSSOVER: (ParentRole.CROSSOVER_A, ParentRole.CROSSOVER_B),
+    Origin.MUTATION: (Role.MUTATION,),
+    Origin.CROSSOVER: (Role.CROSSOVER_A, Role.CROSSOVER_B),
 }
 
 
@@ -134,7 +135,7 @@ class IndividualsMixin(CovariancesMixin):
                     ParentLink(
                         child_id=row.id,
                         parent_id=link.parent_id,
-                        role=ParentRole(link.role).value,
+                        role=Role(link.role).value,
                         donor=bool(link.donor),
                         tree_edit_distance=link.tree_edit_distance,
                         descriptor_distance=_opt_float(link.descriptor_distance),
@@ -175,7 +176,7 @@ class IndividualsMixin(CovariancesMixin):
             st = getattr(ind, name)
             if st is not None and st.dim != ind.n_params:
                 raise StoreError(f"{where}: {name} has dimension {st.dim}, not {ind.n_params}")
-        roles = sorted(ParentRole(p.role).value for p in ind.parents)
+        roles = sorted(Role(p.role).value for p in ind.parents)
         expected = sorted(r.value for r in _ROLES[Origin(ind.origin)])
         if roles != expected:
             raise StoreError(
@@ -257,6 +258,42 @@ class IndividualsMixin(CovariancesMixin):
                 return None
             return self._state(row, self._cov_of(s, row))
 
+    def cma_storage(self, individual_id: int) -> list[CmaStorage]:
+        """How the store keeps the individual's CMA states: start first, then final."""
+        stmt = (
+            select(
+                CmaStateRow.phase,
+                CmaStateRow.sigma,
+                CmaStateRow.generation,
+                CmaStateRow.cov_codec,
+                CmaStateRow.cov.is_not(None),
+                CmaStateRow.cov_bytes,
+                CmaStateRow.cov_error,
+            )
+            .where(CmaStateRow.individual_id == individual_id)
+            .order_by(CmaStateRow.phase == Phase.FINAL.value)
+        )
+        with self._read() as s:
+            return [
+                CmaStorage(Phase(phase), sigma, gen, codec, bool(stored), size, error)
+                for phase, sigma, gen, codec, stored, size, error in s.execute(stmt)
+            ]
+
+    def best_individual(self, run_id: int) -> IndividualRecord | None:
+        """The run's individual of highest locomotion fitness (the lowest id of a tie).
+
+        None when no individual of the run has a fitness yet.
+        """
+        stmt = (
+            select(Individual)
+            .where(Individual.run_id == run_id, Individual.fitness.is_not(None))
+            .order_by(Individual.fitness.desc(), Individual.id)
+            .limit(1)
+        )
+        with self._read() as s:
+            row = s.scalar(stmt)
+            return None if row is None else _individual(row)
+
     def best_params(self, individual_id: int) -> np.ndarray | None:
         """The best controller parameters (n_params,) float64, exact; None if it never learned."""
         with self._read() as s:
@@ -302,7 +339,7 @@ def _link(r: ParentLink) -> ParentLinkRecord:
     return ParentLinkRecord(
         child_id=r.child_id,
         parent_id=r.parent_id,
-        role=ParentRole(r.role),
+        role=Role(r.role),
         donor=bool(r.donor),
         tree_edit_distance=r.tree_edit_distance,
         descriptor_distance=r.descriptor_distance,

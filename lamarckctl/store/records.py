@@ -20,6 +20,7 @@ from lamarckctl.bounds import MAX_INTEGER
 from lamarckctl.conditions import Condition
 from lamarckctl.learn.state import CmaState
 from lamarckctl.origins import Origin, Role
+from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
@@ -32,7 +33,7 @@ __all__ = [
     "Inheritance",
     "RunStatus",
     "Origin",
-    "ParentRole",
+    "Role",
     "IndividualStatus",
     "Phase",
     "CovariancePolicy",
@@ -44,6 +45,8 @@ __all__ = [
     "NewIndividual",
     "IndividualRecord",
     "PopulationEntry",
+    "Membership",
+    "CmaStorage",
     "ArchiveEntry",
     "GenerationStats",
     "LineageEntry",
@@ -83,10 +86,6 @@ class RunStatus(StrEnum):
     INTERRUPTED = "interrupted"
     DONE = "done"
     FAILED = "failed"
-
-
-#: The part a parent played in making a child: the store's name for evolution's :class:`Role`.
-ParentRole = Role
 
 
 class IndividualStatus(StrEnum):
@@ -208,13 +207,13 @@ class NewParentLink:
     """
 
     parent_id: int
-    role: ParentRole | str
+    role: Role | str
     donor: bool
     tree_edit_distance: int | None = None
     descriptor_distance: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "role", ParentRole(self.role))
+        object.__setattr__(self, "role", Role(self.role))
 
 
 @dataclass(frozen=True)
@@ -223,7 +222,7 @@ class ParentLinkRecord:
 
     child_id: int
     parent_id: int
-    role: ParentRole
+    role: Role
     donor: bool
     tree_edit_distance: int | None
     descriptor_distance: float | None
@@ -365,6 +364,52 @@ class PopulationEntry:
     rank: int
     novelty: float | None = None
     combined_fitness: float | None = None
+
+
+@dataclass(frozen=True)
+class Membership:
+    """One generation whose population P_g held an individual, with its scores there.
+
+    Attributes:
+        generation: the generation g.
+        rank: 0 = best by selection fitness.
+        novelty: novelty at this generation (None without novelty).
+        combined_fitness: locomotion × novelty at this generation (None without novelty).
+    """
+
+    generation: int
+    rank: int
+    novelty: float | None
+    combined_fitness: float | None
+
+
+@dataclass(frozen=True)
+class CmaStorage:
+    """How the store keeps one CMA state of an individual (nothing is decoded to say so).
+
+    Attributes:
+        phase: where learning started or ended.
+        sigma: the step size σ.
+        generation: CMA-ES generations run before this state.
+        codec: ``cma_state.cov_codec``: ``identity`` or ``inherited`` (C rebuilt, nothing
+            stored), ``lowrank-f32`` or a dense codec (docs/store.md).
+        stored: whether C's bytes are in the store (False for a rebuilt or a pruned C).
+        stored_bytes: the bytes of the stored C (0 when none are).
+        error: max |C read back - C| as measured when written (None: not measured).
+    """
+
+    phase: Phase
+    sigma: float
+    generation: int
+    codec: str
+    stored: bool
+    stored_bytes: int
+    error: float | None
+
+    @property
+    def rebuilt(self) -> bool:
+        """C is rebuilt exactly when read (the identity, or the donor's final C mapped)."""
+        return self.codec in (IDENTITY_CODEC, INHERITED_CODEC)
 
 
 @dataclass(frozen=True)

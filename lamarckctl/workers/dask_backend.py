@@ -166,11 +166,6 @@ def _run_task(task: LifetimeTask, topic: str | None, driver_version: str) -> Lif
         return run_lifetime(task, on_progress=report)
 
 
-def _noop(x: int) -> int:
-    """A trivial task, for measuring Dask's round-trip overhead."""
-    return x
-
-
 class DaskWorkers(Workers):
     """Lifetimes as Dask futures on a local or remote cluster.
 

@@ -24,10 +24,9 @@ from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask, ProgressEvent
 
 if TYPE_CHECKING:
     from lamarckctl.body.tree import Body
-    from lamarckctl.config import LearningSettings
+    from lamarckctl.config import EpisodeSettings, LearningSettings
     from lamarckctl.learn.loop import LearningResult
     from lamarckctl.sim.episode import EpisodeRunner
-    from lamarckctl.sim.settings import EpisodeSettings
 
 __all__ = ["run_lifetime", "default_start", "learn_body", "Learned", "StartStateError"]
 

@@ -14,10 +14,9 @@ from typing import Literal
 
 import numpy as np
 
-from lamarckctl.config import LearningSettings
+from lamarckctl.config import EpisodeSettings, LearningSettings
 from lamarckctl.evolve.selection import Key
 from lamarckctl.learn.state import CmaState
-from lamarckctl.sim.settings import EpisodeSettings
 
 __all__ = ["LifetimeTask", "LifetimeResult", "ProgressEvent", "TaskId"]
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lamarckctl.analysis.conditions import CONDITIONS
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
+from lamarckctl.conditions import CONDITIONS
 
 # Lamarckian pure runs are fitter and their offspring closer to their donors, as in the paper.
 _FITNESS_BOOST = {"darwin,no-novelty": 0.2, "darwin,novelty": 0.1, "lamarck,no-novelty": 0.5,

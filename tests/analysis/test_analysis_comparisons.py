@@ -22,7 +22,6 @@ from lamarckctl.analysis.comparisons import (
     similarity_median,
     welch_test,
 )
-from lamarckctl.analysis.conditions import CONDITIONS, Condition, parse_condition
 from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness_bands
 from lamarckctl.analysis.effects import hedges_g, mean_difference
 from lamarckctl.analysis.summary import (
@@ -36,6 +35,7 @@ from lamarckctl.analysis.summary import (
     summarize,
 )
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
+from lamarckctl.conditions import CONDITIONS, Condition, parse_condition
 from lamarckctl.errors import ConfigError
 
 L, LN = Condition("lamarck", False), Condition("lamarck", True)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lamarckctl.analysis.conditions import CONDITIONS, Condition
 from lamarckctl.analysis.data import load, load_path
+from lamarckctl.conditions import CONDITIONS, Condition
 from lamarckctl.errors import StoreError
 from lamarckctl.store.api import Store
 

@@ -12,7 +12,6 @@ import pytest
 from matplotlib.collections import PolyCollection
 
 from lamarckctl.analysis.comparisons import Group, capped_values, initial_fitness
-from lamarckctl.analysis.conditions import CONDITIONS, Condition
 from lamarckctl.analysis.plots import (
     COLORS,
     FIGURES,
@@ -23,6 +22,7 @@ from lamarckctl.analysis.plots import (
     plot_similarity,
 )
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries
+from lamarckctl.conditions import CONDITIONS, Condition
 
 
 @pytest.fixture

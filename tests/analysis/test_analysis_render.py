@@ -19,10 +19,10 @@ from typer.testing import CliRunner
 from lamarckctl.body import example
 from lamarckctl.brain.layout import n_params
 from lamarckctl.cli.main import app
+from lamarckctl.config import EpisodeSettings
 from lamarckctl.sim.model import build_model
 from lamarckctl.sim.playback import frame_every, play
 from lamarckctl.sim.reference import reference_episode
-from lamarckctl.sim.settings import EpisodeSettings
 
 runner = CliRunner()
 SHORT = EpisodeSettings(settle_steps=60, active_steps=250, control_every=50)

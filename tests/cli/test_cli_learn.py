@@ -93,10 +93,10 @@ def test_bad_arguments_are_one_line_errors(args, fragment) -> None:
 
 def test_a_tiny_budget_improves_on_the_initial_fitness_of_the_gecko() -> None:
     # Short episodes: the start mean 0 holds still (fitness ~ 0); learning finds motion.
+    from lamarckctl.config import EpisodeSettings
     from lamarckctl.learn import default_state, learn
     from lamarckctl.seeding import Purpose, rng_for
     from lamarckctl.sim.episode import EpisodeRunner
-    from lamarckctl.sim.settings import EpisodeSettings
 
     ep = EpisodeRunner(example("gecko"), EpisodeSettings(settle_steps=200, active_steps=1000))
     res = learn(ep, default_state(ep.n_params), rng=rng_for(0, 0, 0, Purpose.LEARNING),

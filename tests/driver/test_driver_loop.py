@@ -12,7 +12,7 @@ from drivertools import TINY, drive, make_store, snapshot
 from faults import INJECTED, fail_lifetimes
 
 from lamarckctl.body import Body
-from lamarckctl.config import config_from_json
+from lamarckctl.config import config_from_json, config_from_mapping
 from lamarckctl.driver import Driver, NullProgress
 from lamarckctl.errors import RunStateError
 from lamarckctl.evolve import inherit
@@ -173,16 +173,25 @@ def test_pruning_covariances_changes_nothing_a_run_computes(tmp_path, reference,
     assert got == ref  # ... and inheritance still read every donor's state
 
 
-def test_a_store_opened_with_another_codec_than_the_experiments_is_refused(tmp_path):
+def test_one_open_store_writes_each_experiments_covariances_with_its_codec(tmp_path):
     path = tmp_path / "codec.db"
-    (run_id,) = make_store(
-        path, conditions=(("darwin", False, 1),), overrides={"store": {"codec": "dense-f64"}}
-    )
-    (outcome,) = drive(path)
-    assert outcome.status == "failed" and "dense-f64" in outcome.message
-    with Store.open(path, cov_codec="dense-f64") as st, InlineWorkers() as pool:
-        (again,) = Driver(st, pool).run([run_id])
-    assert again.status == "done"
+    (compact,) = make_store(path, conditions=(("lamarck", False, 1),))
+    dense = config_from_mapping({**TINY, "store": {"codec": "dense-f64"}}, "test")
+    with Store.open(path) as st:
+        exp = st.create_experiment("dense", dense.to_dict())
+        other = st.create_run(exp.id, "lamarck", False, 1).id
+    outcomes = drive(path)
+    assert {o.status for o in outcomes} == {"done"}
+    with Store.open(path, readonly=True) as st:
+        rows = st.query(
+            "SELECT i.run_id, c.phase, c.cov_codec FROM cma_state c "
+            "JOIN individual i ON i.id = c.individual_id"
+        ).rows
+    finals = {run: {c for r, p, c in rows if r == run and p == "final"} for run in (compact, other)}
+    assert finals[other] == {"dense-f64"}
+    assert finals[compact] and finals[compact] <= {"lowrank-f32", "triu-q10-zlib"}
+    starts = {c for r, p, c in rows if r == other and p == "start"}
+    assert starts <= {"identity", "inherited", "dense-f64"}
 
 
 def test_lamarckian_offspring_start_from_their_donors_stored_final_state(reference_store):

@@ -9,8 +9,9 @@ import pytest
 from lamarckctl.body.examples import example
 from lamarckctl.body.modules import Face, ModuleType
 from lamarckctl.body.tree import Body, Node
+from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import ConfigError
-from lamarckctl.sim import EpisodeRunner, EpisodeSettings, fitness, height_penalty
+from lamarckctl.sim import EpisodeRunner, fitness, height_penalty
 from lamarckctl.sim.episode import STATE_SPEC, count_onsets
 from lamarckctl.sim.reference import reference_episode
 

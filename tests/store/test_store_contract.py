@@ -11,6 +11,7 @@ from store_family import N_PARAMS, POPULATIONS, TREE, build_family, state
 from lamarckctl.errors import ConfigError, RunStateError, StoreError
 from lamarckctl.learn.state import default_state
 from lamarckctl.store import (
+    DEFAULT_COV_CODEC,
     DESCRIPTOR_COLUMNS,
     IndividualStatus,
     Inheritance,
@@ -18,8 +19,8 @@ from lamarckctl.store import (
     NewIndividual,
     NewParentLink,
     Origin,
-    ParentRole,
     PopulationEntry,
+    Role,
     RunStatus,
     Store,
     cov_tolerance,
@@ -181,7 +182,7 @@ def test_individual_round_trip_with_arrays(store: Store, run_id: int, clock) -> 
     assert np.array_equal(back.mean, final.mean) and back.sigma == final.sigma
     assert np.array_equal(back.p_sigma, final.p_sigma) and np.array_equal(back.p_c, final.p_c)
     assert back.generation == 50 and back.rng_state == final.rng_state
-    assert np.abs(back.cov - final.cov).max() <= cov_tolerance(final.cov, store.cov_codec)
+    assert np.abs(back.cov - final.cov).max() <= cov_tolerance(final.cov, DEFAULT_COV_CODEC)
     assert np.array_equal(back.cov, back.cov.T)
     assert store.get_cma_state(iid, "start").equals(start)  # identity survives exactly
     assert np.array_equal(store.best_params(iid), params)
@@ -278,8 +279,8 @@ def test_family_populations_archive_and_parents(store: Store) -> None:
     assert [(i.slot, i.id) for i in born1] == [(0, ids["E"]), (1, ids["F"]), (2, ids["G"])]
     links = store.parents(ids["J"])
     assert [(link.parent_id, link.role, link.donor) for link in links] == [
-        (ids["F"], ParentRole.CROSSOVER_A, True),
-        (ids["F"], ParentRole.CROSSOVER_B, False),
+        (ids["F"], Role.CROSSOVER_A, True),
+        (ids["F"], Role.CROSSOVER_B, False),
     ]
     assert store.donor(ids["H"]) == ids["F"]
     assert {c.child_id for c in store.children(ids["A"])} == {ids["F"], ids["G"]}

@@ -43,9 +43,12 @@ def _body_fields(body: Body) -> dict:
 class _Family:
     """A Lamarckian lineage A > B > C (one per generation), each learned for a short lifetime."""
 
-    def __init__(self, store: Store, policy: str | None = None) -> None:
+    def __init__(self, store: Store, policy: str | None = None, codec: str | None = None) -> None:
         self.store = store
-        exp = store.create_experiment("fam", ExperimentConfig().to_dict())
+        config = ExperimentConfig().to_dict()
+        if codec is not None:
+            config["store"]["codec"] = codec
+        exp = store.create_experiment("fam", config)
         self.run = store.create_run(exp.id, "lamarck", False, seed=1).id
         rng = np.random.default_rng(7)
         self.bodies = [example("gecko")]
@@ -167,8 +170,8 @@ def test_pruning_keeps_the_donors_a_kept_factored_final_is_rebuilt_from():
 
 
 def test_without_a_factored_chain_donors_are_pruned_and_starts_say_why():
-    with Store.open(":memory:", cov_codec="triu-delta-f32-zlib") as store:
-        fam = _Family(store, policy="none")
+    with Store.open(":memory:") as store:
+        fam = _Family(store, policy="none", codec="triu-delta-f32-zlib")
         a, b, c = fam.ids
         assert [fam.row(i, "final")[0] for i in fam.ids] == ["triu-delta-f32-zlib"] * 3
         assert [fam.row(i, "start")[0] for i in fam.ids] == ["identity", "inherited", "inherited"]

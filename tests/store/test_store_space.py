@@ -33,8 +33,8 @@ def _state(seed: int) -> CmaState:
 
 
 def _fill(path: Path, individuals: int = 12) -> tuple[Store, int, list[int]]:
-    store = Store.open(path, create=True, cov_codec="dense-f64")
-    exp = store.create_experiment("big", {})
+    store = Store.open(path, create=True)
+    exp = store.create_experiment("big", {"store": {"codec": "dense-f64"}})
     run = store.create_run(exp.id, "darwin", False, seed=1).id
     ids = [
         store.add_individual(

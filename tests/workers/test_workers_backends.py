@@ -11,7 +11,6 @@ from faults import INJECTED, fail_lifetimes
 from lamarckctl.config import config_from_mapping
 from lamarckctl.evolve import Key, initial_plans
 from lamarckctl.learn.state import default_state
-from lamarckctl.sim.settings import EpisodeSettings
 from lamarckctl.workers import (
     InlineWorkers,
     LifetimeResult,
@@ -25,7 +24,7 @@ CFG = config_from_mapping(
     {"learning": {"budget": 8, "popsize": 4}, "episode": {"settle_steps": 20, "active_steps": 100}},
     "test",
 )
-EPISODE = EpisodeSettings(**CFG.episode.model_dump())
+EPISODE = CFG.episode
 
 
 @pytest.fixture(scope="module")

@@ -18,10 +18,12 @@ from faults import worker_pids
 pytest.importorskip("distributed")
 
 from lamarckctl.body.examples import example  # noqa: E402
-from lamarckctl.config import LearningSettings  # noqa: E402
+from lamarckctl.config import (
+    EpisodeSettings,  # noqa: E402
+    LearningSettings,  # noqa: E402
+)
 from lamarckctl.errors import ConfigError, WorkersError  # noqa: E402
 from lamarckctl.evolve.selection import Key  # noqa: E402
-from lamarckctl.sim.settings import EpisodeSettings  # noqa: E402
 from lamarckctl.workers import InlineWorkers, LifetimeResult, LifetimeTask  # noqa: E402
 from lamarckctl.workers.dask_backend import (  # noqa: E402
     ClusterSpec,

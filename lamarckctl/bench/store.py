@@ -1,4 +1,4 @@
-"""``lamarckctl bench store``: bytes and seconds per stored covariance; reclaiming free pages.
+"""The store benchmark: bytes and seconds per stored covariance; reclaiming free pages.
 
 For each case (controller size P, learning budget and CMA-ES population) it learns a lineage of
 ``--chain`` lifetimes with the ``fast`` engine on a synthetic fitness (a noisy sphere: no
@@ -21,19 +21,18 @@ corresponding: the most a Lamarckian child inherits). Each final C is encoded as
 Then (unless ``--quick``) what it costs to give pruned space back to the file system, in a store
 that 6 ``covariance = none`` runs (12 + 12, 6 generations) fill one after another with finals
 the size of the paper's (2.9 MB): incremental auto-vacuum after every generation, against a
-``VACUUM`` whenever a run finishes.
+``VACUUM`` whenever a run finishes. ``lamarckctl bench store`` prints the numbers.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
-import typer
 
-__all__ = ["store_bench", "CovBench", "ReclaimBench", "bench_cov", "bench_lineage", "bench_reclaim"]
+__all__ = ["CASES", "CovBench", "ReclaimBench", "bench_cov", "bench_lineage", "bench_reclaim"]
 
 #: (P, budget, popsize): the test preset, the demo, the replication study and the paper, at 4
 #: and 12 hinges.
@@ -261,10 +260,10 @@ def _reclaim_run(path, strategy, n, mu, generations, seed, rng):  # type: ignore
 
     eye = np.eye(n)
     spent, peak = 0.0, 0
-    with Store.open(path, cov_codec="dense-f64") as st:
+    with Store.open(path) as st:
         exp = st.list_experiments()[0].id if st.list_experiments() else None
         if exp is None:
-            exp = st.create_experiment("reclaim", {}).id
+            exp = st.create_experiment("reclaim", {"store": {"codec": "dense-f64"}}).id
         run = st.create_run(exp, "darwin", False, seed=seed).id
         members: list[tuple[float, int]] = []
         for g in range(generations + 1):
@@ -314,88 +313,3 @@ def _reclaim_run(path, strategy, n, mu, generations, seed, rng):  # type: ignore
         spent += time.perf_counter() - t0
         con.close()
     return spent, peak
-
-
-def store_bench(
-    json_out: bool = typer.Option(False, "--json", help="Print the results as JSON."),
-    quick: bool = typer.Option(
-        False,
-        "--quick",
-        help="Only the short budgets (the test preset's and the demo's), no reclaim runs.",
-    ),
-    chain: int = typer.Option(
-        3, "--chain", min=1, help="Lifetimes per lineage (each inherits the previous final)."
-    ),
-) -> None:
-    """Measure bytes, errors and encode/decode seconds of learned covariances, per codec."""
-    from threadpoolctl import threadpool_limits
-
-    from lamarckctl.cli.console import err, out, print_json
-
-    cases = [c for c in CASES if not quick or c[1] < 400]
-    results: list[CovBench] = []
-    with threadpool_limits(limits=1):
-        for n, budget, popsize in cases:
-            err.print(f"learning {chain} Cs at P = {n}, budget {budget}, popsize {popsize} ...")
-            results.extend(bench_lineage(n, budget, popsize, chain))
-    reclaims = [] if quick else [bench_reclaim(s) for s in ("incremental", "vacuum")]
-    if json_out:
-        print_json(
-            {"cases": [asdict(r) for r in results], "reclaim": [asdict(r) for r in reclaims]}
-        )
-        return
-    from rich.table import Table
-
-    table = Table(title="bench store (1 BLAS thread; seconds are the best of 3)")
-    cols = [
-        ("P", "n", "{}"),
-        ("budget", "budget", "{}"),
-        ("pop", "popsize", "{}"),
-        ("life", "lifetime", "{}"),
-        ("depth", "depth", "{}"),
-        ("rows", "rows", "{}"),
-        ("max|C-I|", "max_delta", "{:.2e}"),
-        ("lowrank MB", "lowrank_bytes", "{:.3f}"),
-        ("err", "lowrank_error", "{:.1e}"),
-        ("enc+dec s", "lowrank_s", "{:.3f}"),
-        ("q10 MB", "q10_bytes", "{:.3f}"),
-        ("err", "q10_error", "{:.1e}"),
-        ("enc+dec s", "q10_s", "{:.3f}"),
-        ("f32-zlib MB", "f32_zlib_bytes", "{:.3f}"),
-        ("enc+dec s", "f32_zlib_s", "{:.3f}"),
-        ("compact", "compact", "{}"),
-    ]
-    for title, _, _ in cols:
-        table.add_column(title, justify="right")
-    for r in results:
-        row = asdict(r)
-        for key in ("lowrank_bytes", "q10_bytes", "f32_zlib_bytes"):
-            row[key] = None if row[key] is None else row[key] / 1e6
-        for key in ("lowrank", "q10", "f32_zlib"):
-            enc, dec = row[f"{key}_encode_s"], row[f"{key}_decode_s"]
-            row[f"{key}_s"] = None if enc is None else enc + dec
-        table.add_row(*["-" if row[k] is None else fmt.format(row[k]) for _, k, fmt in cols])
-    out.print(table)
-    if reclaims:
-        rt = Table(title="reclaiming pruned space (6 runs, covariance = none, 12 + 12, 6 gens)")
-        for title in (
-            "strategy",
-            "blob MB",
-            "written MB",
-            "seconds",
-            "peak MB",
-            "file MB",
-            "live MB",
-        ):
-            rt.add_column(title, justify="right")
-        for rb in reclaims:
-            rt.add_row(
-                rb.strategy,
-                f"{rb.blob_bytes / 1e6:.2f}",
-                f"{rb.written_bytes / 1e6:.0f}",
-                f"{rb.seconds:.2f}",
-                f"{rb.peak_file_bytes / 1e6:.0f}",
-                f"{rb.file_bytes / 1e6:.0f}",
-                f"{rb.live_bytes / 1e6:.0f}",
-            )
-        out.print(rt)
