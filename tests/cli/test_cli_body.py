@@ -182,3 +182,28 @@ def test_mjcf_writes_a_model_that_mujoco_loads(gecko_file, tmp_path):
 
 def test_mjcf_rejects_a_malformed_body_before_building():
     assert_one_line_error(run("mjcf", "-", "-o", "x.xml", stdin="{"), "not valid JSON")
+
+
+def test_body_mjcf_exports_an_individual_of_the_store(store_truth, tmp_path):
+    import mujoco
+
+    from lamarckctl.sim.model import build_model
+    from lamarckctl.store.api import Store
+
+    out = tmp_path / "robot.xml"
+    res = runner.invoke(
+        app,
+        ["--db", str(store_truth.path), "body", "mjcf", "--individual",
+         str(store_truth.viable_id), "-o", str(out)],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    with Store.open(store_truth.path, readonly=True) as store:
+        body = Body.from_json(store.get_individual(store_truth.viable_id).genotype)
+    loaded = mujoco.MjModel.from_xml_path(str(out))
+    assert loaded.nbody == build_model(body).model.nbody
+    assert loaded.nu == body.n_hinges
+
+
+def test_body_mjcf_needs_a_file_or_an_individual(store_truth):
+    res = runner.invoke(app, ["--db", str(store_truth.path), "body", "mjcf"])
+    assert res.exit_code == 2 and "give a body FILE or --individual ID" in res.stderr

@@ -132,3 +132,15 @@ def test_query_input_errors(family_db: Path) -> None:
     assert json.loads(typed.stdout) == [{"a": "007", "b": None}]
     nostore = runner.invoke(app, ["--db", str(family_db.parent / "nope.db"), "query", "SELECT 1"])
     assert nostore.exit_code == 2 and "no store at" in _one_error_line(nostore)
+
+
+def test_db_current_shows_the_size_and_db_vacuum_reclaims(tmp_path: Path) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / "store-0002.db", path)
+    res = runner.invoke(app, ["db", "current", str(path)])
+    assert res.exit_code == 0
+    assert "free pages (auto-vacuum none; `lamarckctl db vacuum` gives them back)" in res.output
+    res = runner.invoke(app, ["db", "vacuum", str(path)])
+    assert res.exit_code == 0 and "(auto-vacuum incremental)" in res.output
+    res = runner.invoke(app, ["db", "vacuum", str(tmp_path / "none.db")])
+    assert res.exit_code == 1 and "no store at" in res.output

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import hashlib
+import socket
 
 import pytest
 
-from lamarckctl.cli import run as run_cli
 from lamarckctl.cli.main import app
 from lamarckctl.config import load_config
 from lamarckctl.store.api import Store
@@ -16,11 +16,31 @@ def _digest(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+class _NoWorkers:
+    """Stands in for the worker pool: the driver below submits nothing to it."""
+
+    def close(self, cancel: bool = False) -> None:
+        pass
+
+
 @pytest.fixture
 def no_driving(monkeypatch):
-    """Replace the driving itself: the tests check what run decides, not evolution."""
-    calls = []
-    monkeypatch.setattr(run_cli, "_drive", lambda store, runs, *a, **k: calls.append(runs))
+    """A driver that drives nothing: the tests check what run decides, not evolution.
+
+    Returns the run ids each command handed to the driver, in order.
+    """
+    calls: list[list[int]] = []
+
+    class _Driver:
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            pass
+
+        def run(self, run_ids: list[int]) -> list[object]:
+            calls.append(list(run_ids))
+            return []
+
+    monkeypatch.setattr("lamarckctl.driver.Driver", _Driver)
+    monkeypatch.setattr("lamarckctl.workers.make_workers", lambda *a, **k: _NoWorkers())
     return calls
 
 
@@ -34,7 +54,7 @@ def test_run_without_a_store_creates_one_with_the_paper_config(runner, tmp_path,
         assert exp.config == load_config().to_dict()
         (run,) = st.list_runs()
     assert (run.inheritance.value, run.novelty, run.seed) == ("lamarck", True, 1)
-    assert [[r.id for r in runs] for runs in no_driving] == [[run.id]]
+    assert no_driving == [[run.id]]
 
 
 def test_without_a_seed_each_condition_gets_its_next_unused_one(runner, tmp_path, no_driving):
@@ -55,8 +75,9 @@ def test_conditions_all_and_seed_ranges_make_every_run(runner, tmp_path, no_driv
     )
     assert res.exit_code == 0, res.output
     (runs,) = no_driving
-    labels = {(r.inheritance.value, r.novelty, r.seed) for r in runs}
-    assert len(labels) == 12 and ("lamarck", True, 5) in labels
+    with Store.open(db, readonly=True) as st:
+        labels = {(r.inheritance.value, r.novelty, r.seed) for r in st.list_runs() if r.id in runs}
+    assert len(runs) == len(labels) == 12 and ("lamarck", True, 5) in labels
 
 
 def test_dry_run_creates_nothing(runner, tmp_path):
@@ -130,7 +151,7 @@ def test_resume_without_arguments_takes_every_interrupted_run(runner, tmp_path, 
         st.set_run_status(b.id, "interrupted", "stopped by Ctrl-C")
     assert runner.invoke(app, ["--db", str(db), "resume"]).exit_code == 0
     assert runner.invoke(app, ["--db", str(db), "resume", "--all"]).exit_code == 0
-    assert [[r.id for r in runs] for runs in no_driving] == [[b.id], [a.id, b.id]]
+    assert no_driving == [[b.id], [a.id, b.id]]
     nothing = runner.invoke(app, ["--db", str(db), "resume", "--run", str(a.id), "--all"])
     assert nothing.exit_code == 2
 
@@ -184,3 +205,33 @@ def test_ctrl_c_exits_130_and_leaves_the_run_interrupted(tmp_path, tiny_toml):
     assert "interrupted" in out  # the summary table
     with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:
         assert con.execute("SELECT status FROM run").fetchone()[0] == "interrupted"
+
+
+def test_run_and_resume_take_a_cluster_and_check_it_before_touching_the_store(runner, tmp_path):
+    dask = pytest.importorskip("dask")
+    pytest.importorskip("distributed")
+    path = tmp_path / "none.db"
+    base = ["--db", str(path), "run", "--inheritance", "darwin", "--preset", "test"]
+    for extra, message in [
+        (["--cluster", "local:0"], "--cluster: local:N needs a worker count"),
+        (["--cluster", "head:8786"], "--cluster: expected local:N"),
+        (["--cluster", "local:2", "--backend", "process"], "either --cluster or --backend"),
+        (["--cluster", "local:2", "--workers", "2"], "--workers: not used with --cluster"),
+        (["--cluster", str(tmp_path / "missing.json")], "missing.json does not exist"),
+    ]:
+        result = runner.invoke(app, [*base, *extra])
+        assert result.exit_code == 2, result.output
+        assert message in result.output
+    assert not path.exists()
+    with socket.socket() as s:  # a port no scheduler listens on
+        s.bind(("127.0.0.1", 0))
+        port = int(s.getsockname()[1])
+    assert runner.invoke(app, ["--db", str(path), "init", "--preset", "test"]).exit_code == 0
+    with Store.open(path) as st:
+        st.create_run(1, "lamarck", True, 3)
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        result = runner.invoke(
+            app, ["--db", str(path), "resume", "--all", "--cluster", f"tcp://127.0.0.1:{port}"]
+        )
+    assert result.exit_code == 1
+    assert f"no Dask scheduler answered at tcp://127.0.0.1:{port}" in result.output

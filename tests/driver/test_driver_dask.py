@@ -17,7 +17,6 @@ from faults import worker_pids
 
 pytest.importorskip("distributed")
 
-import dask  # noqa: E402
 from typer.testing import CliRunner  # noqa: E402
 
 from lamarckctl.cli.main import app  # noqa: E402
@@ -129,28 +128,3 @@ def test_a_lost_scheduler_leaves_the_run_interrupted_and_resumable(
     result = CliRunner().invoke(app, ["--db", str(path), "resume", "--backend", "inline"])
     assert result.exit_code == 0, result.output
     assert snapshot(path) == longer_reference
-
-
-def test_run_and_resume_take_a_cluster_and_check_it_before_touching_the_store(tmp_path) -> None:
-    path = tmp_path / "none.db"
-    runner = CliRunner()
-    base = ["--db", str(path), "run", "--inheritance", "darwin", "--preset", "test"]
-    for extra, message in [
-        (["--cluster", "local:0"], "--cluster: local:N needs a worker count"),
-        (["--cluster", "head:8786"], "--cluster: expected local:N"),
-        (["--cluster", "local:2", "--backend", "process"], "either --cluster or --backend"),
-        (["--cluster", "local:2", "--workers", "2"], "--workers: not used with --cluster"),
-        (["--cluster", str(tmp_path / "missing.json")], "missing.json does not exist"),
-    ]:
-        result = runner.invoke(app, [*base, *extra])
-        assert result.exit_code == 2, result.output
-        assert message in result.output
-    assert not path.exists()
-    port = _free_port()
-    make_store(path, ONE_RUN)
-    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
-        result = runner.invoke(
-            app, ["--db", str(path), "resume", "--all", "--cluster", f"tcp://127.0.0.1:{port}"]
-        )
-    assert result.exit_code == 1
-    assert f"no Dask scheduler answered at tcp://127.0.0.1:{port}" in result.output

@@ -1,4 +1,4 @@
-"""The store file gives pruned space back: incremental auto-vacuum, and ``db vacuum``."""
+"""The store file gives pruned space back: incremental auto-vacuum, and ``vacuum_store``."""
 
 from __future__ import annotations
 
@@ -8,9 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from typer.testing import CliRunner
 
-from lamarckctl.cli.main import app
 from lamarckctl.errors import StoreError
 from lamarckctl.learn.state import CmaState
 from lamarckctl.store import NewIndividual, PopulationEntry, Store
@@ -105,16 +103,3 @@ def test_vacuum_refuses_what_is_not_a_store(tmp_path: Path) -> None:
         vacuum_store(tmp_path / "missing.db")
     with pytest.raises(StoreError, match="only a store file"):
         vacuum_store(":memory:")
-
-
-def test_db_current_shows_the_size_and_db_vacuum_reclaims(tmp_path: Path) -> None:
-    path = tmp_path / "old.db"
-    shutil.copy(FIXTURES / "store-0002.db", path)
-    runner = CliRunner()
-    res = runner.invoke(app, ["db", "current", str(path)])
-    assert res.exit_code == 0
-    assert "free pages (auto-vacuum none; `lamarckctl db vacuum` gives them back)" in res.output
-    res = runner.invoke(app, ["db", "vacuum", str(path)])
-    assert res.exit_code == 0 and "(auto-vacuum incremental)" in res.output
-    res = runner.invoke(app, ["db", "vacuum", str(tmp_path / "none.db")])
-    assert res.exit_code == 1 and "no store at" in res.output

@@ -1,8 +1,8 @@
-"""Replaying episodes (lamarckctl.sim.playback) and ``lamarckctl render``.
+"""``lamarckctl render``: stills and videos of an individual of the store.
 
-Replays are checked against the reference episode without any OpenGL. Rendering runs in a
-subprocess with ``MUJOCO_GL=egl`` (MuJoCo picks its GL back end once per process), and is skipped
-where no EGL context can be made.
+Rendering runs in a subprocess with ``MUJOCO_GL=egl`` (MuJoCo picks its GL back end once per
+process), and is skipped where no EGL context can be made. The replay it draws is tested in
+tests/sim/test_sim_playback.py.
 """
 
 from __future__ import annotations
@@ -16,16 +16,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from lamarckctl.body import example
-from lamarckctl.brain.layout import n_params
 from lamarckctl.cli.main import app
-from lamarckctl.config import EpisodeSettings
-from lamarckctl.sim.model import build_model
-from lamarckctl.sim.playback import frame_every, play
-from lamarckctl.sim.reference import reference_episode
 
 runner = CliRunner()
-SHORT = EpisodeSettings(settle_steps=60, active_steps=250, control_every=50)
 
 _PROBE = (
     "import mujoco; m = mujoco.MjModel.from_xml_string('<mujoco/>'); "
@@ -42,29 +35,6 @@ def egl_env():
     if probe.returncode != 0:
         pytest.skip("no offscreen EGL context on this machine")
     return env
-
-
-def test_replay_ends_where_the_reference_episode_ends():
-    body = example("spider")
-    compiled = build_model(body)
-    params = np.random.default_rng(4).normal(0, 0.5, n_params(body.n_hinges))
-    ref = reference_episode(body, params, SHORT, compiled=compiled)
-    frames = [f for f, _ in play(compiled, params, SHORT, every=100)]
-    assert [f.step for f in frames] == [0, 100, 200, 250]
-    assert frames[-1].displacement_m == ref.displacement[0]  # bit for bit: the same episode
-    assert frames[0].displacement_m == 0.0
-
-
-def test_replay_without_a_controller_holds_still():
-    compiled = build_model(example("gecko"))
-    frames = [f for f, _ in play(compiled, None, SHORT, every=250)]
-    assert abs(frames[-1].displacement_m) < 1e-3
-
-
-def test_frame_spacing():
-    assert frame_every(20) == 25 and frame_every(1000) == 1
-    with pytest.raises(ValueError, match="fps"):
-        frame_every(0)
 
 
 def _render(store_truth, env, *args):
@@ -138,28 +108,3 @@ def test_render_unknown_individual_is_a_store_error(store_truth):
     res = runner.invoke(app, ["--db", str(store_truth.path), "render", "999999"])
     assert res.exit_code == 2 and "no individual with id 999999" in res.stderr
     assert not Path("individual-999999.png").exists()
-
-
-def test_body_mjcf_exports_an_individual_of_the_store(store_truth, tmp_path):
-    import mujoco
-
-    from lamarckctl.body import Body
-    from lamarckctl.store.api import Store
-
-    out = tmp_path / "robot.xml"
-    res = runner.invoke(
-        app,
-        ["--db", str(store_truth.path), "body", "mjcf", "--individual",
-         str(store_truth.viable_id), "-o", str(out)],
-    )  # fmt: skip
-    assert res.exit_code == 0, res.output
-    with Store.open(store_truth.path, readonly=True) as store:
-        body = Body.from_json(store.get_individual(store_truth.viable_id).genotype)
-    loaded = mujoco.MjModel.from_xml_path(str(out))
-    assert loaded.nbody == build_model(body).model.nbody
-    assert loaded.nu == body.n_hinges
-
-
-def test_body_mjcf_needs_a_file_or_an_individual(store_truth):
-    res = runner.invoke(app, ["--db", str(store_truth.path), "body", "mjcf"])
-    assert res.exit_code == 2 and "give a body FILE or --individual ID" in res.stderr
