@@ -1,14 +1,15 @@
 """The experiment config: every default of the specification as a validated key (SPEC §1–7, §10).
 
 A config is a tree of frozen pydantic models, one section per concept (``body``, ``evolution``,
-``learning``, ``episode``, ``novelty``, ``store``, ``workers``). Unknown keys are errors, and every
-error names its key: ``config: evolution.mu: must be > 0, got -3``. Presets
+``learning``, ``episode``, ``novelty``, ``inheritance``, ``store``, ``workers``). Unknown keys are
+errors, and every error names its key: ``config: evolution.mu: must be > 0, got -3``. Presets
 (:mod:`lamarckctl.presets`) change only counts, never the algorithm. A config is read from TOML,
 written back as commented TOML (``lamarckctl init --write-config``), and stored with its
 experiment as JSON.
 
 A *condition* (inheritance × objective) is not part of the config: every experiment runs any of
-the four, chosen per run (:mod:`lamarckctl.conditions`). The body limits (25 parts,
+them, chosen per run (:mod:`lamarckctl.conditions`); the ``inheritance`` section holds only the
+parameters of the modes beyond the paper. The body limits (25 parts,
 12 hinges, 4 hinges to be viable) are constants of :mod:`lamarckctl.body.modules`, not keys.
 """
 
@@ -37,6 +38,7 @@ __all__ = [
     "LearningSettings",
     "EpisodeSettings",
     "NoveltySettings",
+    "InheritanceSettings",
     "StoreSettings",
     "WorkerSettings",
     "ExperimentConfig",
@@ -232,6 +234,21 @@ class NoveltySettings(_Section):
     )
 
 
+class InheritanceSettings(_Section):
+    """Parameters of the inheritance modes beyond the paper (docs/inheritance.md)."""
+
+    threshold: float = Field(
+        default=0.2,
+        ge=0,
+        description="lamarck-gated: inherit when the donor-child descriptor distance is <= this",
+    )
+    scale: float = Field(
+        default=0.2,
+        gt=0,
+        description="lamarck-scaled: transfer weight exp(-distance / scale)",
+    )
+
+
 class StoreSettings(_Section):
     """What the store keeps (see docs/store.md)."""
 
@@ -264,6 +281,7 @@ class ExperimentConfig(_Section):
     learning: LearningSettings = Field(default_factory=LearningSettings)
     episode: EpisodeSettings = Field(default_factory=EpisodeSettings)
     novelty: NoveltySettings = Field(default_factory=NoveltySettings)
+    inheritance: InheritanceSettings = Field(default_factory=InheritanceSettings)
     store: StoreSettings = Field(default_factory=StoreSettings)
     workers: WorkerSettings = Field(default_factory=WorkerSettings)
 

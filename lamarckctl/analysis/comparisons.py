@@ -3,13 +3,17 @@
 - Welch's t-test between two conditions on a per-run final-generation metric.
 - Mann–Whitney U on initial fitness between two *groups* of offspring: a condition, optionally
   restricted to the "more similar" or "less similar" half, split at the median donor–offspring
-  descriptor distance of all analysed offspring of the experiment (all conditions pooled).
+  descriptor distance of all analysed offspring of the paper's four conditions (pooled; of every
+  analysed offspring when those have none), so runs of the modes beyond the paper added to an
+  experiment leave the paper's tests as they were.
 - The capped comparison: offspring of a pure-locomotion condition whose locomotion fitness
   exceeds the maximum of the matching novelty condition's offspring are dropped, then initial
   fitness is compared.
 - Paired tests over seeds (not in the paper): runs of two conditions with the same seed share
   their initial population and random streams, so the paired t-test and the Wilcoxon
   signed-rank test compare the per-seed differences.
+- The modes beyond the paper (:func:`mode_pairs`): each mode condition shown against ``lamarck``
+  with the same objective, and a mode's pure condition against its novelty one.
 
 Every comparison carries its effect sizes with 95 % confidence intervals (:mod:`.effects`).
 
@@ -41,7 +45,13 @@ from lamarckctl.analysis.stats import (
     welch,
 )
 from lamarckctl.analysis.tidy import AnalysisData
-from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
+from lamarckctl.conditions import (
+    ALL_CONDITIONS,
+    CONDITIONS,
+    PAPER_INHERITANCES,
+    Condition,
+    parse_condition,
+)
 from lamarckctl.errors import ConfigError
 
 __all__ = [
@@ -57,6 +67,10 @@ __all__ = [
     "welch_test",
     "PAPER_WELCH",
     "paper_welch",
+    "mode_pairs",
+    "mode_welch",
+    "mode_paired",
+    "mode_initial",
     "seed_values",
     "paired_test",
     "paper_paired",
@@ -200,15 +214,21 @@ class MannWhitneyComparison:
 
 
 def similarity_median(data: AnalysisData) -> float | None:
-    """The median donor–offspring descriptor distance of all analysed offspring (pooled)."""
-    if len(data.offspring) == 0:
+    """The median donor–offspring descriptor distance of the analysed offspring (pooled).
+
+    Pooled over the paper's four conditions, as the paper did; over every condition when those
+    have no offspring (an experiment of the modes beyond the paper alone).
+    """
+    off = data.offspring
+    if len(off) == 0:
         return None
-    return median_split(data.offspring.distance)[0]
+    paper = np.isin(off.condition, [ALL_CONDITIONS.index(c) for c in CONDITIONS])
+    return median_split(off.distance[paper] if paper.any() else off.distance)[0]
 
 
 def _group_mask(data: AnalysisData, group: Group, median: float | None) -> np.ndarray:
     off = data.offspring
-    mask = off.condition == CONDITIONS.index(group.condition)
+    mask = off.condition == ALL_CONDITIONS.index(group.condition)
     if group.similarity == "all" or median is None:
         return mask
     more = off.distance <= median  # ties with the median count as "more similar"
@@ -240,7 +260,7 @@ def _paper_similarity_pairs() -> tuple[tuple[Group, Group], ...]:
     within = [(Group(c, "more"), Group(c, "less")) for c in CONDITIONS]
     across = [
         (Group(Condition(inh, False), sim), Group(Condition(inh, True), sim))
-        for inh in INHERITANCES
+        for inh in PAPER_INHERITANCES
         for sim in ("more", "less")
     ]
     return tuple(within + across)
@@ -292,7 +312,7 @@ def capped_values(
 
 
 def capped_test(data: AnalysisData, inheritance: str) -> CappedComparison:
-    """The capped comparison for ``inheritance`` (``darwin`` or ``lamarck``)."""
+    """The capped comparison for ``inheritance`` (any of them; the paper's: darwin, lamarck)."""
     pure, nov = Condition(inheritance, False), Condition(inheritance, True)
     kept, other, cap = capped_values(data, inheritance)
     n_pure = len(data.offspring.of(pure))
@@ -307,7 +327,7 @@ def capped_test(data: AnalysisData, inheritance: str) -> CappedComparison:
 
 def paper_capped(data: AnalysisData) -> tuple[CappedComparison, ...]:
     """The capped comparison for Darwinian and Lamarckian inheritance."""
-    return tuple(capped_test(data, inh) for inh in INHERITANCES)
+    return tuple(capped_test(data, inh) for inh in PAPER_INHERITANCES)
 
 
 # -- paired over seeds ----------------------------------------------------------------------------
@@ -404,3 +424,41 @@ def paper_paired(
 ) -> tuple[PairedComparison, ...]:
     """The paired tests of the four comparisons of :data:`PAPER_WELCH`."""
     return tuple(paired_test(data, a, b, metric) for a, b in PAPER_WELCH)
+
+
+# -- the modes beyond the paper -------------------------------------------------------------------
+def mode_pairs(data: AnalysisData) -> tuple[tuple[Condition, Condition], ...]:
+    """The comparisons of the modes beyond the paper that ``data`` shows (docs/inheritance.md).
+
+    First each shown mode condition against ``lamarck`` with the same objective (what the mode
+    changes in SPEC §6's transfer), in ``data.conditions`` order; then, for each mode shown with
+    both objectives, its pure condition against its novelty one (what novelty costs it). Empty
+    when no mode is shown.
+    """
+    modes = [c for c in data.conditions if c.inheritance not in PAPER_INHERITANCES]
+    pairs = [(c, Condition("lamarck", c.novelty)) for c in modes]
+    pairs += [
+        (Condition(inh, False), Condition(inh, True))
+        for inh in data.paired_inheritances
+        if inh not in PAPER_INHERITANCES
+    ]
+    return tuple(pairs)
+
+
+def mode_welch(
+    data: AnalysisData, metric: str = "final-mean-fitness"
+) -> tuple[WelchComparison, ...]:
+    """Welch's test of each of :func:`mode_pairs`."""
+    return tuple(welch_test(data, a, b, metric) for a, b in mode_pairs(data))
+
+
+def mode_paired(
+    data: AnalysisData, metric: str = "final-mean-fitness"
+) -> tuple[PairedComparison, ...]:
+    """The paired tests of each of :func:`mode_pairs` (the runs of a seed share P_0)."""
+    return tuple(paired_test(data, a, b, metric) for a, b in mode_pairs(data))
+
+
+def mode_initial(data: AnalysisData) -> tuple[MannWhitneyComparison, ...]:
+    """Mann–Whitney U on the initial fitness of all offspring, for each of :func:`mode_pairs`."""
+    return tuple(mann_whitney_test(data, Group(a), Group(b)) for a, b in mode_pairs(data))

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
-from lamarckctl.conditions import CONDITIONS, Condition
+from lamarckctl.conditions import ALL_CONDITIONS, Condition
 from lamarckctl.errors import ConfigError
 from lamarckctl.store import choice as store_choice
 from lamarckctl.store.api import Store
@@ -113,7 +113,7 @@ def load(
         return include_unfinished or run.status is RunStatus.DONE
 
     series: dict[Condition, RunSeries] = {}
-    for cond in CONDITIONS:
+    for cond in ALL_CONDITIONS:
         chosen = [r for r in runs if r.condition == cond and analysed(r)]
         series[cond] = _series(store, chosen, n_columns)
     summaries = tuple(
@@ -128,7 +128,7 @@ def load(
         )
         for r in runs
     )
-    cond_index = {r.id: CONDITIONS.index(r.condition) for r in runs if analysed(r)}
+    cond_index = {r.id: ALL_CONDITIONS.index(r.condition) for r in runs if analysed(r)}
     last = {r.id: r.current_generation for r in runs if analysed(r)}
     result = store.query(OFFSPRING_SQL, {"experiment": exp.id})
     rows = [

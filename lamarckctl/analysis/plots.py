@@ -1,13 +1,17 @@
 """The paper's figures, each drawn on a matplotlib Axes it is given (the caller saves it).
 
-- :func:`plot_fitness` — mean locomotion fitness per generation, four conditions, CI bands (Fig. 1).
+- :func:`plot_fitness` — mean locomotion fitness per generation per condition, CI bands (Fig. 1).
 - :func:`plot_difference` — pure − combined fitness per generation per inheritance (Fig. 2).
 - :func:`plot_similarity` — mean donor–offspring descriptor distance per generation (Fig. 3).
 - :func:`plot_initial` — initial fitness by similarity group, Mann–Whitney p annotated (Fig. 4).
 - :func:`plot_capped` — initial fitness of the capped pure conditions vs novelty (Fig. 5).
 
-Colours follow the paper's text: Lamarckian red (pure) and orange (novelty), Darwinian dark blue
-(pure) and light blue (novelty). Nothing here chooses a backend or writes a file.
+Every figure shows the conditions of ``data.conditions`` (by default the paper's four, then every
+other condition with analysed runs; ``AnalysisData.showing`` picks others), each in its own
+colour with its title in the legend. Colours follow the paper's text: Lamarckian red (pure) and
+orange (novelty), Darwinian dark blue (pure) and light blue (novelty); each mode beyond the paper
+has a hue of its own, dark without novelty and light with it. Nothing here chooses a backend or
+writes a file.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness
 from lamarckctl.analysis.stats import MeanBand
 from lamarckctl.analysis.summary import p_label
 from lamarckctl.analysis.tidy import AnalysisData
-from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition
+from lamarckctl.conditions import ALL_CONDITIONS, Condition
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -46,14 +50,17 @@ __all__ = [
     "plot_capped",
 ]
 
-COLORS: dict[Condition, str] = {
-    Condition("darwin", False): "#1f3b8c",
-    Condition("darwin", True): "#6baed6",
-    Condition("lamarck", False): "#c62828",
-    Condition("lamarck", True): "#f28e2b",
+#: Inheritance → (colour without novelty, colour with novelty).
+_PALETTE: dict[str, tuple[str, str]] = {
+    "darwin": ("#1f3b8c", "#6baed6"),
+    "lamarck": ("#c62828", "#f28e2b"),
+    "lamarck-mean": ("#1b5e20", "#81c784"),
+    "lamarck-best": ("#4a148c", "#ba68c8"),
+    "lamarck-gated": ("#5d4037", "#bcaaa4"),
+    "lamarck-scaled": ("#006064", "#4dd0e1"),
 }
-INHERITANCE_COLORS: dict[str, str] = {"darwin": "#1f3b8c", "lamarck": "#c62828"}
-_INHERITANCE_TITLE = {"darwin": "Darwinian", "lamarck": "Lamarckian"}
+COLORS: dict[Condition, str] = {c: _PALETTE[c.inheritance][c.novelty] for c in ALL_CONDITIONS}
+INHERITANCE_COLORS: dict[str, str] = {inh: pair[0] for inh, pair in _PALETTE.items()}
 _BAND_ALPHA = 0.2
 
 
@@ -86,7 +93,7 @@ def _level_text(bands: Mapping[K, MeanBand]) -> str:
 def plot_fitness(ax: Axes, data: AnalysisData, stat: str = "mean", level: float = 0.95) -> None:
     """Mean over runs of the population's mean (or max) locomotion fitness per generation.
 
-    Draws 4 lines (one per condition, in :data:`CONDITIONS` order) and 4 bands.
+    Draws one line and one band per condition of ``data.conditions``, in that order.
     """
     bands = fitness_bands(data, stat, level)
     _bands(ax, data.generations, bands, {c: c.title for c in bands}, COLORS)
@@ -97,12 +104,13 @@ def plot_fitness(ax: Axes, data: AnalysisData, stat: str = "mean", level: float 
 
 
 def plot_difference(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
-    """Pure − combined mean locomotion fitness per generation, Darwinian and Lamarckian.
+    """Pure − combined mean locomotion fitness per generation, per inheritance.
 
-    Draws 2 lines (darwin, lamarck), 2 bands and a dotted zero line.
+    Draws one line and one band per inheritance shown with both objectives (darwin and lamarck
+    by default) and a dotted zero line.
     """
     bands = difference_bands(data, level)
-    labels = {inh: _INHERITANCE_TITLE[inh] for inh in INHERITANCES}
+    labels = {inh: _inheritance_title(inh) for inh in bands}
     _bands(ax, data.generations, bands, labels, INHERITANCE_COLORS)
     ax.axhline(0.0, color="0.4", linewidth=0.8, linestyle=":")
     _generation_axis(ax)
@@ -114,7 +122,8 @@ def plot_difference(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
 def plot_similarity(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
     """Mean donor–offspring descriptor distance per generation (lower: more similar).
 
-    Draws 4 lines and 4 bands; generation 0, which has no parents, is left out.
+    Draws one line and one band per condition shown; generation 0, which has no parents, is
+    left out.
     """
     bands = distance_bands(data, level)
     x = data.generations[1:]
@@ -166,33 +175,42 @@ def _span(values: Sequence[np.ndarray]) -> float:
     return float(np.ptp(joined)) or 1.0
 
 
+def _inheritance_title(inheritance: str) -> str:
+    """``Darwinian``, ``Lamarckian``, ``Lamarckian gated``, ...: the condition title's stem."""
+    return Condition(inheritance, False).title.removesuffix(", locomotion only")
+
+
 def plot_initial(ax: Axes, data: AnalysisData) -> None:
     """Initial fitness of the offspring by similarity group and condition (Fig. 4).
 
-    Two clusters on x, "more similar" and "less similar" (split at the pooled median distance),
-    each with one box per condition. Brackets give the Mann–Whitney p of pure vs novelty within
-    each inheritance and cluster; the legend gives each condition's more-vs-less p.
+    Two clusters on x, "more similar" and "less similar" (split at the pooled median distance,
+    see :func:`~lamarckctl.analysis.comparisons.similarity_median`), each with one box per
+    condition shown. Brackets give the Mann–Whitney p of pure vs novelty within each inheritance
+    shown with both, and cluster; the legend gives each condition's more-vs-less p.
     """
+    shown = data.conditions
+    width = len(shown) + 1  # one empty slot between the clusters
     values, positions, colors = [], [], []
     for k, sim in enumerate(("more", "less")):
-        for j, cond in enumerate(CONDITIONS):
+        for j, cond in enumerate(shown):
             values.append(initial_fitness(data, Group(cond, sim)))
-            positions.append(k * 5.0 + j)
+            positions.append(k * float(width) + j)
             colors.append(COLORS[cond])
     _boxes(ax, values, positions, colors)
     top, step = _top(values), 0.08 * _span(values)
     for k, sim in enumerate(("more", "less")):
-        for i, inh in enumerate(INHERITANCES):
+        for i, inh in enumerate(data.paired_inheritances):
             pure, nov = Condition(inh, False), Condition(inh, True)
             p = mann_whitney_test(data, Group(pure, sim), Group(nov, sim)).result.p
-            x0 = k * 5.0 + CONDITIONS.index(pure)
-            _bracket(ax, x0, x0 + 1, top + step * (0.5 + 1.5 * i), step * 0.4, p)
+            x0, x1 = k * width + shown.index(pure), k * width + shown.index(nov)
+            _bracket(ax, x0, x1, top + step * (0.5 + 1.5 * i), step * 0.4, p)
     handles = []
-    for cond in CONDITIONS:  # legend entries carry the within-condition test
+    for cond in shown:  # legend entries carry the within-condition test
         p = mann_whitney_test(data, Group(cond, "more"), Group(cond, "less")).result.p
         label = f"{cond.title} (more vs less: {p_label(p)})"
         handles.append(Patch(facecolor=COLORS[cond], alpha=0.8, label=label))
-    ax.set_xticks([1.5, 6.5], ["more similar", "less similar"])
+    centre = (len(shown) - 1) / 2
+    ax.set_xticks([centre, width + centre], ["more similar", "less similar"])
     ax.set_ylabel("initial fitness of the offspring")
     ax.set_title("Initial fitness by parent–offspring similarity (Mann–Whitney U, two-sided)")
     # Below the axes, so that it never hides a box.
@@ -204,18 +222,18 @@ def plot_initial(ax: Axes, data: AnalysisData) -> None:
 def plot_capped(ax: Axes, data: AnalysisData) -> None:
     """Initial fitness of each pure condition, capped at its novelty condition's maximum (Fig. 5).
 
-    Per inheritance, two boxes: the pure condition's offspring whose fitness does not exceed the
-    novelty condition's maximum, and the novelty condition's offspring; a bracket gives the
-    Mann–Whitney p.
+    Per inheritance shown with both objectives, two boxes: the pure condition's offspring whose
+    fitness does not exceed the novelty condition's maximum, and the novelty condition's
+    offspring; a bracket gives the Mann–Whitney p.
     """
     values, positions, colors, ticks, comps = [], [], [], [], []
-    for i, inh in enumerate(INHERITANCES):
+    for i, inh in enumerate(data.paired_inheritances):
         kept, other, _ = capped_values(data, inh)
         comps.append(capped_test(data, inh))
         values += [kept, other]
         positions += [i * 3.0, i * 3.0 + 1]
         colors += [COLORS[Condition(inh, False)], COLORS[Condition(inh, True)]]
-        name = _INHERITANCE_TITLE[inh]
+        name = _inheritance_title(inh)
         ticks += [
             (i * 3.0, f"{name}, locomotion only\ncapped ({comps[-1].n_dropped} dropped)\n"
                       f"n = {kept.size}"),

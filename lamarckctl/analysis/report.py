@@ -23,7 +23,7 @@ from lamarckctl.analysis.summary import (
     fmt_p,
 )
 from lamarckctl.analysis.tidy import AnalysisData
-from lamarckctl.conditions import CONDITIONS
+from lamarckctl.conditions import ALL_CONDITIONS, Condition
 
 __all__ = ["FIGURE_CAPTIONS", "report_html"]
 
@@ -73,16 +73,19 @@ def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], numeric: set[i
 
 
 def _runs_section(data: AnalysisData) -> str:
-    counts = {c: Counter(r.status for r in data.runs if r.condition == c) for c in CONDITIONS}
+    # The conditions shown, and any other one with runs (e.g. only unfinished ones).
+    listed = list(data.conditions)
+    listed += sorted({r.condition for r in data.runs} - set(listed), key=_order)
+    counts = {c: Counter(r.status for r in data.runs if r.condition == c) for c in listed}
     analysed = Counter(r.condition for r in data.runs if r.analysed)
     rows = [
         [c.label, *(str(counts[c].get(s, 0)) for s in _STATUSES), str(analysed.get(c, 0))]
-        for c in CONDITIONS
+        for c in listed
     ]
     total = [
         "all",
-        *(str(sum(counts[c].get(s, 0) for c in CONDITIONS)) for s in _STATUSES),
-        str(sum(analysed.values())),
+        *(str(sum(counts[c].get(s, 0) for c in listed)) for s in _STATUSES),
+        str(sum(analysed[c] for c in listed)),
     ]
     rows.append(total)
     summary = _table(["condition", *_STATUSES, "analysed"], rows, set(range(1, 7)))
@@ -109,6 +112,10 @@ def _runs_section(data: AnalysisData) -> str:
     )
 
 
+def _order(condition: Condition) -> int:
+    return ALL_CONDITIONS.index(condition)
+
+
 _SECTIONS = {
     "fitness": "Final-generation fitness: Welch's t-test (two-sided, unequal variances) on each "
     "run's final mean locomotion fitness.",
@@ -119,6 +126,13 @@ _SECTIONS = {
     "paired": "Paired over seeds (not in the paper): paired t-test and Wilcoxon signed-rank test "
     "(two-sided) on each run's final mean locomotion fitness, the runs of the two conditions "
     "with the same seed forming a pair.",
+    "modes-fitness": "Inheritance modes beyond the paper, final-generation fitness: Welch's "
+    "t-test on each run's final mean locomotion fitness, each mode against lamarck with the same "
+    "objective, and a mode without novelty against it with novelty.",
+    "modes-initial": "Inheritance modes beyond the paper, initial fitness: Mann–Whitney U "
+    "(two-sided) on the initial fitness of every analysed offspring, for the same pairs.",
+    "modes-paired": "Inheritance modes beyond the paper, paired over seeds: paired t-test and "
+    "Wilcoxon signed-rank test on each run's final mean locomotion fitness, for the same pairs.",
 }
 
 
@@ -138,7 +152,8 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
         if not mine:
             continue
         first = 2
-        if section == "fitness":
+        test = mine[0].test
+        if test == "welch":
             headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p",
                        "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
             body = [
@@ -147,7 +162,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
                  fmt_effect(r, symbol=False)]
                 for r in mine
             ]  # fmt: skip
-        elif section == "paired":
+        elif test in ("paired-t", "wilcoxon"):
             first = 3
             headers = ["test", "a", "b", "pairs", "mean or median a", "mean or median b",
                        "statistic", "df", "p", "a − b [95% CI]", "effect [95% CI]"]  # fmt: skip

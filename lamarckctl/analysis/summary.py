@@ -3,8 +3,11 @@
 Rows, in the paper's order: the four Welch tests on final-generation mean locomotion fitness
 (§V), the similarity tests on initial fitness (Fig. 4) and the capped comparison (Fig. 5); then,
 beyond the paper, the paired t-test and the Wilcoxon signed-rank test of the four Welch
-comparisons, pairing runs by seed. Every row has an effect size with its 95 % interval. A test
-that cannot be computed keeps its row, with its n and "n/a".
+comparisons, pairing runs by seed; and, when the data shows inheritance modes beyond the paper,
+their comparisons (:func:`~lamarckctl.analysis.comparisons.mode_pairs`): Welch, Mann–Whitney on
+initial fitness and the paired tests (sections ``modes-fitness``, ``modes-initial``,
+``modes-paired``). Every row has an effect size with its 95 % interval. A test that cannot be
+computed keeps its row, with its n and "n/a".
 """
 
 from __future__ import annotations
@@ -17,6 +20,9 @@ from lamarckctl.analysis.comparisons import (
     MannWhitneyComparison,
     PairedComparison,
     WelchComparison,
+    mode_initial,
+    mode_paired,
+    mode_welch,
     paper_capped,
     paper_paired,
     paper_similarity,
@@ -59,7 +65,9 @@ class SummaryRow:
     """One test of the summary.
 
     Attributes:
-        section: ``fitness``, ``similarity``, ``capped`` or ``paired``.
+        section: ``fitness``, ``similarity``, ``capped`` or ``paired`` (the paper's, and the
+            paired tests of its comparisons); ``modes-fitness``, ``modes-initial`` or
+            ``modes-paired`` (the modes beyond the paper).
         test: ``welch``, ``mann-whitney``, ``paired-t`` or ``wilcoxon``.
         measure: what is compared, e.g. ``final-mean-fitness`` or ``initial-fitness``.
         a: label of the first group.
@@ -144,11 +152,11 @@ def _effect_fields(effect: Effect, difference: Effect | None = None) -> dict[str
     return fields
 
 
-def welch_row(c: WelchComparison) -> SummaryRow:
+def welch_row(c: WelchComparison, section: str = "fitness") -> SummaryRow:
     """A summary row for a Welch comparison."""
     r = c.result
     return SummaryRow(
-        "fitness", "welch", c.metric, c.a.label, c.b.label, r.n_a, r.n_b,
+        section, "welch", c.metric, c.a.label, c.b.label, r.n_a, r.n_b,
         r.mean_a, r.mean_b, r.t, r.df, c.effect.value, r.p,
         _note(r.reason, effects=(c.difference, c.effect)),
         **_effect_fields(c.effect, c.difference),
@@ -176,20 +184,20 @@ def capped_row(c: CappedComparison) -> SummaryRow:
     )  # fmt: skip
 
 
-def paired_rows(c: PairedComparison) -> tuple[SummaryRow, SummaryRow]:
+def paired_rows(c: PairedComparison, section: str = "paired") -> tuple[SummaryRow, SummaryRow]:
     """The two summary rows of a paired comparison: the paired t-test, then Wilcoxon's."""
     t, w = c.t, c.wilcoxon
     pairing = c.pairing_note
     zeros = f"{w.n_zero} zero difference(s) dropped" if w.n_zero else ""
     normal = "normal approximation (tied differences)" if w.method == "normal" else ""
     t_row = SummaryRow(
-        "paired", "paired-t", c.metric, c.a.label, c.b.label, t.n, t.n,
+        section, "paired-t", c.metric, c.a.label, c.b.label, t.n, t.n,
         t.mean_a, t.mean_b, t.t, t.df, c.effect.value, t.p,
         _note(t.reason, effects=(c.difference, c.effect), context=pairing),
         **_effect_fields(c.effect, c.difference),
     )  # fmt: skip
     w_row = SummaryRow(
-        "paired", "wilcoxon", c.metric, c.a.label, c.b.label, w.n, w.n,
+        section, "wilcoxon", c.metric, c.a.label, c.b.label, w.n, w.n,
         w.median_a, w.median_b, w.w_plus, None, c.rank_effect.value, w.p,
         _note(w.reason, zeros, normal, effects=(c.rank_effect,), context=pairing),
         **_effect_fields(c.rank_effect),
@@ -198,11 +206,15 @@ def paired_rows(c: PairedComparison) -> tuple[SummaryRow, SummaryRow]:
 
 
 def summarize(data: AnalysisData, metric: str = "final-mean-fitness") -> tuple[SummaryRow, ...]:
-    """Every test of the paper's results section, in the paper's order, then the paired tests."""
+    """Every test of the paper's results section, in the paper's order, then the paired tests;
+    then the comparisons of the modes beyond the paper that ``data`` shows."""
     rows = [welch_row(c) for c in paper_welch(data, metric)]
     rows += [mann_whitney_row(c) for c in paper_similarity(data)]
     rows += [capped_row(c) for c in paper_capped(data)]
     rows += [row for c in paper_paired(data, metric) for row in paired_rows(c)]
+    rows += [welch_row(c, "modes-fitness") for c in mode_welch(data, metric)]
+    rows += [mann_whitney_row(c, "modes-initial") for c in mode_initial(data)]
+    rows += [row for c in mode_paired(data, metric) for row in paired_rows(c, "modes-paired")]
     return tuple(rows)
 
 

@@ -7,12 +7,12 @@ a generation has NaN in that generation's column.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from lamarckctl.conditions import CONDITIONS, Condition
+from lamarckctl.conditions import ALL_CONDITIONS, CONDITIONS, Condition
 
 __all__ = ["RunSummary", "RunSeries", "Offspring", "AnalysisData"]
 
@@ -79,7 +79,8 @@ class Offspring:
     Attributes:
         individual_id: store id (n,).
         run_id: the run it belongs to (n,).
-        condition: index into :data:`~lamarckctl.conditions.CONDITIONS` (n,).
+        condition: index into :data:`~lamarckctl.conditions.ALL_CONDITIONS` (n,); the
+            paper's four come first, so their indices are those of ``CONDITIONS`` too.
         generation: birth generation (n,).
         initial_fitness: fitness of the inherited (or default) controller before learning (n,).
         fitness: locomotion fitness after learning (n,).
@@ -126,7 +127,7 @@ class Offspring:
 
     def of(self, condition: Condition) -> Offspring:
         """The offspring of one condition."""
-        return self.where(self.condition == CONDITIONS.index(condition))
+        return self.where(self.condition == ALL_CONDITIONS.index(condition))
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,11 +137,14 @@ class AnalysisData:
     Attributes:
         experiment: the experiment's name.
         runs: every run of the experiment, analysed or not.
-        series: per-generation statistics of the analysed runs, for each of the four conditions
-            (a condition without runs has zero rows).
+        series: per-generation statistics of the analysed runs, for every condition of
+            :data:`~lamarckctl.conditions.ALL_CONDITIONS` (a condition without runs has
+            zero rows). Given, it needs the paper's four; the others are filled in empty.
         offspring: the analysed offspring of the analysed runs.
         config: the experiment's resolved config (plain JSON-able data).
         versions: software versions recorded with the experiment (name → version).
+        shown: the conditions figures and tables show, in this order; None for the default
+            (see :attr:`conditions`).
     """
 
     experiment: str
@@ -149,6 +153,7 @@ class AnalysisData:
     offspring: Offspring
     config: Mapping[str, object] = field(default_factory=dict)
     versions: Mapping[str, str] = field(default_factory=dict)
+    shown: tuple[Condition, ...] | None = None
 
     def __post_init__(self) -> None:
         missing = [c.label for c in CONDITIONS if c not in self.series]
@@ -157,6 +162,41 @@ class AnalysisData:
         widths = {s.mean_fitness.shape[1] for s in self.series.values()}
         if len(widths) != 1:
             raise ValueError(f"every condition needs the same generation columns, got {widths}")
+        (width,) = widths
+        full = {
+            c: self.series[c] if c in self.series else RunSeries.empty(width)
+            for c in ALL_CONDITIONS
+        }
+        object.__setattr__(self, "series", full)  # a frozen value, completed once
+        if self.shown is not None and not self.shown:
+            raise ValueError("AnalysisData.shown names no condition")
+
+    @property
+    def conditions(self) -> tuple[Condition, ...]:
+        """The conditions shown: ``shown``, or by default the paper's four (always, as in its
+        figures) followed by every other condition that has analysed runs, in
+        :data:`~lamarckctl.conditions.ALL_CONDITIONS` order."""
+        if self.shown is not None:
+            return self.shown
+        extra = [c for c in ALL_CONDITIONS if not c.in_paper and self.series[c].n_runs > 0]
+        return CONDITIONS + tuple(extra)
+
+    @property
+    def inheritances(self) -> tuple[str, ...]:
+        """The inheritances of :attr:`conditions`, each once, in order."""
+        return tuple(dict.fromkeys(c.inheritance for c in self.conditions))
+
+    @property
+    def paired_inheritances(self) -> tuple[str, ...]:
+        """The inheritances shown with both objectives (pure and novelty): the Figs. 2 and 5."""
+        shown = set(self.conditions)
+        return tuple(
+            i for i in self.inheritances if {Condition(i, False), Condition(i, True)} <= shown
+        )
+
+    def showing(self, conditions: Sequence[Condition]) -> AnalysisData:
+        """The same data, with figures and tables showing ``conditions`` (in that order)."""
+        return replace(self, shown=tuple(dict.fromkeys(conditions)))
 
     @property
     def n_generations(self) -> int:

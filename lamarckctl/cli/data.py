@@ -10,24 +10,45 @@ from lamarckctl.cli.options import db_path
 
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
+    from lamarckctl.conditions import Condition
     from lamarckctl.store.api import Store
     from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["load_data", "experiment_of", "note_left_out"]
+__all__ = ["load_data", "experiment_of", "note_left_out", "shown_conditions"]
 
 
-def load_data(ctx: typer.Context, experiment: str | None, include_unfinished: bool) -> AnalysisData:
+def shown_conditions(texts: list[str] | None) -> list[Condition] | None:
+    """The conditions ``--conditions`` names (None when not given); checked before any reading.
+
+    Raises:
+        ConfigError: a text that names no condition or set.
+    """
+    if not texts:
+        return None
+    from lamarckctl.conditions import parse_conditions
+
+    return parse_conditions(texts, "--conditions")
+
+
+def load_data(
+    ctx: typer.Context,
+    experiment: str | None,
+    include_unfinished: bool,
+    conditions: list[Condition] | None = None,
+) -> AnalysisData:
     """Read the tidy analysis data of one experiment from the store chosen with ``--db``.
 
     The experiment is chosen by the one rule (:mod:`lamarckctl.store.choice`); when the store
     had a choice, a note on stderr says which one was used and how to pick another.
+    ``conditions`` (from :func:`shown_conditions`) are the ones figures and tables show.
     """
     from lamarckctl.analysis.data import load
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
         exp = experiment_of(store, experiment)
-        return load(store, str(exp.id), include_unfinished=include_unfinished)
+        data = load(store, str(exp.id), include_unfinished=include_unfinished)
+    return data if conditions is None else data.showing(conditions)
 
 
 def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:

@@ -30,6 +30,7 @@ __all__ = [
     "DRY_RUN",
     "CLUSTER",
     "FORCE",
+    "SHOWN",
     "UNFINISHED",
     "preset_option",
     "preset_help",
@@ -116,6 +117,15 @@ BACKEND = typer.Option(
 )
 DRY_RUN = typer.Option(False, "--dry-run", help="Show what would run; change nothing.")
 FORCE = typer.Option(False, "--force", help="Write over output files that exist.")
+#: The conditions the analysis commands show (``lamarckctl.conditions.parse_conditions``).
+SHOWN = typer.Option(
+    None,
+    "--conditions",
+    help="Show these conditions, in this order: a condition such as lamarck-gated,novelty or a "
+    "set (all: the paper's four; modes; every; SET,novelty) (repeatable). Default: the paper's "
+    "four, then every other condition with analysed runs.",
+    show_default=False,
+)
 CLUSTER = typer.Option(
     None,
     "--cluster",

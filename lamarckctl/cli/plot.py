@@ -14,8 +14,8 @@ import typer
 
 from lamarckctl.cli import checks
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.data import load_data, note_left_out
-from lamarckctl.cli.options import EXPERIMENT, FORCE, UNFINISHED
+from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.options import EXPERIMENT, FORCE, SHOWN, UNFINISHED
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -33,8 +33,8 @@ _SIZES = {
     "capped": (7.5, 4.8),
 }
 _DESCRIPTIONS = {
-    "fitness": "Mean locomotion fitness per generation, four conditions, 95% CI bands.",
-    "difference": "Pure − combined mean fitness per generation, Darwinian and Lamarckian.",
+    "fitness": "Mean locomotion fitness per generation per condition, 95% CI bands.",
+    "difference": "Pure − combined mean fitness per generation, per inheritance.",
     "similarity": "Mean parent–offspring descriptor distance per generation.",
     "initial": "Initial fitness by similarity group, Mann–Whitney p annotated.",
     "capped": "Initial fitness of the capped pure conditions vs their novelty conditions.",
@@ -73,7 +73,10 @@ def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Pa
 
     from lamarckctl.analysis.plots import FIGURES
 
-    fig = Figure(figsize=_SIZES[name], layout="constrained")
+    width, height = _SIZES[name]
+    if name == "initial":  # two clusters of one box per condition: wider with more of them
+        width = max(width, 0.4 * (2 * len(data.conditions) + 1) + 2.0)
+    fig = Figure(figsize=(width, height), layout="constrained")
     ax = fig.add_subplot()
     FIGURES[name](ax, data)
     try:
@@ -92,13 +95,15 @@ def _plot(
     experiment: str | None,
     include_unfinished: bool,
     force: bool,
+    conditions: list[str] | None = None,
 ) -> None:
     from lamarckctl.cli.console import err, out
 
     fmt = fmt.lower()
     if fmt not in FORMATS:
         raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
-    data = load_data(ctx, experiment, include_unfinished)
+    shown = shown_conditions(conditions)
+    data = load_data(ctx, experiment, include_unfinished, shown)
     note_left_out(data, include_unfinished)
     checks.output_dir(out_dir, "--output", [f"{n}.{fmt}" for n in names], force)
     for name in names:
@@ -120,8 +125,9 @@ def _command(name: str) -> None:
         experiment: str | None = EXPERIMENT,
         include_unfinished: bool = UNFINISHED,
         force: bool = FORCE,
+        conditions: list[str] | None = SHOWN,
     ) -> None:
-        _plot(ctx, [name], output, fmt, dpi, experiment, include_unfinished, force)
+        _plot(ctx, [name], output, fmt, dpi, experiment, include_unfinished, force, conditions)
 
     command.__doc__ = _DESCRIPTIONS[name]
     app.command(name)(command)
@@ -140,6 +146,7 @@ def all_cmd(
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
     force: bool = FORCE,
+    conditions: list[str] | None = SHOWN,
 ) -> None:
     """Every figure of the paper, one file each."""
-    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished, force)
+    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished, force, conditions)

@@ -12,8 +12,8 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli import checks
-from lamarckctl.cli.data import load_data, note_left_out
-from lamarckctl.cli.options import EXPERIMENT, FORCE, UNFINISHED
+from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.options import EXPERIMENT, FORCE, SHOWN, UNFINISHED
 from lamarckctl.cli.plot import dpi_option
 from lamarckctl.errors import ConfigError
 
@@ -25,6 +25,7 @@ def report(
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
     force: bool = FORCE,
+    conditions: list[str] | None = SHOWN,
 ) -> None:
     """Write an HTML report (index.html and figure files) of an experiment."""
     from lamarckctl.analysis.comparisons import similarity_median
@@ -33,7 +34,7 @@ def report(
     from lamarckctl.cli.console import err, out
     from lamarckctl.cli.plot import save_figure
 
-    data = load_data(ctx, experiment, include_unfinished)
+    data = load_data(ctx, experiment, include_unfinished, shown_conditions(conditions))
     note_left_out(data, include_unfinished)
     names = ["index.html", *(f"{name}.png" for name in FIGURE_CAPTIONS)]
     checks.output_dir(output, "--output", names, force)

@@ -37,27 +37,28 @@ __all__ = ["run", "resume"]
 
 
 def _conditions(inheritance: str | None, novelty: bool | None, conditions: list[str] | None):
-    from lamarckctl.conditions import CONDITIONS, Condition, parse_condition
+    from lamarckctl.conditions import (
+        INHERITANCES,
+        MODE_INHERITANCES,
+        Condition,
+        parse_conditions,
+    )
     from lamarckctl.errors import ConfigError
 
     if conditions:
         if inheritance is not None or novelty is not None:
             raise ConfigError("use either --inheritance/--novelty or --conditions, not both")
-        out: list[Condition] = []
-        for text in conditions:
-            chosen = (
-                list(CONDITIONS)
-                if text.strip().lower() == "all"
-                else [parse_condition(text, "--conditions")]
-            )
-            out.extend(c for c in chosen if c not in out)
-        return out
+        return parse_conditions(conditions, "--conditions")
     if inheritance is None:
         raise ConfigError(
-            "say what to run: --inheritance darwin|lamarck [--novelty], or --conditions all"
+            "say what to run: --inheritance darwin|lamarck [--novelty] (or a mode beyond the "
+            f"paper: {'|'.join(MODE_INHERITANCES)}), or --conditions all"
         )
-    if inheritance not in ("darwin", "lamarck"):
-        raise ConfigError(f"--inheritance: must be darwin or lamarck, got {inheritance!r}")
+    if inheritance not in INHERITANCES:
+        raise ConfigError(
+            f"--inheritance: must be darwin or lamarck, or a mode beyond the paper "
+            f"({', '.join(MODE_INHERITANCES)}), got {inheritance!r}"
+        )
     return [Condition(inheritance, bool(novelty))]
 
 
@@ -191,7 +192,10 @@ def _drive(
 def run(
     ctx: typer.Context,
     inheritance: str | None = typer.Option(
-        None, "--inheritance", help="darwin or lamarck: the inheritance of one condition."
+        None,
+        "--inheritance",
+        help="The inheritance of one condition: darwin, lamarck, or a mode beyond the paper "
+        "(lamarck-mean, lamarck-best, lamarck-gated, lamarck-scaled; docs/inheritance.md).",
     ),
     novelty: bool | None = typer.Option(
         None,
@@ -202,7 +206,8 @@ def run(
     conditions: list[str] | None = typer.Option(
         None,
         "--conditions",
-        help="all, or a condition such as lamarck,no-novelty (repeatable).",
+        help="A condition such as lamarck,no-novelty, or a set: all (the paper's four), modes "
+        "(the modes beyond the paper), every; SET,novelty keeps one objective (repeatable).",
         show_default=False,
     ),
     seed: int | None = typer.Option(

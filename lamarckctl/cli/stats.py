@@ -14,8 +14,8 @@ import typer
 
 from lamarckctl.cli.checks import short
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.data import load_data, note_left_out
-from lamarckctl.cli.options import EXPERIMENT, JSON, UNFINISHED
+from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.options import EXPERIMENT, JSON, SHOWN, UNFINISHED
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -165,9 +165,11 @@ def welch_cmd(
     """Welch's t-test (two-sided) of a per-run final-generation fitness between conditions.
 
     Without --a/--b: the paper's four comparisons, Lamarck vs Darwin without and with
-    novelty, then no novelty vs novelty for each inheritance.
+    novelty, then no novelty vs novelty for each inheritance; then, for each inheritance mode
+    beyond the paper with runs, the mode vs lamarck with the same objective (and its no novelty
+    vs novelty when it has both).
     """
-    from lamarckctl.analysis.comparisons import METRICS, paper_welch, welch_test
+    from lamarckctl.analysis.comparisons import METRICS, mode_welch, paper_welch, welch_test
     from lamarckctl.analysis.summary import welch_row
     from lamarckctl.conditions import parse_condition
 
@@ -183,7 +185,7 @@ def welch_cmd(
     if cond_a is not None and cond_b is not None:
         comps = (welch_test(data, cond_a, cond_b, metric),)
     else:
-        comps = paper_welch(data, metric)
+        comps = paper_welch(data, metric) + mode_welch(data, metric)
     rows = [welch_row(c) for c in comps]
     title = f"Welch's t-test, two-sided, on {metric} (one value per run)"
     _print_rows(rows, "welch", as_json, _extra(data, metric=metric), title)
@@ -203,9 +205,16 @@ def mannwhitney_cmd(
     A group is a condition, optionally only its more similar (:more, donor distance <= the
     median of all offspring) or less similar (:less) offspring. Without --a/--b: the paper's
     similarity tests, more vs less similar within each condition, then no novelty vs novelty
-    within each inheritance and similarity group.
+    within each inheritance and similarity group; then, for each inheritance mode beyond the
+    paper with runs, all its offspring vs those of lamarck with the same objective. The median
+    is that of the paper's four conditions' offspring (of all offspring when they have none).
     """
-    from lamarckctl.analysis.comparisons import mann_whitney_test, paper_similarity, parse_group
+    from lamarckctl.analysis.comparisons import (
+        mann_whitney_test,
+        mode_initial,
+        paper_similarity,
+        parse_group,
+    )
     from lamarckctl.analysis.summary import mann_whitney_row
 
     pair = _pair(a, b)
@@ -218,7 +227,7 @@ def mannwhitney_cmd(
     if group_a is not None and group_b is not None:
         comps = (mann_whitney_test(data, group_a, group_b),)
     else:
-        comps = paper_similarity(data)
+        comps = paper_similarity(data) + mode_initial(data)
     median = comps[0].median_distance if comps else None
     rows = [mann_whitney_row(c) for c in comps]
     title = (
@@ -232,7 +241,11 @@ def mannwhitney_cmd(
 def capped_cmd(
     ctx: typer.Context,
     inheritance: str | None = typer.Option(
-        None, "--inheritance", "-i", help="darwin or lamarck (default: both)."
+        None,
+        "--inheritance",
+        "-i",
+        help="An inheritance, e.g. lamarck (default: darwin and lamarck, and each mode beyond the "
+        "paper with runs of both objectives).",
     ),
     as_json: bool = JSON,
     experiment: str | None = EXPERIMENT,
@@ -253,7 +266,8 @@ def capped_cmd(
         )
     data = load_data(ctx, experiment, include_unfinished)
     note_left_out(data, include_unfinished)
-    comps = [capped_test(data, inh) for inh in ([inheritance] if inheritance else INHERITANCES)]
+    chosen = [inheritance] if inheritance else list(data.paired_inheritances)
+    comps = [capped_test(data, inh) for inh in chosen]
     rows = [capped_row(c) for c in comps]
     caps = {c.pure.inheritance: {"cap": c.cap, "dropped": c.n_dropped} for c in comps}
     title = "Capped comparison: Mann–Whitney U, two-sided, on initial fitness"
@@ -266,12 +280,17 @@ def summary_cmd(
     as_json: bool = JSON,
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
+    conditions: list[str] | None = SHOWN,
 ) -> None:
-    """Every test of the paper's results section in one table, with n and p."""
+    """Every test of the paper's results section in one table, with n and p.
+
+    Then the paired tests, and the comparisons of the inheritance modes beyond the paper that
+    are shown (by default every mode with runs; --conditions picks).
+    """
     from lamarckctl.analysis.comparisons import similarity_median
     from lamarckctl.analysis.summary import summarize
 
-    data = load_data(ctx, experiment, include_unfinished)
+    data = load_data(ctx, experiment, include_unfinished, shown_conditions(conditions))
     note_left_out(data, include_unfinished)
     rows = summarize(data)
     extra = _extra(data, median_distance=similarity_median(data))
@@ -292,9 +311,10 @@ def paired_cmd(
 
     Runs of the two conditions with the same seed share their initial population and random
     streams, so they are compared pair by pair; seeds without a run in both are left out.
-    Without --a/--b: the paper's four comparisons, as for welch.
+    Without --a/--b: the paper's four comparisons, then those of the modes beyond the paper,
+    as for welch.
     """
-    from lamarckctl.analysis.comparisons import METRICS, paired_test, paper_paired
+    from lamarckctl.analysis.comparisons import METRICS, mode_paired, paired_test, paper_paired
     from lamarckctl.analysis.summary import paired_rows
     from lamarckctl.conditions import parse_condition
 
@@ -310,7 +330,7 @@ def paired_cmd(
     if cond_a is not None and cond_b is not None:
         comps = (paired_test(data, cond_a, cond_b, metric),)
     else:
-        comps = paper_paired(data, metric)
+        comps = paper_paired(data, metric) + mode_paired(data, metric)
     rows = [row for c in comps for row in paired_rows(c)]
     pairs = [
         {"a": c.a.label, "b": c.b.label, "seeds": list(c.seeds), "only_a": list(c.only_a),

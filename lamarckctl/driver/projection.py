@@ -42,7 +42,8 @@ class Projection:
         steps_per_lifetime: physics steps of one lifetime: the settle phase once, and the
             active phase of the initial evaluation and of every CMA-ES candidate.
         n_params: the controller size counted (the hinge limit's).
-        darwin_bytes, lamarck_bytes: the store size of one run of each inheritance.
+        darwin_bytes, lamarck_bytes: the store size of one run of each paper inheritance
+            (:meth:`run_bytes` for any inheritance).
         final_codec: how a final covariance is counted (``lowrank-f32`` or a dense codec).
     """
 
@@ -59,7 +60,16 @@ class Projection:
         return self.individuals * self.steps_per_lifetime
 
     def run_bytes(self, inheritance: str) -> float:
-        return self.lamarck_bytes if inheritance == "lamarck" else self.darwin_bytes
+        """The store size of one run of ``inheritance``.
+
+        A run whose children start from the identity (``darwin``, ``lamarck-mean``) stores every
+        final C relative to I; one that hands over the donor's C (``lamarck`` and the other
+        modes) stores chains of them, counted as ``lamarck``'s (an upper bound for the modes
+        that hand it over to only some children).
+        """
+        if inheritance in ("darwin", "lamarck-mean"):
+            return self.darwin_bytes
+        return self.lamarck_bytes
 
 
 def project(cfg: ExperimentConfig) -> Projection:

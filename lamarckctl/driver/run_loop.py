@@ -35,6 +35,7 @@ from lamarckctl.evolve import (
     inherit,
     initial_plans,
     make_offspring,
+    transfer_weight,
 )
 from lamarckctl.learn.state import CmaState
 from lamarckctl.store.api import Store
@@ -217,22 +218,40 @@ class RunLoop:
         )
 
     def _start_state(self, plan: Plan) -> CmaState | None:
-        """Lamarckian: the donor's final state from the store, mapped (SPEC §6); else None."""
-        if self.condition.inheritance != "lamarck" or plan.donor is None:
+        """The inherited start, from the donor's state in the store (SPEC §6); else None.
+
+        None means the default start (the worker builds it, with the configured start mean):
+        every Darwinian offspring, a donor without a learned state, and an offspring that its
+        mode gives nothing of its donor's (``lamarck-gated`` beyond the threshold,
+        ``lamarck-scaled`` with a weight of 0).
+        """
+        mode = self.condition.inheritance
+        if mode == "darwin" or plan.donor is None:
             return None
         donor = self._parents[plan.donor]
         if donor.status is not IndividualStatus.OK or not donor.viable:
             return None  # no learned distribution: the default start (SPEC §6)
+        distance = next(link.descriptor_distance for link in plan.parents if link.donor)
+        modes = self.config.inheritance
+        if transfer_weight(mode, distance, threshold=modes.threshold, scale=modes.scale) == 0.0:
+            return None
         state = self.store.get_cma_state(donor.id, Phase.FINAL)
         if state is None:
+            return None
+        best = self.store.best_params(donor.id) if mode == "lamarck-best" else None
+        if mode == "lamarck-best" and best is None:
             return None
         return inherit(
             plan.body,
             Body.from_json(donor.genotype),
             state,
-            mode="lamarck",
+            mode=mode,
             sigma0=self.config.learning.sigma0,
             joint_velocity_inputs=self.config.episode.joint_velocity_inputs,
+            best_params=best,
+            distance=distance,
+            threshold=modes.threshold,
+            scale=modes.scale,
         )
 
     # -- results -------------------------------------------------------------------------------

@@ -19,11 +19,21 @@ from lamarckctl.evolve.generation import (
     contestant,
 )
 from lamarckctl.evolve.inheritance import (
+    DISTANCE_MODES,
     INHERITANCE_MODES,
     choose_donor,
     correspondence,
     inherit,
+    inherit_best,
+    inherit_gated,
+    inherit_lamarck,
+    inherit_mean,
+    inherit_scaled,
+    inherited_cov,
+    mapped_vector,
+    scaled_start,
     sigma_blend,
+    transfer_weight,
 )
 from lamarckctl.evolve.novelty import combined_fitness, novelty_scores
 from lamarckctl.evolve.plans import Origin, ParentLink, Plan, Role, initial_plans, make_offspring
@@ -38,6 +48,7 @@ from lamarckctl.evolve.selection import (
 )
 
 __all__ = [
+    "DISTANCE_MODES",
     "INHERITANCE_MODES",
     "NONVIABLE_RULES",
     "Candidate",
@@ -58,12 +69,21 @@ __all__ = [
     "contestant",
     "correspondence",
     "inherit",
+    "inherit_best",
+    "inherit_gated",
+    "inherit_lamarck",
+    "inherit_mean",
+    "inherit_scaled",
+    "inherited_cov",
     "initial_plans",
     "make_offspring",
+    "mapped_vector",
     "novelty_scores",
     "rank_key",
+    "scaled_start",
     "select_survivors",
     "sigma_blend",
     "tournament",
     "tournaments",
+    "transfer_weight",
 ]

@@ -1,4 +1,4 @@
-"""Inheritance of the learned search distribution (SPEC §6): Darwinian or Lamarckian.
+"""Inheritance of the learned search distribution (SPEC §6), and the modes beyond the paper.
 
 Darwinian offspring start every lifetime from the default distribution (mean 0, sigma0, C = I).
 Lamarckian offspring start from their donor's *final* distribution, mapped parameter by
@@ -21,11 +21,28 @@ parameter onto their own controller:
   started at zero when the counter did.
 - A missing or non-viable donor, or no donor state, gives the default start.
 
+Beyond the paper (docs/inheritance.md, "The modes"), each mode a pure function of the donor's
+stored state and the donor–child descriptor distance (SPEC §8, as on the parent link):
+
+- ``lamarck-mean`` (:func:`inherit_mean`): the mapped mean and the sigma blend, C = I.
+- ``lamarck-best`` (:func:`inherit_best`): ``lamarck`` with the donor's best parameters (the
+  best-scoring controller of its lifetime) mapped in place of its final mean.
+- ``lamarck-gated`` (:func:`inherit_gated`): ``lamarck`` when the distance is at most a
+  threshold, else the default start.
+- ``lamarck-scaled`` (:func:`inherit_scaled`): with ``w = exp(-distance / scale)``, mean
+  ``w * mapped mean``, sigma ``w * sigma_o + (1 - w) * sigma0``, C as in ``lamarck``; ``w = 0``
+  (nothing transferred) is the default start, C = I included.
+
+Every start C is therefore the identity or ``lamarck``'s mapped C (:func:`inherited_cov`), which
+the store rebuilds from the donor's stored final instead of storing it
+(:mod:`lamarckctl.store.covariance`).
+
 Pure functions: no store access; the caller reads the donor's state from the store (SPEC §6).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -38,16 +55,30 @@ from lamarckctl.learn.state import CmaState, default_state
 
 __all__ = [
     "INHERITANCE_MODES",
+    "DISTANCE_MODES",
     "InheritanceMode",
     "choose_donor",
     "correspondence",
+    "mapped_vector",
+    "inherited_cov",
     "inherit",
+    "inherit_lamarck",
+    "inherit_mean",
+    "inherit_best",
+    "inherit_gated",
+    "inherit_scaled",
+    "scaled_start",
     "sigma_blend",
+    "transfer_weight",
 ]
 
-InheritanceMode = Literal["darwin", "lamarck"]
+InheritanceMode = Literal[
+    "darwin", "lamarck", "lamarck-mean", "lamarck-best", "lamarck-gated", "lamarck-scaled"
+]
 #: The inheritance modes: the conditions' inheritances, one list for the whole package.
 INHERITANCE_MODES: tuple[str, ...] = INHERITANCES
+#: The modes whose start depends on the donor–child descriptor distance.
+DISTANCE_MODES: tuple[str, ...] = ("lamarck-gated", "lamarck-scaled")
 
 
 def choose_donor(child: Body, parent_a: Body, parent_b: Body) -> Literal["a", "b"]:
@@ -107,6 +138,279 @@ def sigma_blend(sigma_donor: float, d_child: int, d_donor: int, sigma0: float) -
     return float((1.0 - alpha) * sigma_donor + alpha * sigma0)
 
 
+def _check_distance(distance: float | None, mode: str) -> float:
+    if distance is None:
+        raise ValueError(f"{mode} needs the donor–child descriptor distance")
+    d = float(distance)
+    if not (d >= 0.0 and math.isfinite(d)):
+        raise ValueError(f"the donor–child descriptor distance must be finite and >= 0, got {d}")
+    return d
+
+
+def _check_threshold(threshold: float) -> float:
+    t = float(threshold)
+    if not (t >= 0.0 and math.isfinite(t)):
+        raise ConfigError(f"inheritance.threshold must be a finite number >= 0, got {threshold!r}")
+    return t
+
+
+def _check_scale(scale: float) -> float:
+    c = float(scale)
+    if not (c > 0.0 and math.isfinite(c)):
+        raise ConfigError(f"inheritance.scale must be a finite number > 0, got {scale!r}")
+    return c
+
+
+def transfer_weight(
+    mode: str, distance: float | None = None, *, threshold: float, scale: float
+) -> float:
+    """How much of the donor's learned state an offspring receives, w in [0, 1].
+
+    ``darwin``: 0. ``lamarck``, ``lamarck-mean``, ``lamarck-best``: 1. ``lamarck-gated``: 1 when
+    ``distance <= threshold`` (the boundary inherits), else 0. ``lamarck-scaled``:
+    ``exp(-distance / scale)`` (0 only where it underflows). A weight of 0 means the default
+    start (the caller then starts the lifetime as a Darwinian one).
+
+    Args:
+        mode: one of :data:`INHERITANCE_MODES`.
+        distance: the donor–child descriptor distance (SPEC §8); needed by the distance modes.
+        threshold: the gate of ``lamarck-gated`` (``inheritance.threshold``), >= 0.
+        scale: the distance scale of ``lamarck-scaled`` (``inheritance.scale``), > 0.
+
+    Raises:
+        ConfigError: an unknown mode, a negative threshold or a non-positive scale.
+        ValueError: a distance mode without a finite, non-negative distance.
+    """
+    _check_mode(mode)
+    t, c = _check_threshold(threshold), _check_scale(scale)
+    if mode == "darwin":
+        return 0.0
+    if mode == "lamarck-gated":
+        return 1.0 if _check_distance(distance, mode) <= t else 0.0
+    if mode == "lamarck-scaled":
+        return math.exp(-_check_distance(distance, mode) / c)
+    return 1.0
+
+
+def _check_mode(mode: str) -> None:
+    if mode not in INHERITANCE_MODES:
+        raise ConfigError(
+            f"unknown inheritance mode {mode!r}; use one of {', '.join(INHERITANCE_MODES)}"
+        )
+
+
+def mapped_vector(
+    child: Body, donor: Body, values: np.ndarray, *, joint_velocity_inputs: bool = False
+) -> np.ndarray:
+    """A donor parameter vector mapped onto the child: ``v_o[i] = v_p[i_p]``, else 0 (SPEC §6).
+
+    Args:
+        child: the offspring body (at least one hinge).
+        donor: the donor body (at least one hinge).
+        values: a vector over the donor's parameters (its final mean, or its best parameters).
+        joint_velocity_inputs: the controller variant both brains use.
+
+    Returns:
+        A new (d_child,) float64 vector.
+    """
+    d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
+    idx_c, idx_d = correspondence(child, donor, joint_velocity_inputs=joint_velocity_inputs)
+    out = np.zeros(d_child)
+    out[idx_c] = values[idx_d]
+    return out
+
+
+def inherited_cov(
+    child: Body, donor: Body, donor_cov: np.ndarray, *, joint_velocity_inputs: bool = False
+) -> np.ndarray:
+    """``C_o[i, j] = C_p[i_p, j_p]`` when both correspond, ``delta_ij`` otherwise (SPEC §6).
+
+    The one start C besides the identity that any mode hands over; symmetric positive definite
+    when ``donor_cov`` is (a principal submatrix of it and an identity block, up to a
+    permutation). The store rebuilds a start C with this function, bit for bit.
+    """
+    if child.n_hinges < 1 or donor.n_hinges < 1:
+        raise ValueError("a body without hinges has no controller to inherit from or into")
+    d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
+    d_donor = BrainLayout(donor.n_hinges, joint_velocity_inputs).n_params
+    if np.shape(donor_cov) != (d_donor, d_donor):
+        raise ValueError(
+            f"the donor covariance has shape {np.shape(donor_cov)} but the donor's controller "
+            f"has {d_donor} parameters; check joint_velocity_inputs"
+        )
+    idx_c, idx_d = correspondence(child, donor, joint_velocity_inputs=joint_velocity_inputs)
+    cov = np.eye(d_child)
+    cov[np.ix_(idx_c, idx_c)] = donor_cov[np.ix_(idx_d, idx_d)]
+    return cov
+
+
+def _check_donor(donor: Body, donor_state: CmaState, joint_velocity_inputs: bool) -> int:
+    d_donor = BrainLayout(donor.n_hinges, joint_velocity_inputs).n_params
+    if donor_state.dim != d_donor or donor_state.cov.shape != (d_donor, d_donor):
+        raise ValueError(
+            f"donor state has dimension {donor_state.dim} (cov {donor_state.cov.shape}) but the "
+            f"donor's controller has {d_donor} parameters; check joint_velocity_inputs"
+        )
+    return d_donor
+
+
+def _start(mean: np.ndarray, sigma: float, cov: np.ndarray) -> CmaState:
+    """A fresh start: zero paths, generation 0, no rng state."""
+    n = mean.shape[0]
+    return CmaState(
+        mean=mean,
+        sigma=sigma,
+        cov=cov,
+        p_sigma=np.zeros(n),
+        p_c=np.zeros(n),
+        generation=0,
+        rng_state=None,
+    )
+
+
+def inherit_lamarck(
+    child: Body,
+    donor: Body,
+    donor_state: CmaState,
+    *,
+    sigma0: float = 0.5,
+    joint_velocity_inputs: bool = False,
+    mean_from: np.ndarray | None = None,
+    identity_cov: bool = False,
+) -> CmaState:
+    """``lamarck``: the donor's final distribution mapped onto the child (SPEC §6).
+
+    Args:
+        child: the offspring body (at least one hinge).
+        donor: the donor body, viable.
+        donor_state: the donor's final state as stored.
+        sigma0: the default step size.
+        joint_velocity_inputs: the controller variant (both brains use the same).
+        mean_from: a donor vector to map as the mean in place of the final mean
+            (``lamarck-best``).
+        identity_cov: start from C = I instead of the mapped C (``lamarck-mean``).
+
+    Raises:
+        ValueError: a donor state (or ``mean_from``) whose dimension does not match the donor's
+            controller.
+    """
+    d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
+    d_donor = _check_donor(donor, donor_state, joint_velocity_inputs)
+    source = donor_state.mean if mean_from is None else np.asarray(mean_from, dtype=float)
+    if source.shape != (d_donor,):
+        raise ValueError(
+            f"the donor vector to inherit has shape {source.shape}, expected ({d_donor},)"
+        )
+    mean = mapped_vector(child, donor, source, joint_velocity_inputs=joint_velocity_inputs)
+    cov = (
+        np.eye(d_child)
+        if identity_cov
+        else inherited_cov(
+            child, donor, donor_state.cov, joint_velocity_inputs=joint_velocity_inputs
+        )
+    )
+    return _start(mean, sigma_blend(donor_state.sigma, d_child, d_donor, sigma0), cov)
+
+
+def inherit_mean(
+    child: Body,
+    donor: Body,
+    donor_state: CmaState,
+    *,
+    sigma0: float = 0.5,
+    joint_velocity_inputs: bool = False,
+) -> CmaState:
+    """``lamarck-mean``: the mapped final mean and the sigma blend of SPEC §6, with C = I."""
+    return inherit_lamarck(
+        child,
+        donor,
+        donor_state,
+        sigma0=sigma0,
+        joint_velocity_inputs=joint_velocity_inputs,
+        identity_cov=True,
+    )
+
+
+def inherit_best(
+    child: Body,
+    donor: Body,
+    donor_state: CmaState,
+    best_params: np.ndarray,
+    *,
+    sigma0: float = 0.5,
+    joint_velocity_inputs: bool = False,
+) -> CmaState:
+    """``lamarck-best``: ``lamarck`` with the donor's best parameters mapped as the mean.
+
+    ``best_params`` is the controller that reached the donor's locomotion fitness: the best
+    episode of its lifetime, its start mean when no sample beat that (SPEC §5). Sigma and C are
+    those of ``lamarck`` (from the donor's final state).
+    """
+    return inherit_lamarck(
+        child,
+        donor,
+        donor_state,
+        sigma0=sigma0,
+        joint_velocity_inputs=joint_velocity_inputs,
+        mean_from=best_params,
+    )
+
+
+def scaled_start(start: CmaState, w: float, sigma0: float) -> CmaState:
+    """A ``lamarck`` start weighted by ``w``: mean ``w mu``, sigma ``w sigma + (1 - w) sigma0``.
+
+    C is the start's own. ``w = 1`` returns the start's values unchanged (bit for bit);
+    ``w = 0`` the default start (mean 0, sigma0, C = I): nothing is transferred.
+
+    Raises:
+        ValueError: ``w`` outside [0, 1].
+    """
+    if not 0.0 <= w <= 1.0:
+        raise ValueError(f"the transfer weight must be in [0, 1], got {w!r}")
+    if w == 0.0:
+        return default_state(start.dim, sigma0)
+    return _start(w * start.mean, float(w * start.sigma + (1.0 - w) * sigma0), start.cov.copy())
+
+
+def inherit_gated(
+    child: Body,
+    donor: Body,
+    donor_state: CmaState,
+    distance: float,
+    *,
+    threshold: float,
+    sigma0: float = 0.5,
+    joint_velocity_inputs: bool = False,
+) -> CmaState:
+    """``lamarck-gated``: ``lamarck`` when ``distance <= threshold``, else the default start."""
+    w = transfer_weight("lamarck-gated", distance, threshold=threshold, scale=1.0)
+    if w == 0.0:
+        return default_state(BrainLayout(child.n_hinges, joint_velocity_inputs).n_params, sigma0)
+    return inherit_lamarck(
+        child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=joint_velocity_inputs
+    )
+
+
+def inherit_scaled(
+    child: Body,
+    donor: Body,
+    donor_state: CmaState,
+    distance: float,
+    *,
+    scale: float,
+    sigma0: float = 0.5,
+    joint_velocity_inputs: bool = False,
+) -> CmaState:
+    """``lamarck-scaled``: :func:`scaled_start` of ``lamarck`` with ``w = exp(-distance/scale)``."""
+    w = transfer_weight("lamarck-scaled", distance, threshold=0.0, scale=scale)
+    if w == 0.0:
+        return default_state(BrainLayout(child.n_hinges, joint_velocity_inputs).n_params, sigma0)
+    full = inherit_lamarck(
+        child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=joint_velocity_inputs
+    )
+    return scaled_start(full, w, sigma0)
+
+
 def inherit(
     child: Body,
     donor: Body | None,
@@ -115,31 +419,37 @@ def inherit(
     mode: str,
     sigma0: float = 0.5,
     joint_velocity_inputs: bool = False,
+    best_params: np.ndarray | None = None,
+    distance: float | None = None,
+    threshold: float = 0.0,
+    scale: float = 1.0,
 ) -> CmaState:
-    """The starting distribution of an offspring's lifetime (SPEC §6).
+    """The starting distribution of an offspring's lifetime (SPEC §6, docs/inheritance.md).
 
     Args:
         child: the offspring body; it needs at least one hinge (a controller).
         donor: the donor parent (see :func:`choose_donor`), or None.
         donor_state: the donor's final distribution as stored, or None (e.g. a non-viable
             donor that never learned).
-        mode: ``"darwin"`` (always the default start) or ``"lamarck"``.
+        mode: one of :data:`INHERITANCE_MODES`.
         sigma0: the default step size (SPEC §5: 0.5).
         joint_velocity_inputs: the controller variant (both brains use the same).
+        best_params: the donor's best parameters (``lamarck-best``; None: the default start).
+        distance: the donor–child descriptor distance (``lamarck-gated``, ``lamarck-scaled``).
+        threshold: the gate of ``lamarck-gated`` (``inheritance.threshold``).
+        scale: the distance scale of ``lamarck-scaled`` (``inheritance.scale``).
 
     Returns:
         A fresh :class:`CmaState` of the child's dimension: zero paths, generation 0, no rng
         state.
 
     Raises:
-        ConfigError: an unknown mode or a non-positive sigma0.
-        ValueError: a child without hinges, or a donor state whose dimension does not match the
-            donor's controller.
+        ConfigError: an unknown mode, a non-positive sigma0, a negative threshold or a
+            non-positive scale.
+        ValueError: a child without hinges, a donor state whose dimension does not match the
+            donor's controller, or a distance mode without a distance.
     """
-    if mode not in INHERITANCE_MODES:
-        raise ConfigError(
-            f"unknown inheritance mode {mode!r}; use one of {', '.join(INHERITANCE_MODES)}"
-        )
+    _check_mode(mode)
     if not sigma0 > 0:
         raise ConfigError(f"sigma0 must be positive, got {sigma0!r}")
     if child.n_hinges < 1:
@@ -147,24 +457,33 @@ def inherit(
     d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
     if mode == "darwin" or donor is None or donor_state is None or not donor.viable:
         return default_state(d_child, sigma0)
-
-    d_donor = BrainLayout(donor.n_hinges, joint_velocity_inputs).n_params
-    if donor_state.dim != d_donor or donor_state.cov.shape != (d_donor, d_donor):
-        raise ValueError(
-            f"donor state has dimension {donor_state.dim} (cov {donor_state.cov.shape}) but the "
-            f"donor's controller has {d_donor} parameters; check joint_velocity_inputs"
+    jv = joint_velocity_inputs
+    if mode == "lamarck":
+        return inherit_lamarck(child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=jv)
+    if mode == "lamarck-mean":
+        return inherit_mean(child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=jv)
+    if mode == "lamarck-best":
+        if best_params is None:
+            return default_state(d_child, sigma0)
+        return inherit_best(
+            child, donor, donor_state, best_params, sigma0=sigma0, joint_velocity_inputs=jv
         )
-    idx_c, idx_d = correspondence(child, donor, joint_velocity_inputs=joint_velocity_inputs)
-    mean = np.zeros(d_child)
-    mean[idx_c] = donor_state.mean[idx_d]
-    cov = np.eye(d_child)
-    cov[np.ix_(idx_c, idx_c)] = donor_state.cov[np.ix_(idx_d, idx_d)]
-    return CmaState(
-        mean=mean,
-        sigma=sigma_blend(donor_state.sigma, d_child, d_donor, sigma0),
-        cov=cov,
-        p_sigma=np.zeros(d_child),
-        p_c=np.zeros(d_child),
-        generation=0,
-        rng_state=None,
+    if mode == "lamarck-gated":
+        return inherit_gated(
+            child,
+            donor,
+            donor_state,
+            _check_distance(distance, mode),
+            threshold=threshold,
+            sigma0=sigma0,
+            joint_velocity_inputs=jv,
+        )
+    return inherit_scaled(
+        child,
+        donor,
+        donor_state,
+        _check_distance(distance, mode),
+        scale=scale,
+        sigma0=sigma0,
+        joint_velocity_inputs=jv,
     )

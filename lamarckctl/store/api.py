@@ -477,7 +477,8 @@ def _inheritance(value: Inheritance | str) -> Inheritance:
         return Inheritance(value)
     except ValueError:
         raise ConfigError(
-            f"inheritance must be darwin or lamarck, got {getattr(value, 'value', value)!r}"
+            f"inheritance must be one of {', '.join(i.value for i in Inheritance)}, "
+            f"got {getattr(value, 'value', value)!r}"
         ) from None
 
 

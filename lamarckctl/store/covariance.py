@@ -1,8 +1,9 @@
 """Covariances in the store: what is derived, what is stored, and how a C is rebuilt.
 
 A start covariance is never stored when the store can rebuild it exactly: it is the identity
-(every default start) or ``inherit(child, donor, donor's stored final state)`` (SPEC §6), the
-very call the driver makes from the same stored bytes. :meth:`CovariancesMixin._encode_states`
+(every default start, and ``lamarck-mean``'s) or ``inherited_cov(child, donor, donor's stored
+final C)`` (SPEC §6; every other inheritance mode hands over that C), the very function the
+driver's ``inherit`` calls on the same stored bytes. :meth:`CovariancesMixin._encode_states`
 checks that the rebuilt C equals the one the lifetime started from, bit for bit, and only then
 records the start as ``identity`` or ``inherited``; any other start C is encoded.
 
@@ -197,7 +198,7 @@ class CovariancesMixin(StoreBase):
             StoreError: it (or the donor's final it derives from) was pruned, or is damaged.
         """
         if row.phase == Phase.START.value and row.cov_codec == INHERITED_CODEC:
-            return self._inherited_start(s, row.individual_id).cov
+            return self._inherited_start_cov(s, row.individual_id)
         return self._factored(s, row).dense()
 
     def _factored(self, s: Session, row: CmaStateRow) -> _Factored:
@@ -221,21 +222,21 @@ class CovariancesMixin(StoreBase):
             return start.then(decode_update(row.cov, n))
         return _Factored.whole(decode_cov(row.cov, n, row.cov_codec))
 
-    def _inherited_start(self, s: Session, individual_id: int) -> CmaState:
-        """``inherit(child, donor, donor's stored final state)``: what the driver handed over."""
+    def _inherited_start_cov(self, s: Session, individual_id: int) -> np.ndarray:
+        """``inherited_cov(child, donor, donor's stored final C)``: what the driver handed over.
+
+        Every inheritance mode that hands over a C other than the identity hands over this one
+        (SPEC §6; docs/inheritance.md), so the rebuild does not depend on the run's mode.
+        """
         from lamarckctl.body.tree import Body
-        from lamarckctl.evolve.inheritance import inherit
+        from lamarckctl.evolve.inheritance import inherited_cov
 
         donor, child, jv = self._donor_of(s, individual_id)
-        run_id = s.scalar(select(Individual.run_id).where(Individual.id == individual_id))
-        _, sigma0 = self._learning_context(s, int(run_id or 0))
         final = self._donor_final(s, individual_id, donor)
-        return inherit(
+        return inherited_cov(
             Body.from_json(child),
             self._body_of(s, donor),
-            self._state(final, self._factored(s, final).dense()),
-            mode="lamarck",
-            sigma0=sigma0,
+            self._factored(s, final).dense(),
             joint_velocity_inputs=jv,
         )
 
@@ -340,30 +341,21 @@ class CovariancesMixin(StoreBase):
     ) -> _Factored | None:
         """The donor's final mapped onto the child, if that rebuilds ``state.cov`` exactly."""
         from lamarckctl.body.tree import Body
-        from lamarckctl.evolve.inheritance import inherit
+        from lamarckctl.evolve.inheritance import correspondence, inherited_cov
 
         with self._read() as s:
             final = s.get(CmaStateRow, (donor, Phase.FINAL.value))
             if final is None or final.cov is None:
                 return None
-            jv, sigma0 = self._learning_context(s, ind.run_id)
+            jv, _ = self._learning_context(s, ind.run_id)
             try:
                 child, parent = Body.from_json(ind.genotype), self._body_of(s, donor)
                 factored = self._factored(s, final)
-                rebuilt = inherit(
-                    child,
-                    parent,
-                    self._state(final, factored.dense()),
-                    mode="lamarck",
-                    sigma0=sigma0,
-                    joint_velocity_inputs=jv,
-                )
+                rebuilt = inherited_cov(child, parent, factored.dense(), joint_velocity_inputs=jv)
             except (LamarckError, ValueError):
                 return None  # not a body and donor SPEC §6 maps (e.g. a hand-made state)
-            if not np.array_equal(rebuilt.cov, state.cov):
+            if not np.array_equal(rebuilt, state.cov):
                 return None
-            from lamarckctl.evolve.inheritance import correspondence
-
             idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv)
             return factored.mapped(idx_c, idx_d, state.dim)
 

@@ -27,6 +27,8 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 
+from lamarckctl.conditions import INHERITANCES
+
 __all__ = [
     "Base",
     "Experiment",
@@ -48,6 +50,12 @@ NAMING = {
     "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
     "pk": "pk_%(table_name)s",
 }
+
+
+#: ``run.inheritance``: its width and the values it takes (revision 0005 widened both).
+INHERITANCE_LENGTH = 16
+INHERITANCE_CHECK = f"inheritance IN ({', '.join(repr(i) for i in INHERITANCES)})"
+assert max(len(i) for i in INHERITANCES) <= INHERITANCE_LENGTH
 
 
 class Base(DeclarativeBase):
@@ -72,7 +80,7 @@ class Run(Base):
     __tablename__ = "run"
     __table_args__ = (
         UniqueConstraint("experiment_id", "inheritance", "novelty", "seed"),
-        CheckConstraint("inheritance IN ('darwin', 'lamarck')", name="inheritance"),
+        CheckConstraint(INHERITANCE_CHECK, name="inheritance"),
         CheckConstraint(
             "status IN ('created', 'running', 'interrupted', 'done', 'failed')", name="status"
         ),
@@ -80,7 +88,7 @@ class Run(Base):
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiment.id"))
-    inheritance: Mapped[str] = mapped_column(String(10))
+    inheritance: Mapped[str] = mapped_column(String(INHERITANCE_LENGTH))
     novelty: Mapped[bool] = mapped_column(Boolean)
     seed: Mapped[int] = mapped_column(Integer)
     status: Mapped[str] = mapped_column(String(12))

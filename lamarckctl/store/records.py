@@ -72,10 +72,17 @@ VERSION_KEYS: tuple[str, ...] = ("lamarckctl", "mujoco", "cmaes", "numpy", "pyth
 
 
 class Inheritance(StrEnum):
-    """How an offspring's controller search starts (SPEC §6)."""
+    """How an offspring's controller search starts (SPEC §6; the modes: docs/inheritance.md).
+
+    The same values, in the same order, as :data:`lamarckctl.conditions.INHERITANCES`.
+    """
 
     DARWIN = "darwin"
     LAMARCK = "lamarck"
+    LAMARCK_MEAN = "lamarck-mean"
+    LAMARCK_BEST = "lamarck-best"
+    LAMARCK_GATED = "lamarck-gated"
+    LAMARCK_SCALED = "lamarck-scaled"
 
 
 class RunStatus(StrEnum):
@@ -162,7 +169,7 @@ class RunRecord:
     Attributes:
         id: primary key.
         experiment_id: the experiment it belongs to.
-        inheritance: darwin or lamarck.
+        inheritance: darwin, lamarck or a mode beyond the paper (e.g. lamarck-gated).
         novelty: whether selection uses combined (locomotion × novelty) fitness.
         seed: the root seed (SPEC §11).
         status: see :class:`RunStatus`.

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from lamarckctl.analysis.tidy import AnalysisData, Offspring, RunSeries, RunSummary
-from lamarckctl.conditions import CONDITIONS
+from lamarckctl.conditions import ALL_CONDITIONS, CONDITIONS, Condition
 
 # Lamarckian pure runs are fitter and their offspring closer to their donors, as in the paper.
 _FITNESS_BOOST = {"darwin,no-novelty": 0.2, "darwin,novelty": 0.1, "lamarck,no-novelty": 0.5,
@@ -14,9 +14,14 @@ _FITNESS_BOOST = {"darwin,no-novelty": 0.2, "darwin,novelty": 0.1, "lamarck,no-n
 
 
 def synthetic_data(
-    runs: int = 3, generations: int = 5, per_generation: int = 6, seed: int = 0
+    runs: int = 3,
+    generations: int = 5,
+    per_generation: int = 6,
+    seed: int = 0,
+    extra: tuple[Condition, ...] = (),
 ) -> AnalysisData:
-    """Made-up but plausible tidy data: every condition, ``runs`` runs, generations 0..G."""
+    """Made-up but plausible tidy data: the paper's four conditions and ``extra`` ones (modes
+    beyond the paper), ``runs`` runs each, generations 0..G."""
     rng = np.random.default_rng(seed)
     g = np.arange(generations + 1)
     series = {}
@@ -24,8 +29,9 @@ def synthetic_data(
     rows = []
     run_id = 0
     ind_id = 0
-    for ci, cond in enumerate(CONDITIONS):
-        boost = _FITNESS_BOOST[cond.label]
+    for cond in CONDITIONS + extra:
+        ci = ALL_CONDITIONS.index(cond)
+        boost = _FITNESS_BOOST.get(cond.label, 0.3)
         ids = []
         mean_f, max_f, dist = [], [], []
         for r in range(runs):
@@ -60,6 +66,12 @@ def synthetic_data(
         config={"evolution": {"generations": generations}},
         versions={"lamarckctl": "0.1.0"},
     )
+
+
+@pytest.fixture
+def synthetic():
+    """:func:`synthetic_data` itself, for tests that need other sizes or conditions."""
+    return synthetic_data
 
 
 @pytest.fixture

@@ -24,6 +24,11 @@ TINY = {
 }
 #: Two Lamarckian runs (inheritance read from the store), one with novelty, one without.
 CONDITIONS = (("lamarck", True, 3), ("lamarck", False, 3))
+#: Two runs of the modes whose start depends on the donor–child distance (docs/inheritance.md).
+MODES = (("lamarck-gated", True, 3), ("lamarck-scaled", False, 3))
+#: Their parameters: a gate and a scale near the distances TINY's offspring have, so that some
+#: offspring are gated in and others out, and the scaled weights spread over (0, 1).
+MODES_CONFIG = {"inheritance": {"threshold": 0.2, "scale": 0.2}}
 
 
 def _norm(value):

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from lamarckctl.conditions import INHERITANCES
 from lamarckctl.config import config_from_json, config_from_mapping
 from lamarckctl.errors import SchemaVersionError, StoreError
 from lamarckctl.store import (
@@ -138,13 +139,16 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     assert current_revision(path).state == "current"
     assert check_store(path) == []
     after = _dump(path, old_columns)  # columns added since (cma_state.cov_error) aside
-    # Every old row unchanged, but for the rule older stores ran under, now written out (0003).
+    # Every old row unchanged, but for the rule older stores ran under, now written out (0003),
+    # and the parameters of the inheritance modes, written out with their defaults (0005).
     configs = [json.loads(row[2]) for row in after["experiment"]]
     written_out = revision < "0003"
     assert [c["evolution"]["nonviable"] for c in configs] == ["zero" if written_out else "last"]
+    assert [c["inheritance"] for c in configs] == [{"threshold": 0.2, "scale": 0.2}]
     for c, old_row in zip(configs, before["experiment"], strict=True):
         if written_out:
             del c["evolution"]["nonviable"]
+        del c["inheritance"]
         assert c == json.loads(old_row[2])
     strip = {t: rows for t, rows in after.items() if t != "experiment"}
     assert strip == {t: rows for t, rows in before.items() if t != "experiment"}
@@ -166,9 +170,11 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
                 assert np.abs(start.cov - ref.cov).max() < 1e-12
             else:
                 assert start is None
-        # Rows written before 0004 keep their codecs and have no measured error.
-        codecs = st.query("SELECT DISTINCT cov_codec, cov_error FROM cma_state").rows
-        assert set(codecs) == {("triu-delta-f32-zlib", None), ("dense-f64", None)}
+        codecs = st.query("SELECT DISTINCT cov_codec, cov_error IS NULL FROM cma_state").rows
+        if revision < "0004":  # rows written before 0004 keep their codecs, with no error
+            assert set(codecs) == {("triu-delta-f32-zlib", 1), ("dense-f64", 1)}
+        else:  # from 0004 on identity starts are not stored, and every row has its error
+            assert set(codecs) == {("triu-delta-f32-zlib", 0), ("dense-f64", 0), ("identity", 0)}
         assert np.array_equal(st.best_params(3), np.arange(4.0) * 3)
         assert [e.individual_id for e in st.population(1)] == [3, 2]
         # The views of later revisions work on the old data.
@@ -179,6 +185,45 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
         stats = st.generation_stats(1)
         assert [round(s.mean_fitness, 6) for s in stats] == [1.0, 1.35]
         assert stats[1].mean_parent_distance == pytest.approx((0.5657 + 0.2828) / 2)
+
+
+@pytest.mark.parametrize("revision", revisions()[:-1])
+def test_an_upgraded_store_takes_every_inheritance_and_refuses_others(
+    revision: str, tmp_path: Path
+) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / f"store-{revision}.db", path)
+    upgrade_store(path)
+    con = sqlite3.connect(path)
+    try:
+        width = {r[1]: r[2] for r in con.execute("PRAGMA table_info(run)")}["inheritance"]
+        assert width == "VARCHAR(16)"
+        with pytest.raises(sqlite3.IntegrityError, match="CHECK constraint failed"):
+            con.execute(
+                "INSERT INTO run (experiment_id, inheritance, novelty, seed, status, created_at) "
+                "VALUES (1, 'baldwin', 0, 99, 'created', '2025-01-01')"
+            )
+        # The constraints of revision 0001 beside it survive the copy of the table.
+        with pytest.raises(sqlite3.IntegrityError, match="CHECK constraint failed"):
+            con.execute(
+                "INSERT INTO run (experiment_id, inheritance, novelty, seed, status, created_at) "
+                "VALUES (1, 'lamarck', 0, 99, 'asleep', '2025-01-01')"
+            )
+        with pytest.raises(sqlite3.IntegrityError, match="UNIQUE constraint failed"):
+            con.execute(
+                "INSERT INTO run (experiment_id, inheritance, novelty, seed, status, created_at) "
+                "VALUES (1, 'lamarck', 1, 3, 'created', '2025-01-01')"
+            )
+    finally:
+        con.close()
+    with Store.open(path) as st:
+        made = [st.create_run(1, inh, True, 50).inheritance.value for inh in INHERITANCES]
+        assert made == list(INHERITANCES)
+        assert [r.id for r in st.list_runs(1)][:1] == [1]  # the old run keeps its id
+        assert st.get_experiment("fixture").config["inheritance"] == {
+            "threshold": 0.2,
+            "scale": 0.2,
+        }
 
 
 def test_an_older_store_is_refused_untouched(tmp_path: Path) -> None:
