@@ -238,12 +238,12 @@ class InheritanceSettings(_Section):
     """Parameters of the inheritance modes beyond the paper (docs/inheritance.md)."""
 
     threshold: float = Field(
-        default=0.2,
+        default=0.3,
         ge=0,
         description="lamarck-gated: inherit when the donor-child descriptor distance is <= this",
     )
     scale: float = Field(
-        default=0.2,
+        default=0.43,
         gt=0,
         description="lamarck-scaled: transfer weight exp(-distance / scale)",
     )

@@ -116,7 +116,10 @@ def plot_difference(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
     _generation_axis(ax)
     ax.set_ylabel("pure − combined mean locomotion fitness")
     ax.set_title(f"Cost of novelty per generation ({_level_text(bands)})")
-    ax.legend(loc="best", fontsize="small")
+    if bands:
+        ax.legend(loc="best", fontsize="small")
+    else:
+        _nothing(ax, "no inheritance shown both with and without novelty")
 
 
 def plot_similarity(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
@@ -137,9 +140,16 @@ def plot_similarity(ax: Axes, data: AnalysisData, level: float = 0.95) -> None:
     ax.legend(loc="best", fontsize="small")
 
 
+def _nothing(ax: Axes, what: str) -> None:
+    """Say on the axes that the conditions shown leave nothing to draw."""
+    ax.text(0.5, 0.5, what, ha="center", va="center", transform=ax.transAxes, color="0.4")
+
+
 def _boxes(
     ax: Axes, values: Sequence[np.ndarray], positions: Sequence[float], colors: Sequence[str]
 ) -> None:
+    if not values:
+        return
     parts = ax.boxplot(
         [np.asarray(v, dtype=float) for v in values],
         positions=list(positions),
@@ -246,6 +256,8 @@ def plot_capped(ax: Axes, data: AnalysisData) -> None:
     ax.set_xticks([t for t, _ in ticks], [s for _, s in ticks], fontsize="small")
     ax.set_ylabel("initial fitness of the offspring")
     ax.set_title("Initial fitness, pure conditions capped at the novelty maximum")
+    if not comps:
+        _nothing(ax, "no inheritance shown both with and without novelty")
 
 
 #: Figure name (as in ``lamarckctl plot NAME``) → drawing function.

@@ -33,8 +33,8 @@ depends_on = None
 _OLD = ("darwin", "lamarck")
 _NEW = ("darwin", "lamarck", "lamarck-mean", "lamarck-best", "lamarck-gated", "lamarck-scaled")
 # The defaults of the [inheritance] keys when they were introduced (lamarckctl.config).
-_THRESHOLD = 0.2
-_SCALE = 0.2
+_THRESHOLD = 0.3
+_SCALE = 0.43
 
 
 def _run_table(values: tuple[str, ...], width: int) -> sa.Table:

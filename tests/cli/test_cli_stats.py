@@ -66,7 +66,8 @@ def test_unknown_condition_is_exit_2_with_the_valid_ones_listed(store_truth):
     assert res.exit_code == 2
     assert res.stderr.strip() == (
         "error: --a 'lamarck,novel' is not a condition; use one of: darwin,no-novelty, "
-        "darwin,novelty, lamarck,no-novelty, lamarck,novelty"
+        "darwin,novelty, lamarck,no-novelty, lamarck,novelty, or INHERITANCE,NOVELTY with an "
+        "inheritance of lamarck-mean, lamarck-best, lamarck-gated, lamarck-scaled"
     )
 
 

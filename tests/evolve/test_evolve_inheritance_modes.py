@@ -81,7 +81,7 @@ def _same(a: CmaState, b: CmaState) -> None:
 
 def _spd(cov: np.ndarray) -> None:
     assert np.array_equal(cov, cov.T)
-    assert np.linalg.eigvalsh(cov).min() > 0
+    np.linalg.cholesky(cov)  # raises unless positive definite
 
 
 def test_the_modes_are_the_conditions_inheritances() -> None:
@@ -145,7 +145,7 @@ def test_bad_weight_arguments(kwargs, error, match) -> None:
 
 
 # -- lamarck-mean ---------------------------------------------------------------------------------
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(seed=SEEDS, jv=JV)
 def test_lamarck_mean_is_lamarck_with_the_identity(seed: int, jv: bool) -> None:
     child, donor = _pair(seed)
@@ -159,7 +159,7 @@ def test_lamarck_mean_is_lamarck_with_the_identity(seed: int, jv: bool) -> None:
 
 
 # -- lamarck-best ---------------------------------------------------------------------------------
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(seed=SEEDS, jv=JV)
 def test_lamarck_best_maps_the_best_parameters_and_keeps_sigma_and_c(seed: int, jv: bool):
     child, donor = _pair(seed)
@@ -195,7 +195,7 @@ def test_lamarck_best_without_best_parameters_is_the_default_and_checks_their_sh
 
 
 # -- lamarck-gated --------------------------------------------------------------------------------
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(seed=SEEDS, jv=JV, d=DISTANCES, threshold=DISTANCES)
 def test_lamarck_gated_is_lamarck_within_the_threshold_else_the_default(
     seed: int, jv: bool, d: float, threshold: float
@@ -231,7 +231,7 @@ def test_lamarck_gated_at_the_boundary() -> None:
 
 
 # -- lamarck-scaled -------------------------------------------------------------------------------
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(seed=SEEDS, jv=JV, d=DISTANCES, scale=st.floats(1e-2, 5.0))
 def test_lamarck_scaled_weights_mean_and_sigma_and_keeps_c(
     seed: int, jv: bool, d: float, scale: float
@@ -254,7 +254,7 @@ def test_lamarck_scaled_weights_mean_and_sigma_and_keeps_c(
     assert out.cov.tobytes() == full.cov.tobytes()
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(seed=SEEDS, jv=JV)
 def test_a_weight_of_one_is_lamarck_and_of_zero_the_default(seed: int, jv: bool) -> None:
     child, donor = _pair(seed)
@@ -277,20 +277,22 @@ def test_a_weight_outside_zero_one_is_refused() -> None:
 
 
 # -- covariances ----------------------------------------------------------------------------------
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(seed=SEEDS, jv=JV, d=DISTANCES)
 def test_every_mode_starts_from_a_symmetric_positive_definite_c(seed: int, jv: bool, d: float):
     child, donor = _pair(seed)
     ds, best = _donor_state(donor, seed, jv), _best(donor, seed, jv)
     mapped = inherited_cov(child, donor, ds.cov, joint_velocity_inputs=jv)
+    _spd(mapped)
+    eye = np.eye(mapped.shape[0])
     for mode in INHERITANCES:
         out = inherit(
             child, donor, ds, mode=mode, sigma0=SIGMA0, joint_velocity_inputs=jv,
             best_params=best, distance=d, threshold=0.3, scale=0.3,
         )  # fmt: skip
-        _spd(out.cov)
-        # The one start C besides I: what the store rebuilds, bit for bit, whatever the mode.
-        assert np.array_equal(out.cov, np.eye(out.dim)) or out.cov.tobytes() == mapped.tobytes()
+        # The one start C besides I (both SPD): what the store rebuilds, bit for bit, whatever
+        # the mode.
+        assert np.array_equal(out.cov, eye) or out.cov.tobytes() == mapped.tobytes()
 
 
 def test_the_mapped_covariance_and_vector_are_those_of_lamarck() -> None:

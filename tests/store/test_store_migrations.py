@@ -144,7 +144,7 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     configs = [json.loads(row[2]) for row in after["experiment"]]
     written_out = revision < "0003"
     assert [c["evolution"]["nonviable"] for c in configs] == ["zero" if written_out else "last"]
-    assert [c["inheritance"] for c in configs] == [{"threshold": 0.2, "scale": 0.2}]
+    assert [c["inheritance"] for c in configs] == [{"threshold": 0.3, "scale": 0.43}]
     for c, old_row in zip(configs, before["experiment"], strict=True):
         if written_out:
             del c["evolution"]["nonviable"]
@@ -221,8 +221,8 @@ def test_an_upgraded_store_takes_every_inheritance_and_refuses_others(
         assert made == list(INHERITANCES)
         assert [r.id for r in st.list_runs(1)][:1] == [1]  # the old run keeps its id
         assert st.get_experiment("fixture").config["inheritance"] == {
-            "threshold": 0.2,
-            "scale": 0.2,
+            "threshold": 0.3,
+            "scale": 0.43,
         }
 
 
