@@ -87,10 +87,10 @@ def test_bad_config_keys_of_the_modes_name_the_key(runner, tmp_path) -> None:
     bad.write_text("[inheritance]\nscale = 0.0\n")
     res = runner.invoke(app, ["--db", str(tmp_path / "s.db"), "init", "--config", str(bad)])
     assert res.exit_code == 2
-    assert res.stderr.strip() == "error: config: inheritance.scale: must be > 0, got 0.0"
+    assert res.stderr.strip() == "error: config: inheritance.scale: must be > 0.0, got 0.0"
     bad.write_text("[inheritance]\nthreshold = -1.0\n")
     res = runner.invoke(app, ["--db", str(tmp_path / "s.db"), "init", "--config", str(bad)])
-    assert res.stderr.strip() == "error: config: inheritance.threshold: must be >= 0, got -1.0"
+    assert res.stderr.strip() == "error: config: inheritance.threshold: must be >= 0.0, got -1.0"
 
 
 def _ok(res) -> None:
