@@ -75,12 +75,25 @@ def test_the_stored_start_codecs_of_the_distance_modes(modes_store):
     }
 
 
-def test_distance_modes_killed_and_resumed_equal_the_uninterrupted_runs(tmp_path, modes_reference):
+@pytest.mark.parametrize(
+    "kills",
+    [
+        # Mid-generation 1, some offspring (gated in, out, weighted) committed and some not.
+        [("individual", 11)],
+        # Inside a transaction, right after a boundary, and mid-generation again.
+        pytest.param([("individual", 9), ("commit", 5), ("generation", 2)], marks=pytest.mark.slow),
+    ],
+)
+def test_distance_modes_killed_and_resumed_equal_the_uninterrupted_runs(
+    tmp_path, modes_reference, kills
+):
     path = tmp_path / "killed.db"
     make_store(path, MODES, MODES_CONFIG)
-    assert _kill_at(path, "individual", 9) == -signal.SIGKILL
-    assert _kill_at(path, "commit", 5) == -signal.SIGKILL
-    assert _kill_at(path, "generation", 2) == -signal.SIGKILL
+    for point, n in kills:
+        assert _kill_at(path, point, n) == -signal.SIGKILL
+    with Store.open(path, readonly=True) as st:
+        partial = st.count_rows()["individual"]
+    assert 0 < partial < sum(len(r["individuals"]) for r in modes_reference.values())
     drive(path)
     assert snapshot(path) == modes_reference
 
