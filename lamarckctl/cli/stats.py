@@ -203,7 +203,7 @@ def mannwhitney_cmd(
     """Mann–Whitney U (two-sided) on the initial fitness of two groups of offspring.
 
     A group is a condition, optionally only its more similar (:more, donor distance <= the
-    median of all offspring) or less similar (:less) offspring. Without --a/--b: the paper's
+    median) or less similar (:less) offspring. Without --a/--b: the paper's
     similarity tests, more vs less similar within each condition, then no novelty vs novelty
     within each inheritance and similarity group; then, for each inheritance mode beyond the
     paper with runs, all its offspring vs those of lamarck with the same objective. The median
