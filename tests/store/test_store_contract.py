@@ -96,9 +96,14 @@ def test_runs_seeds_and_listing(store: Store) -> None:
     assert store.next_unused_seed(exp.id, "lamarck", False) == 0
     with pytest.raises(StoreError, match="already has a darwin,no-novelty run with seed 0"):
         store.create_run(exp.id, "darwin", False, 0)
-    with pytest.raises(ConfigError, match="darwin or lamarck"):
+    with pytest.raises(ConfigError, match="must be one of darwin, lamarck, lamarck-mean"):
         store.create_run(exp.id, "baldwin", False, 5)
     assert [r.id for r in store.list_runs(exp.id)] == [1, 2, 3]
+    # The modes beyond the paper are runs like the others (and fit the column).
+    mode = store.create_run(exp.id, "lamarck-scaled", True, 0)
+    assert store.get_run(mode.id).inheritance.value == "lamarck-scaled"
+    assert store.next_unused_seed(exp.id, "lamarck-scaled", True) == 1
+    assert [r.id for r in store.list_runs(exp.id)] == [1, 2, 3, mode.id]
     assert store.list_runs(status="running") == []
     assert store.get_run(r3.id) == r3
     with pytest.raises(StoreError, match="no run with id 99"):
