@@ -2,8 +2,9 @@
 
 The layers, from pure to I/O:
 
-- :mod:`lamarckctl.conditions` (re-exported here) — the four conditions (inheritance ×
-  novelty) and their CLI spelling, shared with the run driver and the store's records.
+- :mod:`lamarckctl.conditions` (re-exported here) — the conditions (inheritance × novelty:
+  the paper's four and the modes beyond it) and their CLI spelling, shared with the run driver
+  and the store's records.
 - :mod:`.stats` — Welch's t-test, Mann–Whitney U, t-based confidence bands, the median split
   and the cap; pure functions on numbers, pinned against SciPy.
 - :mod:`.paired`, :mod:`.effects`, :mod:`.power` — the paired t-test and Wilcoxon signed-rank
@@ -24,13 +25,22 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from lamarckctl.conditions import CONDITIONS, INHERITANCES, Condition, parse_condition
+from lamarckctl.conditions import (
+    ALL_CONDITIONS,
+    CONDITIONS,
+    INHERITANCES,
+    Condition,
+    parse_condition,
+    parse_conditions,
+)
 
 __all__ = [
+    "ALL_CONDITIONS",
     "CONDITIONS",
     "INHERITANCES",
     "Condition",
     "parse_condition",
+    "parse_conditions",
     # loaded on first use:
     "AnalysisData",
     "welch",

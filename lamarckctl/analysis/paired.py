@@ -1,6 +1,6 @@
 """Paired tests: the paired t-test and the Wilcoxon signed-rank test, as pure functions.
 
-For a given seed the four conditions start from the same initial population and share every
+For a given seed every condition starts from the same initial population and shares every
 random stream, so runs of two conditions with the same seed are pairs: a paired test compares
 each seed's difference a_i − b_i with zero and removes the between-seed spread that Welch's test
 (which the paper uses) counts as noise. Which runs are pairs is decided by
