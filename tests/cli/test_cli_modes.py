@@ -7,7 +7,6 @@ import json
 import pytest
 
 from lamarckctl.body import Body
-from lamarckctl.cli import run as run_cli
 from lamarckctl.cli.main import app
 from lamarckctl.conditions import (
     ALL_CONDITIONS,
@@ -21,11 +20,28 @@ from lamarckctl.evolve import mapped_vector
 from lamarckctl.store.api import Store
 
 
+class _NoWorkers:
+    """Stands in for the worker pool: the driver below submits nothing to it."""
+
+    def close(self, cancel: bool = False) -> None:
+        pass
+
+
 @pytest.fixture
 def no_driving(monkeypatch):
-    """Replace the driving itself: the tests check what run decides, not evolution."""
-    calls = []
-    monkeypatch.setattr(run_cli, "_drive", lambda store, runs, *a, **k: calls.append(runs))
+    """A driver that drives nothing: these tests check what run decides, not evolution."""
+    calls: list[list[int]] = []
+
+    class _Driver:
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            pass
+
+        def run(self, run_ids: list[int]) -> list[object]:
+            calls.append(list(run_ids))
+            return []
+
+    monkeypatch.setattr("lamarckctl.driver.Driver", _Driver)
+    monkeypatch.setattr("lamarckctl.workers.make_workers", lambda *a, **k: _NoWorkers())
     return calls
 
 
@@ -61,8 +77,10 @@ def test_run_plans_the_runs_of_a_set_of_modes(runner, tmp_path, no_driving) -> N
     assert res.exit_code == 0, res.output
     with Store.open(db, readonly=True) as st:
         runs = [(r.inheritance.value, r.novelty, r.seed) for r in st.list_runs()]
+        ids = [r.id for r in st.list_runs()]
     want = [(i, True, s) for i in MODE_INHERITANCES for s in (1, 2)]
     assert runs == want + [("lamarck-mean", False, 1), ("lamarck-mean", False, 2)]
+    assert no_driving == [ids]  # all of them handed to one driver
 
 
 @pytest.mark.parametrize(
