@@ -153,7 +153,7 @@ class Driver:
                     loops.append(loop)
                 for loop in loops:
                     self._guarded(loop, loop.begin, outcomes)
-                self._drive(loops, outcomes)
+                self._drive(loops, outcomes, intr.check)
             except BaseException as exc:
                 reason = _reason(exc)
                 for loop in loops:
@@ -188,11 +188,17 @@ class Driver:
         self.progress.run_finished(loop.run_id, status, message)
         return RunOutcome(loop.run_id, status, message)
 
-    def _drive(self, loops: list[RunLoop], outcomes: dict[int, RunOutcome]) -> None:
+    def _drive(
+        self,
+        loops: list[RunLoop],
+        outcomes: dict[int, RunOutcome],
+        check_stop: Callable[[], None],
+    ) -> None:
         in_flight: dict[Future[LifetimeResult], RunLoop] = {}
         last_beat = self._clock()
         turn = 0
         while True:
+            check_stop()  # a stop a finalizer swallowed is raised here (see driver.interrupts)
             active = [lp for lp in loops if lp.run_id not in outcomes]
             if not active:
                 return

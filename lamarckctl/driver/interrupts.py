@@ -8,6 +8,13 @@ driver waiting on its workers stops immediately and leaves its runs ``interrupte
 roll back a half-done transaction anyway; deferring keeps the driver's own bookkeeping in step
 with what was committed.
 
+The handler may run anywhere in the main thread, including inside a finalizer or weakref
+callback (SQLAlchemy's connection pool has some) where Python swallows an exception and prints
+"Exception ignored in ...". The signal is recorded before :class:`Stopped` is raised, so such a
+swallowed stop is not lost: while the handlers are installed, the unraisable-exception hook
+drops our own :class:`Stopped` quietly, and the driver calls :meth:`Interrupts.check` once per
+round of its loop, which raises the pending stop there.
+
 A second signal means "now": the handler is reset to the system's default and the signal sent
 again, so the process ends by that signal on the spot (a shell sees 130 or 143). Its runs then
 stay ``running`` with a dead driver, which ``resume`` takes over like a killed one; its workers
@@ -18,6 +25,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -61,6 +69,7 @@ class Interrupts:
         self.signum: int | None = None
         self._depth = 0
         self._previous: dict[int, Any] = {}
+        self._previous_hook: Any = None
 
     @property
     def requested(self) -> bool:
@@ -71,12 +80,28 @@ class Interrupts:
         if threading.current_thread() is threading.main_thread():
             for sig in SIGNALS:
                 self._previous[sig] = signal.signal(sig, self._handle)
+            self._previous_hook = sys.unraisablehook
+            sys.unraisablehook = self._unraisable
         return self
 
     def __exit__(self, *_: object) -> None:
         for sig, previous in self._previous.items():
             signal.signal(sig, previous)
         self._previous = {}
+        if self._previous_hook is not None:
+            sys.unraisablehook = self._previous_hook
+            self._previous_hook = None
+
+    def _unraisable(self, unraisable: Any) -> None:
+        """Drop a :class:`Stopped` swallowed by a finalizer (it is pending in ``signum``)."""
+        if isinstance(unraisable.exc_value, Stopped) and self.signum is not None:
+            return
+        (self._previous_hook or sys.__unraisablehook__)(unraisable)
+
+    def check(self) -> None:
+        """Raise a pending stop now, unless inside a critical section (it is raised there)."""
+        if self.signum is not None and self._depth == 0:
+            raise Stopped(self.signum)
 
     def _handle(self, signum: int, _frame: FrameType | None) -> None:
         if self.signum is not None:

@@ -155,3 +155,35 @@ def test_a_worker_whose_driver_dies_exits_without_prctl_too(tmp_path):
         proc.kill()
         proc.wait(timeout=30)
     assert not _gone(below)
+
+
+def test_a_stop_swallowed_by_a_finalizer_is_quiet_and_raised_at_the_next_check():
+    # A signal whose handler runs inside a weakref callback (as SQLAlchemy's pool has): Python
+    # swallows the exception there. The stop must not be lost nor printed as a traceback.
+    script = f"""
+import gc, importlib.util, os, signal, sys, weakref
+spec = importlib.util.spec_from_file_location("interrupts", {str(INTERRUPTS)!r})
+mod = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(mod)
+class Thing: pass
+with mod.Interrupts() as intr:
+    thing = Thing()
+    ref = weakref.ref(thing, lambda _r: os.kill(os.getpid(), signal.SIGINT))
+    del thing
+    gc.collect()
+    print("after the finalizer", intr.signum, flush=True)
+    with intr.critical():
+        intr.check()
+        print("not inside a critical section", flush=True)
+    print("never", flush=True)
+"""
+    proc = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=60
+    )
+    # check() inside a critical section leaves the stop pending; the section's end raises it.
+    assert proc.stdout == (
+        f"after the finalizer {int(signal.SIGINT)}\nnot inside a critical section\n"
+    )
+    assert "Stopped: Ctrl-C" in proc.stderr
+    assert "Exception ignored" not in proc.stderr
+    assert proc.stderr.count("Traceback") == 1
