@@ -3,7 +3,8 @@
 Below the CLI and above :mod:`lamarckctl.sim`, :mod:`lamarckctl.learn` and
 :mod:`lamarckctl.workers`: :mod:`.learn` projects one lifetime against the physics floor and a
 naive loop (raw MuJoCo rates from :mod:`lamarckctl.sim.bench`), :mod:`.workers` measures
-lifetimes per second on the process pool and on Dask, :mod:`.store` the bytes and seconds of
+lifetimes per second on the process pool and on Dask, :mod:`.traffic` the bytes per task and
+result and the driver's CPU per result at P = 2172, :mod:`.store` the bytes and seconds of
 stored covariances and of giving pruned space back. Numbers are measured, never asserted in
 tests; ``lamarckctl bench`` prints them.
 """

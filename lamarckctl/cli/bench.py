@@ -2,7 +2,8 @@
 
 ``bench learn`` measures one lifetime of learning against the physics floor and a naive loop
 (:mod:`lamarckctl.bench.learn` says what every number means); ``bench workers`` measures
-lifetimes per second on the process pool and on Dask (:mod:`lamarckctl.bench.workers`);
+lifetimes per second on the process pool and on Dask (:mod:`lamarckctl.bench.workers`) and
+what travels between driver and worker per lifetime at P = 2172 (:mod:`lamarckctl.bench.traffic`);
 ``bench store`` the bytes and seconds of stored covariances (:mod:`lamarckctl.bench.store`).
 This module only chooses the plan and prints.
 """
@@ -103,31 +104,79 @@ def learn_bench(
 def workers_bench(
     json_out: bool = JSON_RESULTS,
     quick: bool = typer.Option(False, "--quick", help="Fewer, shorter lifetimes (about a minute)."),
+    traffic_only: bool = typer.Option(
+        False,
+        "--traffic-only",
+        help="Only the bytes per task and result and the driver's CPU per result at P = 2172.",
+    ),
 ) -> None:
-    """Lifetimes per second with 1 and 2 workers: process pool and Dask, side by side."""
+    """Lifetimes per second with 1 and 2 workers, and what travels per lifetime at P = 2172."""
+    from lamarckctl.bench.traffic import FULL_TRAFFIC, QUICK_TRAFFIC, measure_traffic
     from lamarckctl.bench.workers import FULL, QUICK, measure
-    from lamarckctl.cli.console import err, out, print_json
+    from lamarckctl.cli.console import err, print_json
+
+    def say(line: str) -> None:
+        err.print(line, markup=False)
 
     plan = QUICK if quick else FULL
-    report = measure(plan, say=lambda line: err.print(line, markup=False))
-    meta = {"quick": quick, **report.meta}
-    rows, dask_info, identical = report.rows, report.dask, report.identical
-    n_tasks, lifetime = report.n_tasks, report.mean_lifetime_s
+    report = None if traffic_only else measure(plan, say=say)
+    traffic = measure_traffic(QUICK_TRAFFIC if quick else FULL_TRAFFIC, say=say)
     if json_out:
-        print_json(
-            {
-                "meta": meta,
+        doc: dict = {"traffic": [asdict(r) for r in traffic]}
+        if report is not None:
+            doc = {
+                "meta": {"quick": quick, **report.meta},
                 "backends": {
                     r.backend: {"1": asdict(r.one), "2": asdict(r.two), "efficiency": r.efficiency}
-                    for r in rows
+                    for r in report.rows
                 },
-                "dask": dask_info,
-                "identical": identical,
+                "dask": report.dask,
+                "identical": report.identical,
+                **doc,
             }
-        )
+        print_json(doc)
         return
     from lamarckctl.cli.console import print_table, table
 
+    if report is not None:
+        _print_throughput(report, plan, quick)
+    budget = (QUICK_TRAFFIC if quick else FULL_TRAFFIC).budget
+    headers = (
+        "condition",
+        "way",
+        "start",
+        "final",
+        "task MB",
+        "result MB",
+        "task CPU s",
+        "result CPU s",
+        "encode s",
+    )
+    t = table(
+        headers,
+        right=headers[4:],
+        title=f"per lifetime at P = 2172 ({budget} episodes; CPU: the driver's, best of repeats)",
+    )
+    for r in traffic:
+        t.add_row(
+            r.condition,
+            r.way,
+            r.start_codec,
+            r.final_codec,
+            f"{r.task_bytes / 1e6:.3f}",
+            f"{r.result_bytes / 1e6:.3f}",
+            f"{r.task_cpu_s:.4f}",
+            f"{r.result_cpu_s:.4f}",
+            "-" if r.worker_encode_s is None else f"{r.worker_encode_s:.3f}",
+        )
+    print_table(t)
+
+
+def _print_throughput(report, plan, quick: bool) -> None:  # type: ignore[no-untyped-def]
+    from lamarckctl.cli.console import out, print_table, table
+
+    rows, dask_info, identical = report.rows, report.dask, report.identical
+    n_tasks, lifetime = report.n_tasks, report.mean_lifetime_s
     headers = ("back end", "lifetimes/s 1w", "lifetimes/s 2w", "efficiency")
     t = table(
         headers,

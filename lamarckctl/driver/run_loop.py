@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable
 from contextlib import AbstractContextManager, nullcontext
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -37,19 +38,30 @@ from lamarckctl.evolve import (
     make_offspring,
     transfer_weight,
 )
+from lamarckctl.evolve.inheritance import correspondence
 from lamarckctl.learn.state import CmaState
+from lamarckctl.seeding import Purpose, rng_for
 from lamarckctl.store.api import Store
+from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
+from lamarckctl.store.encoding import (
+    FactoredCov,
+    PackedChain,
+    StateRow,
+    inherited_chain,
+    is_identity,
+    state_row,
+)
 from lamarckctl.store.records import (
     IndividualRecord,
     IndividualStatus,
     LearningCurve,
     NewIndividual,
     NewParentLink,
-    Phase,
     PopulationEntry,
     RunRecord,
 )
-from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask
+from lamarckctl.workers.lifetime import default_start_state
+from lamarckctl.workers.tasks import Encoding, LifetimeResult, LifetimeTask
 
 __all__ = ["RunLoop", "standing"]
 
@@ -112,6 +124,7 @@ class RunLoop:
         self._pending: deque[Plan] = deque()
         self._in_flight: set[int] = set()
         self._committed: dict[int, int] = {}  # slot -> individual id, this generation
+        self._start_rows: dict[int, StateRow] = {}  # slot -> its start's row, while in flight
         self._parents: dict[Key, IndividualRecord] = {}  # P(g-1) by key
 
     @property
@@ -171,6 +184,7 @@ class RunLoop:
         self._plans = {p.key.slot: p for p in plans}
         self._pending.clear()
         self._in_flight.clear()
+        self._start_rows.clear()
         self._committed = {}
         for rec in self.store.individuals(self.run.id, generation=g):
             plan = self._plans.get(rec.slot)
@@ -202,28 +216,61 @@ class RunLoop:
         return len(self._in_flight)
 
     def next_task(self) -> LifetimeTask | None:
-        """The next lifetime to run, or None; its start state is read from the store now."""
+        """The next lifetime to run, or None; its start state is read from the store now.
+
+        The task asks the worker to encode the final state for the store; the start's row is
+        built here, from what the driver hands over, and kept until the result arrives.
+        """
         if not self._pending:
             return None
         plan = self._pending.popleft()
         self._in_flight.add(plan.key.slot)
+        start, chain, row = self._start(plan)
+        self._start_rows[plan.key.slot] = row
         return LifetimeTask(
             run_id=self.run.id,
             key=plan.key,
             body_json=plan.body.to_json(),
-            start_state=self._start_state(plan),
+            start_state=start,
             learning=self.config.learning,
             episode=self.config.episode,
             root_seed=self.run.seed,
+            encoding=Encoding(self.config.store.codec, chain),
         )
 
-    def _start_state(self, plan: Plan) -> CmaState | None:
+    def _start(self, plan: Plan) -> tuple[CmaState | None, PackedChain | None, StateRow]:
+        """(the task's start state, its covariance for the worker's encoding, its store row).
+
+        The row is what the store writes for the start the lifetime will capture (SPEC §5:
+        the start with its generator's state before the first draw, SPEC §11): ``identity``
+        for the default start and a start whose C is the identity (``lamarck-mean``),
+        ``inherited`` for any other inherited start — its C is the donor's stored final
+        mapped, which the store rebuilds with the same function.
+        """
+        learning, seed, key = self.config.learning, self.run.seed, plan.key
+        rng = rng_for(seed, key.generation, key.slot, Purpose.LEARNING)
+        rng_state = dict(rng.bit_generator.state)
+        inherited = self._start_state(plan)
+        if inherited is None:
+            dim = BrainLayout(plan.body.n_hinges, self.config.episode.joint_velocity_inputs)
+            default = default_start_state(learning, seed, key, dim.n_params)
+            started = replace(default, rng_state=rng_state)
+            return None, None, state_row(started, "start", IDENTITY_CODEC, None, 0.0)
+        state, chain = inherited
+        started = replace(state, rng_state=rng_state)
+        if is_identity(state.cov):
+            return state, None, state_row(started, "start", IDENTITY_CODEC, None, 0.0)
+        row = state_row(started, "start", INHERITED_CODEC, None, 0.0)
+        return state, PackedChain.pack(chain, state.cov), row
+
+    def _start_state(self, plan: Plan) -> tuple[CmaState, FactoredCov] | None:
         """The inherited start, from the donor's state in the store (SPEC §6); else None.
 
-        None means the default start (the worker builds it, with the configured start mean):
-        every Darwinian offspring, a donor without a learned state, and an offspring that its
-        mode gives nothing of its donor's (``lamarck-gated`` beyond the threshold,
-        ``lamarck-scaled`` with a weight of 0).
+        With the start, its C in the factored form the store rebuilds it in (the donor's
+        stored final, mapped). None means the default start (the worker builds it, with the
+        configured start mean): every Darwinian offspring, a donor without a learned state, and
+        an offspring that its mode gives nothing of its donor's (``lamarck-gated`` beyond the
+        threshold, ``lamarck-scaled`` with a weight of 0).
         """
         mode = self.condition.inheritance
         if mode == "darwin" or plan.donor is None:
@@ -235,24 +282,29 @@ class RunLoop:
         modes = self.config.inheritance
         if transfer_weight(mode, distance, threshold=modes.threshold, scale=modes.scale) == 0.0:
             return None
-        state = self.store.get_cma_state(donor.id, Phase.FINAL)
-        if state is None:
+        final = self.store.final_state_factored(donor.id)
+        if final is None:
             return None
+        state, factored = final
         best = self.store.best_params(donor.id) if mode == "lamarck-best" else None
         if mode == "lamarck-best" and best is None:
             return None
-        return inherit(
+        donor_body = Body.from_json(donor.genotype)
+        jv = self.config.episode.joint_velocity_inputs
+        start = inherit(
             plan.body,
-            Body.from_json(donor.genotype),
+            donor_body,
             state,
             mode=mode,
             sigma0=self.config.learning.sigma0,
-            joint_velocity_inputs=self.config.episode.joint_velocity_inputs,
+            joint_velocity_inputs=jv,
             best_params=best,
             distance=distance,
             threshold=modes.threshold,
             scale=modes.scale,
         )
+        idx_c, idx_d = correspondence(plan.body, donor_body, joint_velocity_inputs=jv)
+        return start, inherited_chain(factored, start.cov, idx_c, idx_d)
 
     # -- results -------------------------------------------------------------------------------
     def accept(self, result: LifetimeResult) -> None:
@@ -261,15 +313,18 @@ class RunLoop:
         if result.key.generation != self.generation or slot not in self._in_flight:
             return  # a stale result (e.g. from before a failure of this run): ignore it
         self._in_flight.discard(slot)
+        start_row = self._start_rows.pop(slot, None)
         with self._critical():
-            self._commit(self._plans[slot], result)
+            self._commit(self._plans[slot], result, start_row)
         if result.status == "failed":
             self.progress.message(
                 f"{self.label}: individual g{self.generation} slot {slot} failed: {result.reason}"
             )
         self._maybe_close_generation()
 
-    def _commit(self, plan: Plan, result: LifetimeResult | None) -> None:
+    def _commit(
+        self, plan: Plan, result: LifetimeResult | None, start_row: StateRow | None = None
+    ) -> None:
         body = plan.body
         viable = body.viable
         n_params = (
@@ -308,6 +363,9 @@ class RunLoop:
                 **common, status=IndividualStatus.FAILED, reason=result.reason, wall_s=result.wall_s
             )
         else:
+            # An encoded final comes with the start row built with its task; a result with
+            # dense states (a task without an encoding) is encoded by the store.
+            encoded = result.final_row is not None
             new = NewIndividual(
                 **common,
                 status=IndividualStatus.OK,
@@ -318,6 +376,8 @@ class RunLoop:
                 wall_s=result.wall_s,
                 start_state=result.start_state,
                 final_state=result.final_state,
+                start_row=start_row if encoded else None,
+                final_row=result.final_row,
                 curve=LearningCurve(result.curve_best, result.curve_mean),
                 best_params=result.best_params,
             )

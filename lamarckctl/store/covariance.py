@@ -18,6 +18,11 @@ plus the mapped vectors of every level and summed once (:class:`_Factored`); a c
 (the final stored dense) once it is :data:`MAX_CHAIN_DEPTH` levels deep or its vectors number
 more than half the dimension, so rebuilding stays a fraction of a second.
 
+The rules for a final (and the factored form, :class:`~lamarckctl.store.encoding.FactoredCov`)
+are pure functions in :mod:`lamarckctl.store.encoding`, so a worker applies them to its own
+lifetime and hands over the row; :meth:`CovariancesMixin.final_state_factored` gives the driver a
+donor's final state together with the factored form an offspring's final is encoded against.
+
 Rebuilding uses BLAS on one thread, so a stored C decodes to the same bits in every process on
 the same machine and library, whatever its thread settings (the lifetimes run that way too).
 """
@@ -30,102 +35,35 @@ from typing import Any
 import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
-from threadpoolctl import threadpool_limits
 
 from lamarckctl.errors import LamarckError, StoreError
-from lamarckctl.learn.state import CmaState, CovUpdate
+from lamarckctl.learn.state import CmaState
 from lamarckctl.store.base import StoreBase
 from lamarckctl.store.codecs import (
-    COMPACT,
     COV_CODECS,
     IDENTITY_CODEC,
     INHERITED_CODEC,
     LOWRANK_CODEC,
-    VECTOR_DTYPE,
     decode_cov,
     decode_update,
     decode_vector,
     encode_cov_measured,
-    encode_update,
-    encode_vector,
-    update_tolerance,
+)
+from lamarckctl.store.encoding import (
+    MAX_CHAIN_DEPTH,
+    MAX_CHAIN_ROWS_PER_DIM,
+    FactoredCov,
+    dense_codec,
+    encode_final,
+    state_row,
 )
 from lamarckctl.store.models import CmaStateRow, Experiment, Individual, ParentLink, Run
 from lamarckctl.store.records import MAX_INTEGER, NewIndividual, Phase
 
 __all__ = ["CovariancesMixin", "MAX_CHAIN_DEPTH", "MAX_CHAIN_ROWS_PER_DIM"]
 
-#: A factored final rebuilt through more Lamarckian generations than this is stored dense.
-MAX_CHAIN_DEPTH = 16
-#: ... and so is one whose chain holds more vectors than this fraction of the dimension.
-MAX_CHAIN_ROWS_PER_DIM = 0.5
-# A factored encoding this small (4 bits per triangle element) is kept without also trying the
-# dense one: triu-q10-zlib needs about 9 bits per element on a learned C.
-_SURELY_SMALLER_BITS = 4
-
-
-@dataclass(frozen=True, eq=False)
-class _Factored:
-    """``C = base + vectors.T @ diag(weights) @ vectors``; base is a diagonal (n,) or dense (n, n).
-
-    ``depth`` counts the factored levels summed in (0 for a matrix decoded whole).
-    """
-
-    base: np.ndarray
-    vectors: np.ndarray
-    weights: np.ndarray
-    depth: int
-
-    @classmethod
-    def identity(cls, n: int) -> _Factored:
-        return cls(np.ones(n), np.zeros((0, n)), np.zeros(0), 0)
-
-    @classmethod
-    def whole(cls, cov: np.ndarray) -> _Factored:
-        return cls(cov, np.zeros((0, cov.shape[0])), np.zeros(0), 0)
-
-    @property
-    def rows(self) -> int:
-        return int(self.weights.shape[0])
-
-    def then(self, update: CovUpdate) -> _Factored:
-        """The C a lifetime ends with that started from this one: ``scale * self + V^T W V``."""
-        a = update.scale
-        return _Factored(
-            self.base * a,
-            np.vstack([self.vectors, update.vectors]),
-            np.concatenate([self.weights * a, update.weights]),
-            self.depth + 1,
-        )
-
-    def mapped(self, idx_child: np.ndarray, idx_donor: np.ndarray, n_child: int) -> _Factored:
-        """SPEC §6's map onto a child's parameters: the corresponding block, identity elsewhere."""
-        base: np.ndarray
-        if self.base.ndim == 1:
-            base = np.ones(n_child)
-            base[idx_child] = self.base[idx_donor]
-        else:
-            base = np.eye(n_child)
-            base[np.ix_(idx_child, idx_child)] = self.base[np.ix_(idx_donor, idx_donor)]
-        vectors = np.zeros((self.rows, n_child))
-        vectors[:, idx_child] = self.vectors[:, idx_donor]
-        return _Factored(base, vectors, self.weights, self.depth)
-
-    def dense(self) -> np.ndarray:
-        """C as an (n, n) matrix, exactly symmetric (two symmetric products, one thread)."""
-        n = self.base.shape[0]
-        pos = self.weights >= 0
-        with threadpool_limits(limits=1):
-            a = self.vectors[pos] * np.sqrt(self.weights[pos])[:, None]
-            c = a.T @ a  # a symmetric product: one triangle computed, mirrored exactly
-            if not pos.all():
-                b = self.vectors[~pos] * np.sqrt(-self.weights[~pos])[:, None]
-                c -= b.T @ b
-        if self.base.ndim == 1:
-            c.flat[:: n + 1] += self.base
-        else:
-            c += self.base
-        return c
+# The factored form the store rebuilds a covariance in (kept under its old name here).
+_Factored = FactoredCov
 
 
 @dataclass(frozen=True)
@@ -301,6 +239,24 @@ class CovariancesMixin(StoreBase):
             f"{what} was pruned by the covariance retention setting; keep it with covariance = all"
         )
 
+    def final_state_factored(self, individual_id: int) -> tuple[CmaState, FactoredCov] | None:
+        """The individual's final state (as :meth:`get_cma_state` reads it) and its C factored.
+
+        The factored form is the one the store rebuilds C from: a Lamarckian offspring's start
+        C is it mapped (SPEC §6), and a worker encodes the offspring's final relative to that.
+        None when the individual has no final state.
+
+        Raises:
+            StoreError: its final covariance was pruned.
+        """
+        with self._read() as s:
+            row = s.get(CmaStateRow, (individual_id, Phase.FINAL.value))
+            if row is None:
+                self._individual_row(s, individual_id)  # type: ignore[attr-defined]
+                return None
+            factored = self._factored(s, row)
+            return self._state(row, factored.dense()), factored
+
     # -- encoding -------------------------------------------------------------------------------
     def _encode_states(self, ind: NewIndividual) -> list[dict[str, Any]]:
         """The ``cma_state`` rows of a new individual (read-only work; no lock is held).
@@ -310,6 +266,10 @@ class CovariancesMixin(StoreBase):
                 not in the store.
         """
         rows: list[dict[str, Any]] = []
+        if ind.start_row is not None:  # encoded by whoever built the lifetime's start
+            rows.append(ind.start_row.values())
+        if ind.final_row is not None:  # encoded by the worker
+            rows.append(ind.final_row.values())
         if ind.start_state is None and ind.final_state is None:
             return rows
         codec = self._codec_of(ind.run_id)
@@ -318,23 +278,25 @@ class CovariancesMixin(StoreBase):
             start = self._encode_start(ind, ind.start_state, codec)
             rows.append(start.row)
         if ind.final_state is not None:
-            rows.append(self._encode_final(ind.final_state, start, codec))
+            chain = None if start is None else start.factored
+            rows.append(encode_final(ind.final_state, chain, codec).values())
         return rows
 
     def _encode_start(self, ind: NewIndividual, state: CmaState, codec: str) -> _Encoded:
         n = state.dim
         if np.array_equal(state.cov, np.eye(n)):
-            identity = _row(state, Phase.START, IDENTITY_CODEC, None, 0.0)
+            identity = state_row(state, "start", IDENTITY_CODEC, None, 0.0).values()
             return _Encoded(identity, _Factored.identity(n))
         donor = next((p.parent_id for p in ind.parents if p.donor), None)
         if donor is not None:
             rebuilt = self._rebuild_inherited(ind, donor, state)
             if rebuilt is not None:
-                return _Encoded(_row(state, Phase.START, INHERITED_CODEC, None, 0.0), rebuilt)
-        dense = _dense_codec(codec)
+                row = state_row(state, "start", INHERITED_CODEC, None, 0.0)
+                return _Encoded(row.values(), rebuilt)
+        dense = dense_codec(codec)
         data, err = encode_cov_measured(state.cov, dense)
         back = decode_cov(data, n, dense)
-        return _Encoded(_row(state, Phase.START, dense, data, err), _Factored.whole(back))
+        return _Encoded(state_row(state, "start", dense, data, err).values(), _Factored.whole(back))
 
     def _rebuild_inherited(
         self, ind: NewIndividual, donor: int, state: CmaState
@@ -358,67 +320,3 @@ class CovariancesMixin(StoreBase):
                 return None
             idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv)
             return factored.mapped(idx_c, idx_d, state.dim)
-
-    def _encode_final(self, state: CmaState, start: _Encoded | None, codec: str) -> dict[str, Any]:
-        if codec == COMPACT and state.cov_update is not None and start is not None:
-            factored = self._try_factored(state, start)
-            if factored is not None:
-                return factored
-        dense = _dense_codec(codec)
-        data, err = encode_cov_measured(state.cov, dense)
-        return _row(state, Phase.FINAL, dense, data, err)
-
-    def _try_factored(self, state: CmaState, start: _Encoded) -> dict[str, Any] | None:
-        """The ``lowrank-f32`` row of a final state, or None when the dense one is better."""
-        assert state.cov_update is not None and start.factored is not None
-        n = state.dim
-        update = state.cov_update
-        if update.vectors.shape[1:] != (n,) or not np.all(np.isfinite(update.vectors)):
-            return None
-        chain = start.factored
-        if chain.depth + 1 > MAX_CHAIN_DEPTH or chain.rows + update.rank > (
-            MAX_CHAIN_ROWS_PER_DIM * n
-        ):
-            return None
-        data = encode_update(update)
-        stored = decode_update(data, n)  # the float32 vectors, as they will be read back
-        err = _max_abs_difference(chain.then(stored).dense(), state.cov)
-        if not err <= update_tolerance(stored, state.cov):
-            return None
-        if len(data) * 8 > _SURELY_SMALLER_BITS * n * (n - 1) // 2:
-            dense, _ = encode_cov_measured(state.cov, "triu-q10-zlib")
-            if len(dense) <= len(data):
-                return None
-        return _row(state, Phase.FINAL, LOWRANK_CODEC, data, err)
-
-
-def _dense_codec(codec: str) -> str:
-    """The whole-matrix encoding ``codec`` writes (``compact``'s is ``triu-q10-zlib``)."""
-    return "triu-q10-zlib" if codec == COMPACT else codec
-
-
-def _max_abs_difference(mine: np.ndarray, other: np.ndarray) -> float:
-    """max |mine - other|, computed in ``mine``'s memory (it is consumed)."""
-    np.subtract(mine, other, out=mine)
-    np.abs(mine, out=mine)
-    return float(mine.max(initial=0.0))
-
-
-def _row(
-    state: CmaState, phase: Phase, codec: str, cov: bytes | None, error: float
-) -> dict[str, Any]:
-    return {
-        "phase": phase.value,
-        "dim": state.dim,
-        "sigma": float(state.sigma),
-        "generation": int(state.generation),
-        "dtype": VECTOR_DTYPE,
-        "mean": encode_vector(state.mean),
-        "p_sigma": encode_vector(state.p_sigma),
-        "p_c": encode_vector(state.p_c),
-        "cov_codec": codec,
-        "cov": cov,
-        "cov_bytes": 0 if cov is None else len(cov),
-        "cov_error": error,
-        "rng_state": state.rng_state,
-    }

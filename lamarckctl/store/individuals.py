@@ -21,8 +21,9 @@ from sqlalchemy.orm import Session
 from lamarckctl.errors import NotFoundError, StoreError
 from lamarckctl.learn.state import CmaState
 from lamarckctl.store.base import from_db_time
-from lamarckctl.store.codecs import VECTOR_DTYPE, decode_vector, encode_vector
+from lamarckctl.store.codecs import STORED_CODECS, VECTOR_DTYPE, decode_vector, encode_vector
 from lamarckctl.store.covariance import CovariancesMixin
+from lamarckctl.store.encoding import StateRow
 from lamarckctl.store.models import (
     BestParams,
     CmaStateRow,
@@ -67,6 +68,30 @@ def _check_state(state: CmaState, phase: Phase) -> None:
         raise StoreError(f"{phase.value} CMA state: rng_state is not plain JSON ({exc})") from None
 
 
+def _check_row(row: StateRow, phase: Phase, ind: NewIndividual) -> None:
+    where = (
+        f"{phase.value} CMA state of individual (run {ind.run_id}, generation "
+        f"{ind.generation}, slot {ind.slot})"
+    )
+    state = ind.start_state if phase is Phase.START else ind.final_state
+    if state is not None:
+        raise StoreError(f"{where}: give it encoded or as a state, not both")
+    if row.phase != phase.value:
+        raise StoreError(f"{where}: the encoded row is a {row.phase} state")
+    n = ind.n_params
+    if row.dim != n:
+        raise StoreError(f"{where}: it has dimension {row.dim}, not {n}")
+    if row.dtype != VECTOR_DTYPE or any(len(v) != 8 * n for v in (row.mean, row.p_sigma, row.p_c)):
+        raise StoreError(f"{where}: its vectors are not {n} {VECTOR_DTYPE} values each")
+    size = 0 if row.cov is None else len(row.cov)
+    if row.cov_codec not in STORED_CODECS or row.cov_bytes != size:
+        raise StoreError(f"{where}: its covariance codec {row.cov_codec!r} or size is not valid")
+    try:
+        json.dumps(row.rng_state)
+    except (TypeError, ValueError) as exc:
+        raise StoreError(f"{where}: rng_state is not plain JSON ({exc})") from None
+
+
 class IndividualsMixin(CovariancesMixin):
     """Adding individuals and reading them back."""
 
@@ -88,6 +113,9 @@ class IndividualsMixin(CovariancesMixin):
         for st, ph in ((ind.start_state, Phase.START), (ind.final_state, Phase.FINAL)):
             if st is not None:
                 _check_state(st, ph)
+        for encoded, ph in ((ind.start_row, Phase.START), (ind.final_row, Phase.FINAL)):
+            if encoded is not None:
+                _check_row(encoded, ph, ind)
         # Encode before taking the write lock: rebuilding and compressing a covariance takes a
         # while. What is read meanwhile (the donor's final state) never changes once written.
         states = self._encode_states(ind)

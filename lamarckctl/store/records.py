@@ -21,6 +21,7 @@ from lamarckctl.conditions import Condition
 from lamarckctl.learn.state import CmaState
 from lamarckctl.origins import Origin, Role
 from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
+from lamarckctl.store.encoding import StateRow
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
@@ -280,7 +281,11 @@ class NewIndividual:
         wall_s: wall-clock seconds the lifetime took.
         parents: the parent links (empty for the initial population).
         start_state, final_state: CMA state where learning started and ended (None if it never
-            ran, e.g. a non-viable body).
+            ran, e.g. a non-viable body); the store encodes them.
+        start_row, final_row: the same, already encoded the way the store would
+            (:mod:`lamarckctl.store.encoding`; a worker encodes its final state, the driver the
+            start it built); given instead of ``start_state``/``final_state``, they are written
+            as they are.
         curve: the learning curve (None if learning never ran).
         best_params: best controller parameters (n_params,) float64 (None if none).
     """
@@ -306,6 +311,8 @@ class NewIndividual:
     parents: Sequence[NewParentLink] = ()
     start_state: CmaState | None = None
     final_state: CmaState | None = None
+    start_row: StateRow | None = None
+    final_row: StateRow | None = None
     curve: LearningCurve | None = None
     best_params: np.ndarray | None = None
 

@@ -20,15 +20,24 @@ import numpy as np
 
 from lamarckctl.evolve.selection import Key
 from lamarckctl.learn.state import CmaState
-from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask, ProgressEvent
+from lamarckctl.workers.tasks import Encoding, LifetimeResult, LifetimeTask, ProgressEvent
 
 if TYPE_CHECKING:
     from lamarckctl.body.tree import Body
     from lamarckctl.config import EpisodeSettings, LearningSettings
     from lamarckctl.learn.loop import LearningResult
     from lamarckctl.sim.episode import EpisodeRunner
+    from lamarckctl.store.encoding import StateRow
 
-__all__ = ["run_lifetime", "default_start", "learn_body", "Learned", "StartStateError"]
+__all__ = [
+    "run_lifetime",
+    "default_start",
+    "default_start_state",
+    "encode_final_state",
+    "learn_body",
+    "Learned",
+    "StartStateError",
+]
 
 
 class StartStateError(ValueError):
@@ -37,10 +46,11 @@ class StartStateError(ValueError):
 
 def default_start(task: LifetimeTask, dim: int) -> CmaState:
     """The default start of SPEC §5 for ``task``: mean 0 (or random), sigma0, C = I."""
-    return _default_start(task.learning, task.root_seed, task.key, dim)
+    return default_start_state(task.learning, task.root_seed, task.key, dim)
 
 
-def _default_start(learning: LearningSettings, root_seed: int, key: Key, dim: int) -> CmaState:
+def default_start_state(learning: LearningSettings, root_seed: int, key: Key, dim: int) -> CmaState:
+    """The default start of SPEC §5 for the individual ``key`` of a run seeded ``root_seed``."""
     from lamarckctl.learn.loop import start_mean
     from lamarckctl.learn.state import default_state
     from lamarckctl.seeding import Purpose, rng_for
@@ -50,6 +60,24 @@ def _default_start(learning: LearningSettings, root_seed: int, key: Key, dim: in
         rng = rng_for(root_seed, key.generation, key.slot, Purpose.START_MEAN)
         mean = start_mean(dim, rng)
     return default_state(dim, learning.sigma0, mean=mean)
+
+
+def encode_final_state(encoding: Encoding, start: CmaState, final: CmaState) -> StateRow:
+    """The store's row of a lifetime's final state, encoded as the store would encode it.
+
+    The covariance is stored relative to the start's (``encoding.start_chain``, or the
+    identity), with the same rules and the same arithmetic as
+    :meth:`~lamarckctl.store.api.Store.add_individual` applies to a dense state, so the bytes
+    written are the same either way.
+    """
+    from lamarckctl.store.encoding import FactoredCov, encode_final
+
+    chain = (
+        FactoredCov.identity(start.dim)
+        if encoding.start_chain is None
+        else encoding.start_chain.unpack(start.cov)
+    )
+    return encode_final(final, chain, encoding.codec)
 
 
 class _Recorder:
@@ -122,7 +150,7 @@ def learn_body(
     from lamarckctl.sim.episode import EpisodeRunner
 
     dim = BrainLayout(body.n_hinges, episode.joint_velocity_inputs).n_params
-    start = start if start is not None else _default_start(learning, root_seed, key, dim)
+    start = start if start is not None else default_start_state(learning, root_seed, key, dim)
     if start.dim != dim:
         raise StartStateError(f"start state has dimension {start.dim}, the controller has {dim}")
     runner = EpisodeRunner(body, episode, n_threads=n_threads)
@@ -207,6 +235,12 @@ def _run_lifetime(
     if not math.isfinite(res.fitness):
         return failed(f"every episode failed (fitness {res.fitness}, {res.n_failed} NaN)")
     contacts, height = learned.recorder.best_details(res.best_generation)
+    start_state: CmaState | None = res.start_state
+    final_state: CmaState | None = res.final_state
+    final_row = None
+    if task.encoding is not None:
+        final_row = encode_final_state(task.encoding, res.start_state, res.final_state)
+        start_state = final_state = None
     return LifetimeResult(
         run_id=task.run_id,
         key=task.key,
@@ -214,8 +248,9 @@ def _run_lifetime(
         initial_fitness=None if math.isnan(res.initial_fitness) else res.initial_fitness,
         fitness=res.fitness,
         best_params=res.best_params,
-        start_state=res.start_state,
-        final_state=res.final_state,
+        start_state=start_state,
+        final_state=final_state,
+        final_row=final_row,
         curve_best=res.curve_best,
         curve_mean=res.curve_mean,
         contacts=contacts,

@@ -17,11 +17,26 @@ import numpy as np
 from lamarckctl.config import EpisodeSettings, LearningSettings
 from lamarckctl.evolve.selection import Key
 from lamarckctl.learn.state import CmaState
+from lamarckctl.store.encoding import PackedChain, StateRow
 
-__all__ = ["LifetimeTask", "LifetimeResult", "ProgressEvent", "TaskId"]
+__all__ = ["Encoding", "LifetimeTask", "LifetimeResult", "ProgressEvent", "TaskId"]
 
 #: Identifies a task across runs sharing the workers: (run id, individual key).
 TaskId = tuple[int, Key]
+
+
+@dataclass(frozen=True, eq=False)
+class Encoding:
+    """How a worker encodes the final state for the store, so the driver only writes bytes.
+
+    Attributes:
+        codec: the experiment's ``store.codec``.
+        start_chain: the start covariance in the factored form the store rebuilds it in (the
+            final may be stored relative to it); None when the start C is the identity.
+    """
+
+    codec: str
+    start_chain: PackedChain | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,6 +53,9 @@ class LifetimeTask:
         episode: the episode settings.
         root_seed: the run's seed; the lifetime draws from ``(seed, generation, slot, LEARNING)``
             and a random start mean from ``(seed, generation, slot, START_MEAN)``.
+        encoding: when given, the result carries the final state encoded for the store
+            (``final_row``) and neither state dense: the driver built the start and keeps its
+            row. None: the result carries both states dense.
     """
 
     run_id: int
@@ -47,6 +65,7 @@ class LifetimeTask:
     learning: LearningSettings
     episode: EpisodeSettings
     root_seed: int
+    encoding: Encoding | None = None
 
     @property
     def task_id(self) -> TaskId:
@@ -65,8 +84,10 @@ class LifetimeResult:
         initial_fitness: fitness of the start mean, before learning (SPEC §5).
         fitness: locomotion fitness, the best episode fitness reached.
         best_params: the parameters (n,) that reached ``fitness``.
-        start_state: the distribution learning started from (its generator state included).
-        final_state: the distribution after the last CMA generation.
+        start_state: the distribution learning started from (its generator state included);
+            None when the task asked for an encoded result.
+        final_state: the distribution after the last CMA generation; None likewise.
+        final_row: the final state encoded for the store, when the task gave an ``encoding``.
         curve_best, curve_mean: best and mean fitness per CMA generation (G,).
         contacts: hinge–floor contact onsets of the best episode.
         height_penalty: the height penalty of the best episode (metres).
@@ -85,6 +106,7 @@ class LifetimeResult:
     best_params: np.ndarray | None = None
     start_state: CmaState | None = None
     final_state: CmaState | None = None
+    final_row: StateRow | None = None
     curve_best: np.ndarray = field(default_factory=lambda: np.zeros(0))
     curve_mean: np.ndarray = field(default_factory=lambda: np.zeros(0))
     contacts: int | None = None

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from drivertools import drive, make_store
@@ -9,11 +11,16 @@ from drivertools import drive, make_store
 from lamarckctl.store.api import Store
 from lamarckctl.store.codecs import update_tolerance
 from lamarckctl.workers import InlineWorkers
+from lamarckctl.workers.lifetime import run_lifetime
 from lamarckctl.workers.tasks import LifetimeResult
 
 
 class _Recording(InlineWorkers):
-    """Inline workers that keep every result: the states each lifetime really had."""
+    """Inline workers that keep, for every result, the states each lifetime really had.
+
+    The driver gets the encoded result; the lifetime is run once more without an encoding to
+    see its dense states (results depend on the task alone, so it is the same lifetime).
+    """
 
     def __init__(self) -> None:
         super().__init__()
@@ -21,8 +28,9 @@ class _Recording(InlineWorkers):
 
     def _run(self, future, task):  # type: ignore[no-untyped-def]
         super()._run(future, task)
-        if future.done() and future.exception() is None:
-            res = future.result()
+        if future.done() and future.exception() is None and future.result().ok:
+            res = run_lifetime(dataclasses.replace(task, encoding=None))
+            assert res.fitness == future.result().fitness
             self.results[(res.run_id, res.key.generation, res.key.slot)] = res
 
 

@@ -15,7 +15,7 @@ from lamarckctl.evolve import inherit
 from lamarckctl.learn.fast import FastEngine
 from lamarckctl.learn.state import CmaState, default_state
 from lamarckctl.store import NewIndividual, NewParentLink, PopulationEntry, Store
-from lamarckctl.store import covariance as covmod
+from lamarckctl.store import encoding as encmod
 from lamarckctl.store.codecs import update_tolerance
 
 
@@ -189,7 +189,7 @@ def test_without_a_factored_chain_donors_are_pruned_and_starts_say_why():
 
 
 def test_a_chain_is_cut_when_it_grows_too_deep(monkeypatch):
-    monkeypatch.setattr(covmod, "MAX_CHAIN_DEPTH", 2)
+    monkeypatch.setattr(encmod, "MAX_CHAIN_DEPTH", 2)
     with Store.open(":memory:") as store:
         fam = _Family(store)
         assert [fam.row(i, "final")[0] for i in fam.ids] == [
