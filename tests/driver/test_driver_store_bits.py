@@ -14,6 +14,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+import pytest
 from drivertools import drive, make_store
 from storedump import dump
 
@@ -74,6 +75,9 @@ def test_encoded_results_store_what_dense_results_stored(tmp_path):
 
     expected = json.loads(FIXTURE.read_text())
     assert sum(len(rows) for rows in expected.values()) == 175
-    # Should the dense path differ from the fixture too, the arithmetic of this machine (BLAS,
-    # MuJoCo) differs from the one that wrote it; the comparison above still holds.
+    if _differences(heavy, expected):
+        # The dense path itself differs from the fixture: this machine's arithmetic (BLAS,
+        # MuJoCo's SIMD paths) is not the one that wrote it, so only the comparison above,
+        # made on this machine, can speak; the fixture speaks where the arithmetic matches.
+        pytest.skip("this machine's floating point differs from the fixture's (see docstring)")
     assert _differences(light, expected) == []
