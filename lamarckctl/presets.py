@@ -18,14 +18,14 @@ PRESETS: dict[str, dict[str, Any]] = {
     # The paper's scale: every key at the specification's default.
     "paper": {},
     # A real but small experiment: all four conditions of two seeds in under 4 minutes on 2
-    # cores. 3.5 s episodes and 5 CMA-ES generations per lifetime: long enough for learned gaits
+    # cores. 3.5 s episodes and 4 CMA-ES generations per lifetime: long enough for learned gaits
     # to move the core forward, so fitness rises from generation 0 to the last
     # (docs/config.md). It keeps the covariances that were or may be inherited (`parents`,
     # which never changes results), so the store stays under 50 MB (docs/store.md).
     "demo": {
         "body": {"init_per_depth": 2},
-        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 4},
-        "learning": {"budget": 40, "popsize": 8},
+        "evolution": {"mu": 6, "lambda": 6, "n_mutation": 5, "n_crossover": 1, "generations": 3},
+        "learning": {"budget": 32, "popsize": 8},
         "episode": {"settle_steps": 250, "active_steps": 1750},
         "store": {"covariance": "parents"},
     },
