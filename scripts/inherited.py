@@ -1,7 +1,8 @@
-"""What Lamarckian inheritance carried in an experiment (docs/replication.md).
+"""What Lamarckian inheritance carried in an experiment (docs/replication.md, docs/inheritance.md).
 
-For every offspring of a Lamarckian run whose donor learned, the start of its lifetime against
-the Darwinian default (mean 0, σ₀, C = I):
+For every offspring of a run with a Lamarckian inheritance (``lamarck`` or a mode beyond the
+paper: ``lamarck-mean``, ``lamarck-best``, ``lamarck-gated``, ``lamarck-scaled``) whose donor
+learned, the start of its lifetime against the Darwinian default (mean 0, σ₀, C = I):
 
 - ``mapped_share``: the share of the child's controller parameters that have a corresponding
   donor parameter (SPEC §6: the shared blocks plus every hinge whose path signature the donor
@@ -10,6 +11,9 @@ the Darwinian default (mean 0, σ₀, C = I):
   and ``mean_abs_mu_mapped`` over the mapped ones only;
 - ``sigma``: the start step size (σ₀ = 0.5 for a Darwinian start);
 - ``max_abs_c_minus_i``: max |C − I| over the start covariance (0 for a Darwinian start);
+- ``transferred``: whether the start differs from the default at all (``lamarck-gated``
+  beyond its threshold starts from the default);
+- ``distance``: the donor–child descriptor distance (what the gate and the weight read);
 - ``initial_fitness`` (the inherited controller before learning) and the donor's fitness.
 
 Reads the store only (start covariances are rebuilt from the donors' kept finals, so the
@@ -40,17 +44,20 @@ def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
     try:
         exp = store.find_experiment(experiment)
         jvi = bool(exp.config.get("brain", {}).get("joint_velocity_inputs", False))
+        sigma0 = float(exp.config.get("learning", {}).get("sigma0", 0.5))
         rows: list[dict[str, object]] = []
         for run in store.list_runs(exp.id):
-            if str(run.inheritance) != "lamarck":
+            inheritance = str(run.inheritance)
+            if not inheritance.startswith("lamarck"):
                 continue
-            condition = "lamarck," + ("novelty" if run.novelty else "no-novelty")
+            condition = inheritance + "," + ("novelty" if run.novelty else "no-novelty")
             for ind in store.individuals(run.id):
                 if ind.generation == 0 or ind.status != "ok":
                     continue
-                donor_id = store.donor(ind.id)
-                if donor_id is None:
+                link = next((lk for lk in store.parents(ind.id) if lk.donor), None)
+                if link is None:
                     continue
+                donor_id = link.parent_id
                 donor = store.get_individual(donor_id)
                 if donor.status != "ok":
                     continue
@@ -61,6 +68,10 @@ def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
                 donor_body = Body.from_json(donor.genotype)
                 idx_c, _ = correspondence(child_body, donor_body, joint_velocity_inputs=jvi)
                 diff = start.cov - np.eye(start.dim)
+                max_diff = float(np.max(np.abs(diff)))
+                transferred = bool(
+                    np.any(start.mean != 0.0) or start.sigma != sigma0 or max_diff > 0.0
+                )
                 rows.append(
                     {
                         "condition": condition,
@@ -73,7 +84,9 @@ def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
                         "mean_abs_mu": float(np.mean(np.abs(start.mean))),
                         "mean_abs_mu_mapped": float(np.mean(np.abs(start.mean[idx_c]))),
                         "sigma": float(start.sigma),
-                        "max_abs_c_minus_i": float(np.max(np.abs(diff))),
+                        "max_abs_c_minus_i": max_diff,
+                        "transferred": transferred,
+                        "distance": link.descriptor_distance,
                         "initial_fitness": ind.initial_fitness,
                         "donor_fitness": donor.fitness,
                     }
@@ -87,7 +100,10 @@ def _summary(rows: list[dict[str, object]]) -> dict[str, object]:
     out: dict[str, object] = {}
     for condition in sorted({str(r["condition"]) for r in rows}):
         mine = [r for r in rows if r["condition"] == condition]
-        cond: dict[str, object] = {"offspring": len(mine)}
+        cond: dict[str, object] = {
+            "offspring": len(mine),
+            "transferred": sum(bool(r["transferred"]) for r in mine),
+        }
         for key in (
             "mapped_share",
             "mean_abs_mu",

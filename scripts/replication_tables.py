@@ -204,7 +204,9 @@ def power_table(n: int, n_pairs: int) -> str:
     return "\n".join(out)
 
 
-def inherited_table(inherited: dict[str, Any]) -> str:
+def inherited_table(inherited: dict[str, Any], conditions: list[str] | None = None) -> str:
+    """What each condition's inherited starts carried (the paper's two by default)."""
+    shown = [c for c in (conditions or CONDITIONS) if c in inherited]
     out = [
         "| condition | inherited starts | mapped share | mean abs(μ) | mean abs(μ) over mapped "
         "| σ | max abs(C − I) | initial fitness |",
@@ -217,7 +219,8 @@ def inherited_table(inherited: dict[str, Any]) -> str:
             f"{_f(d['min'], digits)}–{_f(d['max'], digits)})"
         )
 
-    for c, d in inherited.items():
+    for c in shown:
+        d = inherited[c]
         out.append(
             f"| {c} | {d['offspring']} | {cell(d['mapped_share'], 2)} | {cell(d['mean_abs_mu'])} "
             f"| {cell(d['mean_abs_mu_mapped'])} | {cell(d['sigma'])} "

@@ -1,0 +1,139 @@
+"""scripts/inheritance_tables.py: the study's tables come from its files, paired as documented."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats as sps
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def tables():
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        spec = importlib.util.spec_from_file_location(
+            "inheritance_tables", ROOT / "scripts" / "inheritance_tables.py"
+        )
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        yield module
+    finally:
+        sys.path.remove(str(ROOT / "scripts"))
+
+
+def _write_csv(path: Path, rows: list[dict[str, object]]) -> None:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
+def _runs(rng: np.random.Generator) -> list[dict[str, object]]:
+    rows = []
+    for c in ["darwin,novelty", "lamarck,novelty", "lamarck-mean,novelty", "lamarck-best,novelty",
+              "lamarck-gated,novelty", "lamarck-scaled,novelty", "lamarck,no-novelty",
+              "lamarck-mean,no-novelty"]:  # fmt: skip
+        for seed in range(1, 6):
+            if c == "lamarck-best,novelty" and seed == 5:
+                continue  # a seed missing in one condition is not paired
+            rows.append({
+                "condition": c, "seed": seed, "status": "done", "generation": 5,
+                "final_mean_fitness": float(rng.normal(0.02, 0.01)),
+                "final_max_fitness": float(rng.normal(0.08, 0.01)),
+                "core_s": 100.0, "elapsed_s": 60.0,
+            })  # fmt: skip
+    return rows
+
+
+def _offspring(rng: np.random.Generator) -> list[dict[str, object]]:
+    rows = []
+    for c in ["lamarck,novelty", "lamarck-mean,novelty", "lamarck-best,novelty"]:
+        for seed in (1, 2):
+            for generation in (1, 2):
+                for slot in range(4):
+                    same_body = generation == 1 and not (c != "lamarck,novelty" and slot == 3)
+                    initial = 0.01 * slot + (0.005 if c == "lamarck-best,novelty" else 0.0)
+                    rows.append({
+                        "condition": c, "seed": seed, "generation": generation, "slot": slot,
+                        "origin": "mutation",
+                        "genotype_hash": f"h{seed}{generation}{slot}" if same_body else f"x{c}",
+                        "n_params": 10,
+                        "status": "nonviable" if slot == 2 and seed == 2 else "ok",
+                        "distance": 0.1 * slot, "tree_edit_distance": slot,
+                        "initial_fitness": initial if generation == 1 else float(rng.normal()),
+                        "fitness": float(rng.normal(0.03, 0.01)),
+                        "donor_status": "ok", "donor_fitness": 0.05,
+                    })  # fmt: skip
+    return rows
+
+
+def test_final_comparisons_pair_by_seed_and_match_scipy(tables):
+    rng = np.random.default_rng(3)
+    runs = [{k: str(v) for k, v in r.items()} for r in _runs(rng)]
+    by = {(r["condition"], int(r["seed"])): float(r["final_mean_fitness"]) for r in runs}
+    for c in tables.final_comparisons(runs):
+        seeds = [s for s in range(1, 6) if (c["a"], s) in by and (c["b"], s) in by]
+        a = [by[(c["a"], s)] for s in seeds]
+        b = [by[(c["b"], s)] for s in seeds]
+        assert c["n"] == len(seeds)
+        assert c["p_t"] == pytest.approx(sps.ttest_rel(a, b).pvalue, rel=1e-12)
+        d = np.subtract(a, b)
+        assert c["difference"] == pytest.approx(d.mean())
+        assert c["effect"] == pytest.approx(d.mean() / d.std(ddof=1), rel=1e-12)
+    best = next(c for c in tables.final_comparisons(runs) if c["a"] == "lamarck-best,novelty")
+    assert best["n"] == 4
+
+
+def test_twins_are_generation_1_children_with_the_same_body_both_learned(tables):
+    rng = np.random.default_rng(4)
+    off = [{k: str(v) for k, v in r.items()} for r in _offspring(rng)]
+    pairs = tables.twins(off, "lamarck-mean,novelty", "lamarck,novelty")
+    # slots 0, 1 of both seeds and slot 2 of seed 1 (seed 2's slot 2 is non-viable); slot 3
+    # has another body; generation 2 never pairs
+    keys = sorted((a["seed"], a["slot"]) for a, _ in pairs)
+    assert keys == [("1", "0"), ("1", "1"), ("1", "2"), ("2", "0"), ("2", "1")]
+    assert all(a["generation"] == b["generation"] == "1" for a, b in pairs)
+    rows = {(r["a"], r["b"]): r for r in tables.twin_comparisons(off)}
+    mean = rows[("lamarck-mean,novelty", "lamarck,novelty")]
+    assert mean["twins"] == 5 and mean["same_initial"] == 5
+    assert mean["initial"]["difference"] == 0.0 and mean["initial"]["p_t"] is None
+    best = rows[("lamarck-best,novelty", "lamarck,novelty")]
+    assert best["initial"]["difference"] == pytest.approx(0.005)
+    best_pairs = tables.twins(off, "lamarck-best,novelty", "lamarck,novelty")
+    fit_a = [float(a["fitness"]) for a, _ in best_pairs]
+    fit_b = [float(b["fitness"]) for _, b in best_pairs]
+    assert best["fitness"]["p_t"] == pytest.approx(sps.ttest_rel(fit_a, fit_b).pvalue)
+
+
+def test_render_and_update_rewrite_only_the_marked_block(tables, tmp_path):
+    rng = np.random.default_rng(5)
+    _write_csv(tmp_path / "runs.csv", _runs(rng))
+    _write_csv(tmp_path / "offspring.csv", _offspring(rng))
+    share = {"mean": 1.0, "median": 1.0, "min": 1.0, "max": 1.0}
+    inherited = {
+        c: {"offspring": 3, "transferred": 2, **{k: share for k in (
+            "mapped_share", "mean_abs_mu", "mean_abs_mu_mapped", "sigma", "max_abs_c_minus_i",
+            "initial_fitness")}}
+        for c in ("lamarck,novelty", "lamarck-gated,novelty")
+    }  # fmt: skip
+    (tmp_path / "inherited.json").write_text(json.dumps(inherited))
+    doc = tmp_path / "doc.md"
+    doc.write_text(f"before\n{tables.BEGIN}\nold\n{tables.END}\nafter\n")
+    assert tables.main([str(tmp_path), "--update", str(doc)]) == 0
+    text = doc.read_text()
+    assert text.startswith("before\n") and text.endswith("after\n") and "\nold\n" not in text
+    assert (
+        "| 2: best parameters vs final mean | lamarck-best,novelty vs lamarck,novelty | 4 |" in text
+    )
+    assert "| lamarck-gated,novelty | 3 | 2 |" in text
+    doc.write_text("no markers\n")
+    assert tables.main([str(tmp_path), "--update", str(doc)]) == 2
+    assert doc.read_text() == "no markers\n"
