@@ -11,6 +11,9 @@
 #   SEEDS  the seeds, a space-separated list (default: 1 2 3 4 5)
 #   OUT    where the results go (default: docs/inheritance)
 #
+# PRESET and EXPERIMENT (environment; default: replication) name the preset and the experiment,
+# for trying the script on a small store.
+#
 # The seeds run one after another (the five new conditions of a seed at a time), so an
 # interrupted study holds whole seeds; rerunning the script continues it where it stopped. When
 # every run is done it writes OUT/runs.csv (one row per run of the experiment: condition, seed,
@@ -22,6 +25,8 @@ set -euo pipefail
 DB="${1:-replication/lamarckctl.db}"
 SEEDS="${2:-1 2 3 4 5}"
 OUT="${3:-docs/inheritance}"
+PRESET="${PRESET:-replication}"
+EXPERIMENT="${EXPERIMENT:-replication}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
 if [ ! -x "$LAMARCKCTL" ]; then
@@ -46,17 +51,17 @@ SHOWN=(--conditions lamarck,novelty --conditions darwin,novelty --conditions mod
        --conditions lamarck,no-novelty --conditions lamarck-mean,no-novelty)
 SECONDS=0
 for seed in $SEEDS; do
-    L run "${NEW[@]}" --seed "$seed" --preset replication --experiment replication
+    L run "${NEW[@]}" --seed "$seed" --preset "$PRESET" --experiment "$EXPERIMENT"
 done
 echo "inheritance study: this call ran ${SECONDS} s" >&2
 
-L query --csv --param experiment=replication -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
-L stats summary --experiment replication "${SHOWN[@]}" --json > "$OUT/summary.json"
-L query --csv --param experiment=replication -- "$(cat "$HERE/offspring.sql")" \
+L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.json"
+L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
-"$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication --json "$OUT/inherited.json"
+"$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
 for figure in fitness initial; do
-    L plot "$figure" --experiment replication "${SHOWN[@]}" -o "$OUT" --force >/dev/null
+    L plot "$figure" --experiment "$EXPERIMENT" "${SHOWN[@]}" -o "$OUT" --force >/dev/null
 done
 "$PYTHON" "$HERE/inheritance_tables.py" "$OUT" --figures
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/offspring.csv, $OUT/inherited.json" \
