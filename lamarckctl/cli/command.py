@@ -8,7 +8,8 @@ whose groups are :class:`LamarckGroup`. Together they give the whole CLI one beh
   arguments in the usage line as ``NAME`` (``[NAME]`` when optional);
 - every error as one line on stderr, ``error: ...``, and its exit code: 2 when what the user
   typed is wrong (Typer's own usage errors included), 1 when a valid command failed, 130 on
-  Ctrl-C (143 for a driver stopped by SIGTERM). An unexpected exception is a one-line
+  Ctrl-C (143 for a driver stopped by SIGTERM), 141 and nothing said when the reader of its
+  output goes away (``… | head``). An unexpected exception is a one-line
   "internal error" too; with the environment variable ``LAMARCKCTL_TRACEBACK=1`` it propagates
   with its traceback.
 """
@@ -211,6 +212,13 @@ class LamarckGroup(TyperGroup):
             _error("interrupted", prefix="")
             # A driver stopped by SIGTERM says so (Stopped.signum); a bare Ctrl-C is SIGINT.
             raise typer.Exit(128 + int(getattr(exc, "signum", signal.SIGINT))) from None
+        except BrokenPipeError:
+            # The reader of stdout went away (`lamarckctl query … | head`): stop quietly, as
+            # `cat` does, with SIGPIPE's exit status, and keep the interpreter's final flush
+            # from failing again.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            raise typer.Exit(128 + signal.SIGPIPE) from None
         except Exception as exc:
             if os.environ.get(TRACEBACK_ENV) == "1":
                 raise

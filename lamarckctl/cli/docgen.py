@@ -75,6 +75,7 @@ bounds, an empty text, a config or body file that is missing, not UTF-8 or inval
 id that matches nothing (store, experiment, run, individual), SQL that does not parse or would \
 write, an output file that exists (without `--force`) |
 | 130 | interrupted (Ctrl-C); `lamarckctl resume` continues |
+| 141 | the reader of the output went away (`lamarckctl query … \\| head`); nothing is said |
 | 143 | a driver stopped by SIGTERM (as a batch system's time limit sends it); `resume` continues |
 
 An unexpected exception is reported the same way, as an internal error (exit 1);
