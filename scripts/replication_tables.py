@@ -116,6 +116,15 @@ def fitness_table(summary: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+def _rank_row(t: dict[str, Any], paper: str) -> str:
+    """One Mann–Whitney comparison next to the paper's words: medians, n, p, r with its CI."""
+    return (
+        f"| {t['a']} vs {t['b']} | {paper} | {_f(t['center_a'])} | {_f(t['center_b'])} "
+        f"| {t['n_a']}, {t['n_b']} | {_p(t['p'])} | {_f(t.get('effect'), 2)} "
+        f"{_ci(t, 'effect', 2)} |"
+    )
+
+
 def similarity_table(summary: dict[str, Any]) -> str:
     out = [
         "| group a vs group b | paper (in words) | median a | median b | n a, n b | "
@@ -125,12 +134,7 @@ def similarity_table(summary: dict[str, Any]) -> str:
     for t in summary["tests"]:
         if t["section"] != "similarity":
             continue
-        paper = PAPER_SIMILARITY.get((t["a"], t["b"]), "")
-        out.append(
-            f"| {t['a']} vs {t['b']} | {paper} | {_f(t['center_a'])} | {_f(t['center_b'])} "
-            f"| {t['n_a']}, {t['n_b']} | {_p(t['p'])} | {_f(t.get('effect'), 2)} "
-            f"{_ci(t, 'effect', 2)} |"
-        )
+        out.append(_rank_row(t, PAPER_SIMILARITY.get((t["a"], t["b"]), "")))
     out.append("")
     out.append(
         f"Groups split at the median parent–offspring descriptor distance of all offspring "
@@ -149,11 +153,7 @@ def capped_table(summary: dict[str, Any]) -> str:
         if t["section"] != "capped":
             continue
         paper = PAPER_CAPPED["lamarck" if t["a"].startswith("lamarck") else "darwin"]
-        out.append(
-            f"| {t['a']} vs {t['b']} | {paper} | {_f(t['center_a'])} | {_f(t['center_b'])} "
-            f"| {t['n_a']}, {t['n_b']} | {_p(t['p'])} | {_f(t.get('effect'), 2)} "
-            f"{_ci(t, 'effect', 2)} | {t.get('note', '')} |"
-        )
+        out.append(_rank_row(t, paper) + f" {t.get('note', '')} |")
     return "\n".join(out)
 
 

@@ -372,6 +372,11 @@ def scaled_start(start: CmaState, w: float, sigma0: float) -> CmaState:
     return _start(w * start.mean, float(w * start.sigma + (1.0 - w) * sigma0), start.cov.copy())
 
 
+def _default_for(child: Body, sigma0: float, joint_velocity_inputs: bool) -> CmaState:
+    """The default start of the child's controller: nothing of the donor is transferred."""
+    return default_state(BrainLayout(child.n_hinges, joint_velocity_inputs).n_params, sigma0)
+
+
 def inherit_gated(
     child: Body,
     donor: Body,
@@ -385,7 +390,7 @@ def inherit_gated(
     """``lamarck-gated``: ``lamarck`` when ``distance <= threshold``, else the default start."""
     w = transfer_weight("lamarck-gated", distance, threshold=threshold, scale=1.0)
     if w == 0.0:
-        return default_state(BrainLayout(child.n_hinges, joint_velocity_inputs).n_params, sigma0)
+        return _default_for(child, sigma0, joint_velocity_inputs)
     return inherit_lamarck(
         child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=joint_velocity_inputs
     )
@@ -404,7 +409,7 @@ def inherit_scaled(
     """``lamarck-scaled``: :func:`scaled_start` of ``lamarck`` with ``w = exp(-distance/scale)``."""
     w = transfer_weight("lamarck-scaled", distance, threshold=0.0, scale=scale)
     if w == 0.0:
-        return default_state(BrainLayout(child.n_hinges, joint_velocity_inputs).n_params, sigma0)
+        return _default_for(child, sigma0, joint_velocity_inputs)
     full = inherit_lamarck(
         child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=joint_velocity_inputs
     )
