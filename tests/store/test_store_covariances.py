@@ -6,38 +6,17 @@ import dataclasses
 
 import numpy as np
 import pytest
+from store_bodies import body_fields, short_lifetime
 
-from lamarckctl.body import Body, descriptors, example, mutate
+from lamarckctl.body import example, mutate
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.config import ExperimentConfig
 from lamarckctl.errors import StoreError
 from lamarckctl.evolve import inherit
-from lamarckctl.learn.fast import FastEngine
 from lamarckctl.learn.state import CmaState, default_state
 from lamarckctl.store import NewIndividual, NewParentLink, PopulationEntry, Store
 from lamarckctl.store import encoding as encmod
 from lamarckctl.store.codecs import update_tolerance
-
-
-def _lifetime(start: CmaState, seed: int, generations: int = 2) -> CmaState:
-    """What a short lifetime of the fast engine ends with (with its factored update)."""
-    engine = FastEngine(start, 4, np.random.default_rng(seed))
-    for _ in range(generations):
-        x = engine.ask()
-        engine.tell(x, -np.sum((x - 0.3) ** 2, axis=1))
-    return engine.state()
-
-
-def _body_fields(body: Body) -> dict:
-    return dict(
-        genotype=body.to_json(),
-        genotype_hash=body.hash,
-        n_modules=body.n_modules,
-        n_hinges=body.n_hinges,
-        n_params=BrainLayout(body.n_hinges).n_params,
-        descriptors=descriptors(body),
-        viable=body.viable,
-    )
 
 
 class _Family:
@@ -65,7 +44,7 @@ class _Family:
                 donor_final = store.get_cma_state(donor, "final")
                 start = inherit(body, self.bodies[g - 1], donor_final, mode="lamarck")
                 links = [NewParentLink(donor, "mutation", True, 1, 0.1)]
-            final = _lifetime(start, seed=g)
+            final = short_lifetime(start, seed=g)
             self.used.append((start, final))
             self.ids.append(self._add(g, body, start, final, links))
             store.commit_generation(self.run, g, [PopulationEntry(self.ids[-1], rank=0)])
@@ -83,7 +62,7 @@ class _Family:
                 parents=links,
                 start_state=start,
                 final_state=final,
-                **_body_fields(body),
+                **body_fields(body),
             )
         )
 
@@ -147,7 +126,7 @@ def test_a_start_the_store_cannot_rebuild_is_stored():
                 parents=[NewParentLink(fam.ids[1], "mutation", True, 1, 0.1)],
                 start_state=odd,
                 final_state=final,
-                **_body_fields(body),
+                **body_fields(body),
             )
         )
         codec, size, err = fam.row(iid, "start")

@@ -13,14 +13,14 @@ import pickle
 
 import numpy as np
 import pytest
+from store_bodies import body_fields, short_lifetime
 
-from lamarckctl.body import Body, descriptors, example, mutate
+from lamarckctl.body import example, mutate
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.config import EpisodeSettings, ExperimentConfig
 from lamarckctl.errors import StoreError
 from lamarckctl.evolve import inherit
 from lamarckctl.evolve.inheritance import correspondence
-from lamarckctl.learn.fast import FastEngine
 from lamarckctl.learn.state import CmaState, default_state
 from lamarckctl.store import NewIndividual, NewParentLink, PopulationEntry, Store
 from lamarckctl.store import encoding as encmod
@@ -34,26 +34,6 @@ _COLUMNS = (
     "phase, dim, sigma, generation, dtype, mean, p_sigma, p_c, cov_codec, cov, cov_bytes, "
     "cov_error, rng_state"
 )
-
-
-def _lifetime(start: CmaState, seed: int, popsize: int, generations: int) -> CmaState:
-    engine = FastEngine(start, popsize, np.random.default_rng(seed))
-    for _ in range(generations):
-        x = engine.ask()
-        engine.tell(x, -np.sum((x - 0.3) ** 2, axis=1))
-    return engine.state()
-
-
-def _fields(body: Body) -> dict:
-    return dict(
-        genotype=body.to_json(),
-        genotype_hash=body.hash,
-        n_modules=body.n_modules,
-        n_hinges=body.n_hinges,
-        n_params=BrainLayout(body.n_hinges).n_params,
-        descriptors=descriptors(body),
-        viable=body.viable,
-    )
 
 
 def _lineage(
@@ -96,7 +76,7 @@ def _lineage(
             chain = pickle.loads(pickle.dumps(chain))  # as it travels to a worker
         start = dataclasses.replace(start, rng_state=rng_state)
         if lived is None:
-            final = _lifetime(start, seed=g, popsize=4, generations=2)
+            final = short_lifetime(start, seed=g, popsize=4, generations=2)
         else:
             assert start.cov.tobytes() == lived[g][0].cov.tobytes()  # the start handed over
             assert start.mean.tobytes() == lived[g][0].mean.tobytes()
@@ -120,7 +100,7 @@ def _lineage(
                     fitness=1.0,
                     parents=links,
                     **states,
-                    **_fields(body),
+                    **body_fields(body),
                 )
             )
         )
@@ -185,7 +165,7 @@ def test_an_encoded_row_must_fit_the_individual():
             origin="init",
             fitness=1.0,
             start_row=row,
-            **_fields(body),
+            **body_fields(body),
         )
         with pytest.raises(StoreError, match=f"dimension {n + 1}, not {n}"):
             store.add_individual(new)
