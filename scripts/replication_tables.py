@@ -268,12 +268,21 @@ def nonviable_table(rows: list[dict[str, str]]) -> str:
 def costs_text(costs: list[dict[str, Any]] | dict[str, Any], runs: list[dict[str, str]]) -> str:
     c = costs[0] if isinstance(costs, list) else costs
     core_h = float(c["core_s"]) / 3600.0
-    return (
+    text = (
         f"{c['runs']} runs, {c['individuals']} individuals: {c['lifetimes']} lifetimes learned, "
         f"{c['nonviable']} non-viable bodies (not simulated), {c['failed']} failed. The "
         f"lifetimes took {core_h:.2f} core-hours (the sum of their wall times on a core shared "
         f"with other work)."
     )
+    if c.get("active_s") is not None:
+        text += (
+            f" The campaign was active for {float(c['active_s']) / 3600.0:.2f} hours of wall "
+            f"time (gaps between individuals written, shorter than 30 minutes, summed)"
+        )
+        if c.get("span_s") is not None:
+            text += f" within a span of {float(c['span_s']) / 3600.0:.2f} hours"
+        text += "."
+    return text
 
 
 def render(d: Path) -> str:
