@@ -1,4 +1,5 @@
--- What the replication campaign cost (docs/replication/costs.json): runs, individuals,
+-- What the replication campaign cost (docs/replication/costs.json; its runs of the paper's
+-- inheritances, darwin and lamarck, so later runs in the same store leave it as it is): runs, individuals,
 -- lifetimes learned, their core-seconds, the campaign's span from its first run's start to its
 -- last run's end (it includes any time the campaign was stopped), and its active wall time:
 -- the time between consecutive individuals written, summed over gaps shorter than 30 minutes,
@@ -9,7 +10,7 @@ WITH written AS (
     FROM individual AS i
     JOIN run AS r ON r.id = i.run_id
     JOIN experiment AS e ON e.id = r.experiment_id
-    WHERE e.name = :experiment
+    WHERE e.name = :experiment AND r.inheritance IN ('darwin', 'lamarck')
 ),
 gaps AS (SELECT (t - LAG(t) OVER (ORDER BY t)) * 86400.0 AS gap FROM written)
 SELECT COUNT(DISTINCT r.id) AS runs,
@@ -24,4 +25,4 @@ SELECT COUNT(DISTINCT r.id) AS runs,
 FROM run AS r
 JOIN experiment AS e ON e.id = r.experiment_id
 LEFT JOIN individual AS i ON i.run_id = r.id
-WHERE e.name = :experiment
+WHERE e.name = :experiment AND r.inheritance IN ('darwin', 'lamarck')

@@ -28,15 +28,8 @@ OUT="${3:-docs/inheritance}"
 PRESET="${PRESET:-replication}"
 EXPERIMENT="${EXPERIMENT:-replication}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
-if [ ! -x "$LAMARCKCTL" ]; then
-    LAMARCKCTL="lamarckctl"
-fi
-PYTHON="${PYTHON:-$HERE/../.venv/bin/python}"
-if [ ! -x "$PYTHON" ]; then
-    PYTHON="python3"
-fi
-L() { "$LAMARCKCTL" --db "$DB" "$@"; }
+# shellcheck source=tools.sh
+source "$HERE/tools.sh"
 
 if [ ! -e "$DB" ]; then
     echo "error: no store at $DB; run scripts/replicate.sh first (the study reuses its runs)" >&2
@@ -55,7 +48,8 @@ for seed in $SEEDS; do
 done
 echo "inheritance study: this call ran ${SECONDS} s" >&2
 
-L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+L query --csv --param experiment="$EXPERIMENT" --param paper_only=0 \
+    -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
 L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.json"
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"

@@ -478,14 +478,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.update is None:
         sys.stdout.write(text)
         return 0
-    doc = args.update.read_text()
-    if BEGIN not in doc or END not in doc:
-        print(f"error: {args.update} has no {BEGIN} … {END} block", file=sys.stderr)
-        return 2
-    head, rest = doc.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    args.update.write_text(head + BEGIN + "\n" + text + END + tail)
-    return 0
+    return rt.write_block(args.update, text)
 
 
 if __name__ == "__main__":

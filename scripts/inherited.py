@@ -33,7 +33,9 @@ import sys
 from pathlib import Path
 
 
-def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
+def _rows(
+    store_path: Path, experiment: str, only: list[str] | None = None
+) -> list[dict[str, object]]:
     import numpy as np
 
     from lamarckctl.body.tree import Body
@@ -48,7 +50,7 @@ def _rows(store_path: Path, experiment: str) -> list[dict[str, object]]:
         rows: list[dict[str, object]] = []
         for run in store.list_runs(exp.id):
             inheritance = str(run.inheritance)
-            if not inheritance.startswith("lamarck"):
+            if not inheritance.startswith("lamarck") or (only and inheritance not in only):
                 continue
             condition = inheritance + "," + ("novelty" if run.novelty else "no-novelty")
             for ind in store.individuals(run.id):
@@ -128,13 +130,18 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("store", type=Path)
     ap.add_argument("--experiment", required=True)
+    ap.add_argument(
+        "--inheritance",
+        action="append",
+        help="only runs of this inheritance (repeatable; default: every Lamarckian one)",
+    )
     ap.add_argument("--csv", type=Path, help="one row per inherited start")
     ap.add_argument("--json", type=Path, help="the summary per condition")
     args = ap.parse_args(argv)
     if not args.store.exists():
         print(f"error: no store at {args.store}", file=sys.stderr)
         return 2
-    rows = _rows(args.store, args.experiment)
+    rows = _rows(args.store, args.experiment, args.inheritance)
     if args.csv:
         with args.csv.open("w", newline="") as fh:
             if rows:

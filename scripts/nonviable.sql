@@ -1,5 +1,5 @@
 -- The share of non-viable individuals per condition and generation of the replication
--- experiment (docs/replication/nonviable.csv): of the bodies born in each generation (the
+-- experiment's runs of the paper's inheritances (docs/replication/nonviable.csv): of the bodies born in each generation (the
 -- initial population at 0, the offspring after), how many were non-viable (too few hinges,
 -- SPEC §1.2: fitness 0, never simulated), and how many non-viable bodies were members of the
 -- population P_g that the generation closed with.
@@ -12,7 +12,7 @@ WITH born AS (
     FROM run AS r
     JOIN experiment AS e ON e.id = r.experiment_id
     JOIN individual AS i ON i.run_id = r.id
-    WHERE e.name = :experiment
+    WHERE e.name = :experiment AND r.inheritance IN ('darwin', 'lamarck')
     GROUP BY condition, i.birth_generation
 ),
 members AS (
@@ -25,7 +25,7 @@ members AS (
     JOIN experiment AS e ON e.id = r.experiment_id
     JOIN population AS p ON p.run_id = r.id
     JOIN individual AS i ON i.id = p.individual_id
-    WHERE e.name = :experiment
+    WHERE e.name = :experiment AND r.inheritance IN ('darwin', 'lamarck')
     GROUP BY condition, p.generation
 )
 SELECT born.condition, born.generation, born.born, born.nonviable_born,

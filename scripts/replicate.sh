@@ -20,15 +20,8 @@ DB="${1:-replication/lamarckctl.db}"
 SEEDS="${2:-1-5}"
 OUT="${3:-docs/replication}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-LAMARCKCTL="${LAMARCKCTL:-$HERE/../.venv/bin/lamarckctl}"
-if [ ! -x "$LAMARCKCTL" ]; then
-    LAMARCKCTL="lamarckctl"
-fi
-PYTHON="${PYTHON:-$HERE/../.venv/bin/python}"
-if [ ! -x "$PYTHON" ]; then
-    PYTHON="python3"
-fi
-L() { "$LAMARCKCTL" --db "$DB" "$@"; }
+# shellcheck source=tools.sh
+source "$HERE/tools.sh"
 
 mkdir -p "$(dirname "$DB")" "$OUT"
 if [ ! -e "$DB" ]; then
@@ -38,11 +31,12 @@ SECONDS=0
 L run --conditions all --seeds "$SEEDS" --preset replication --experiment replication
 echo "campaign: this call ran ${SECONDS} s" >&2
 
-L query --csv --param experiment=replication -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
-L stats summary --experiment replication --json > "$OUT/summary.json"
+L query --csv --param experiment=replication --param paper_only=1 \
+    -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+L stats summary --experiment replication --conditions all --json > "$OUT/summary.json"
 L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$OUT/costs.json"
 L query --csv --param experiment=replication -- "$(cat "$HERE/nonviable.sql")" > "$OUT/nonviable.csv"
-"$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication \
+"$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication --inheritance lamarck \
     --json "$OUT/inherited.json"
-L plot all --experiment replication -o "$OUT" --force >/dev/null
+L plot all --experiment replication --conditions all -o "$OUT" --force >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2

@@ -328,6 +328,19 @@ def render(d: Path) -> str:
     return "\n".join(parts) + "\n"
 
 
+def write_block(path: Path, text: str) -> int:
+    """Replace the part of the file between BEGIN and END by text; 2 (and nothing written)
+    when the file has no such block, else 0."""
+    doc = path.read_text()
+    if BEGIN not in doc or END not in doc:
+        print(f"error: {path} has no {BEGIN} … {END} block", file=sys.stderr)
+        return 2
+    head, rest = doc.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    path.write_text(head + BEGIN + "\n" + text + END + tail)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("dir", type=Path, help="the campaign's output folder")
@@ -337,14 +350,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.update is None:
         sys.stdout.write(text)
         return 0
-    doc = args.update.read_text()
-    if BEGIN not in doc or END not in doc:
-        print(f"error: {args.update} has no {BEGIN} … {END} block", file=sys.stderr)
-        return 2
-    head, rest = doc.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    args.update.write_text(head + BEGIN + "\n" + text + END + tail)
-    return 0
+    return write_block(args.update, text)
 
 
 if __name__ == "__main__":
