@@ -1,10 +1,10 @@
 """The result tables and figures of docs/inheritance.md, from the study's committed files.
 
-Reads DIR/runs.csv, DIR/offspring.csv, DIR/inherited.json and DIR/summary.json (all written by
-scripts/inheritance.sh) and prints the tables as Markdown; with ``--update FILE`` it replaces
-the part of FILE between ``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead; with
-``--figures`` it writes DIR/initial_by_distance.png and DIR/twins.png. Every number in the
-marked part comes from the files and can be regenerated:
+Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
+beside DIR/summary.json, the full ``stats summary``) and prints the tables as Markdown; with
+``--update FILE`` it replaces the part of FILE between ``<!-- tables:begin -->`` and
+``<!-- tables:end -->`` instead; with ``--figures`` it writes DIR/initial_by_distance.png and
+DIR/twins.png. Every number in the marked part comes from the files and can be regenerated:
 
     .venv/bin/python scripts/inheritance_tables.py docs/inheritance --figures \\
         --update docs/inheritance.md
@@ -186,7 +186,8 @@ def runs_table(runs: list[dict[str, str]]) -> str:
 
 
 def twins(offspring: list[dict[str, str]], a: str, b: str) -> list[tuple[dict, dict]]:
-    """Generation-1 offspring of a and b with the same seed, slot and body, both learned.
+    """Generation-1 offspring of a and b with the same seed, slot and body, both learned (with an
+    initial and a learned fitness).
 
     The body check is a guard: every condition of a seed breeds the same generation-1 bodies.
     """
@@ -200,7 +201,10 @@ def twins(offspring: list[dict[str, str]], a: str, b: str) -> list[tuple[dict, d
         if r["condition"] != a or r["generation"] != "1" or r["status"] != "ok":
             continue
         other = key.get((r["seed"], r["slot"]))
-        if other is not None and other["genotype_hash"] == r["genotype_hash"]:
+        if other is None or other["genotype_hash"] != r["genotype_hash"]:
+            continue
+        measured = (r["initial_fitness"], r["fitness"], other["initial_fitness"], other["fitness"])
+        if all(_float(v) is not None for v in measured):
             pairs.append((r, other))
     return pairs
 
@@ -305,8 +309,9 @@ def similarity_table(offspring: list[dict[str, str]]) -> str:
     out.append(
         "Mean initial fitness ± the 95 % t half-width, by the donor–child descriptor distance D "
         "(`parent_link.descriptor_distance`), over every learned offspring of every generation "
-        "and seed (n per cell). `lamarck-gated` inherits at D ≤ 0.3 (its threshold), "
-        "`lamarck-scaled` weights by w = exp(−D / 0.43)."
+        "and seed (n per cell). `lamarck-gated` inherits at D ≤ `inheritance.threshold` "
+        "(0.3 by default), `lamarck-scaled` weights by w = exp(−D / `inheritance.scale`) "
+        "(0.43 by default)."
     )
     return "\n".join(out)
 
@@ -331,12 +336,16 @@ def power_text(comparisons: list[dict[str, Any]], twin_rows: list[dict[str, Any]
     n = min((c["n"] for c in comparisons if c["n"]), default=0)
     parts = []
     if n >= 2:
-        parts.append(
+        text = (
             f"With {n} seeds the paired t-test of final fitness has 80 % power (α = 0.05) only for "
-            f"d_z ≥ {rt._f(detectable_effect(n, paired=True), 2)}, and Wilcoxon's signed-rank "
-            f"test over {n} pairs cannot reach p < 0.05 at all when n ≤ 5 (its smallest two-sided "
-            f"p is 2/2^n = {2 / 2**n:.4f})."
+            f"d_z ≥ {rt._f(detectable_effect(n, paired=True), 2)}."
         )
+        if n <= 5:
+            text += (
+                f" Wilcoxon's signed-rank test over {n} pairs cannot reach p < 0.05 at all (its "
+                f"smallest two-sided p is 2/2^{n} = {2 / 2**n:.4f})."
+            )
+        parts.append(text)
     tw = [c["twins"] for c in twin_rows if c["twins"] >= 2]
     if tw:
         lo, hi = min(tw), max(tw)

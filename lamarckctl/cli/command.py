@@ -21,7 +21,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import typer
 from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
@@ -202,7 +202,9 @@ class LamarckGroup(TyperGroup):
 
     def invoke(self, ctx: typer.Context) -> Any:  # type: ignore[override]
         try:
-            return super().invoke(ctx)
+            result = super().invoke(ctx)
+            sys.stdout.flush()  # a broken pipe shows here, not in the interpreter's last flush
+            return result
         except (typer.Exit, typer.Abort, typer.TyperException):
             raise  # exits, and usage errors for main() below
         except LamarckError as exc:
@@ -212,21 +214,18 @@ class LamarckGroup(TyperGroup):
             _error("interrupted", prefix="")
             # A driver stopped by SIGTERM says so (Stopped.signum); a bare Ctrl-C is SIGINT.
             raise typer.Exit(128 + int(getattr(exc, "signum", signal.SIGINT))) from None
-        except BrokenPipeError:
+        except BrokenPipeError as exc:
+            if not _stdout_gone():
+                _internal_error(exc)  # another pipe (a worker's, a socket) broke: say so
             # The reader of stdout went away (`lamarckctl query … | head`): stop quietly, as
             # `cat` does, with SIGPIPE's exit status, and keep the interpreter's final flush
             # from failing again.
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
             raise typer.Exit(128 + signal.SIGPIPE) from None
         except Exception as exc:
-            if os.environ.get(TRACEBACK_ENV) == "1":
-                raise
-            _error(
-                f"internal error ({type(exc).__name__}: {exc}); "
-                f"{TRACEBACK_ENV}=1 shows the traceback"
-            )
-            raise typer.Exit(1) from None
+            _internal_error(exc)
 
     def main(  # type: ignore[override]
         self,
@@ -288,3 +287,25 @@ class LamarckTyper(typer.Typer):
         self, name: str | None = None, *, cls: type[TyperCommand] | None = None, **kwargs: Any
     ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
         return super().command(name, cls=cls or LamarckCommand, **kwargs)
+
+
+def _internal_error(exc: BaseException) -> NoReturn:
+    """An unexpected exception: one line and exit 1, or the traceback with TRACEBACK_ENV=1."""
+    if os.environ.get(TRACEBACK_ENV) == "1":
+        raise exc
+    _error(f"internal error ({type(exc).__name__}: {exc}); {TRACEBACK_ENV}=1 shows the traceback")
+    raise typer.Exit(1) from None
+
+
+def _stdout_gone() -> bool:
+    """Whether stdout is a pipe or socket whose reader has gone away (POLLERR or POLLHUP)."""
+    import select
+
+    try:
+        fd = sys.stdout.fileno()
+        poller = select.poll()
+        poller.register(fd, select.POLLOUT)
+        events = poller.poll(0)
+    except (AttributeError, OSError, ValueError):
+        return False
+    return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in events)

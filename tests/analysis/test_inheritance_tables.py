@@ -137,3 +137,15 @@ def test_render_and_update_rewrite_only_the_marked_block(tables, tmp_path):
     doc.write_text("no markers\n")
     assert tables.main([str(tmp_path), "--update", str(doc)]) == 2
     assert doc.read_text() == "no markers\n"
+
+
+def test_a_learned_twin_without_an_initial_fitness_is_left_out(tables):
+    rng = np.random.default_rng(6)
+    off = [{k: str(v) for k, v in r.items()} for r in _offspring(rng)]
+    before = len(tables.twins(off, "lamarck-mean,novelty", "lamarck,novelty"))
+    hole = next(r for r in off if r["condition"] == "lamarck,novelty" and r["generation"] == "1")
+    hole["initial_fitness"] = ""  # the store's NULL (a NaN initial fitness) as the CSV writes it
+    pairs = tables.twins(off, "lamarck-mean,novelty", "lamarck,novelty")
+    assert len(pairs) == before - 1
+    assert all(b is not hole for _, b in pairs)
+    tables.twin_comparisons(off)  # and the tables do not fail on it

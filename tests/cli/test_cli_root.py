@@ -37,3 +37,16 @@ def test_a_reader_that_goes_away_ends_the_command_quietly(store_truth):
     assert proc.wait(timeout=120) == 141
     assert first.strip() == b"x"
     assert err == ""
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_an_internal_error(store_truth, monkeypatch):
+    """A pipe to a worker or a socket breaking is a failure, not a reader that went away."""
+    import lamarckctl.cli.console as console
+
+    def broken(*args, **kwargs):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(console, "print_table", broken)
+    result = runner.invoke(app, ["--db", str(store_truth.path), "query", "SELECT 1"])
+    assert result.exit_code == 1
+    assert "internal error (BrokenPipeError" in result.output
