@@ -213,7 +213,6 @@ def twin_comparisons(offspring: list[dict[str, str]]) -> list[dict[str, Any]]:
     out = []
     for a, b in TWINS:
         pairs = twins(offspring, a, b)
-        born_a = sum(1 for r in offspring if r["condition"] == a and r["generation"] == "1")
         ini = [(float(x["initial_fitness"]), float(y["initial_fitness"])) for x, y in pairs]
         fit = [(float(x["fitness"]), float(y["fitness"])) for x, y in pairs]
         same_start = sum(1 for x, y in ini if x == y)
@@ -221,7 +220,6 @@ def twin_comparisons(offspring: list[dict[str, str]]) -> list[dict[str, Any]]:
             {
                 "a": a,
                 "b": b,
-                "born": born_a,
                 "twins": len(pairs),
                 "same_initial": same_start,
                 "initial": _paired([x for x, _ in ini], [y for _, y in ini]),
