@@ -1,7 +1,8 @@
 """The result tables and figures of docs/inheritance.md, from the study's committed files.
 
 Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
-beside DIR/summary.json, the full ``stats summary``) and prints the tables as Markdown; with
+beside DIR/summary.json, the full ``stats summary``) and the replication campaign's runs.csv
+(``--baseline``, default docs/replication/runs.csv), and prints the tables as Markdown; with
 ``--update FILE`` it replaces the part of FILE between ``<!-- tables:begin -->`` and
 ``<!-- tables:end -->`` instead; with ``--figures`` it writes DIR/initial_by_distance.png and
 DIR/twins.png. Every number in the marked part comes from the files and can be regenerated:
@@ -16,6 +17,11 @@ from the same default starts and ranks by locomotion fitness alone (novelty is f
 when generation 1 closes, SPEC §7), so every condition of a seed breeds the same generation-1
 bodies from the same donors, and a twin pair differs only in what the child's lifetime started
 from.
+
+The baselines the study did not run itself (``darwin,novelty``, ``lamarck,no-novelty``) are the
+replication campaign's committed rows of the same preset and seeds: a run is a function of its
+condition, seed and config, so they are the runs the study would have made. Where a condition
+and seed are in both files the study's row must equal the campaign's (the *reproduced* table).
 """
 
 from __future__ import annotations
@@ -36,6 +42,8 @@ import replication_tables as rt  # noqa: E402
 
 BEGIN = rt.BEGIN
 END = rt.END
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = ROOT / "docs" / "replication" / "runs.csv"
 
 #: The study's conditions, in the order of its tables.
 STUDY = [
@@ -70,11 +78,12 @@ FINAL = [
 #: The twin comparisons: each mode against `lamarck` with the same objective.
 TWINS = [
     ("lamarck-mean,novelty", "lamarck,novelty"),
-    ("lamarck-mean,no-novelty", "lamarck,no-novelty"),
     ("lamarck-best,novelty", "lamarck,novelty"),
     ("lamarck-gated,novelty", "lamarck,novelty"),
     ("lamarck-scaled,novelty", "lamarck,novelty"),
     ("darwin,novelty", "lamarck,novelty"),
+    # Not a question but a check: the objective does not reach a generation-1 lifetime.
+    ("lamarck-mean,no-novelty", "lamarck-mean,novelty"),
 ]
 
 #: Donor–child descriptor distance bins for the initial fitness by similarity.
@@ -125,6 +134,60 @@ def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, Any]:
     }
 
 
+def load_runs(d: Path, baseline: Path | None) -> list[dict[str, str]]:
+    """The study's runs, each with ``source`` = study, then the baseline's runs of the study's
+    conditions that the study did not make itself (``source`` = replication)."""
+    runs = [{**r, "source": "study"} for r in csv.DictReader((d / "runs.csv").open())]
+    if baseline is None or not baseline.exists():
+        return runs
+    made = {(r["condition"], r["seed"]) for r in runs}
+    for r in csv.DictReader(baseline.open()):
+        if r["condition"] in STUDY and (r["condition"], r["seed"]) not in made:
+            runs.append({**r, "source": "replication"})
+    return runs
+
+
+def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]]:
+    """The runs in both the study and the baseline: the two final fitnesses of each."""
+    if baseline is None or not baseline.exists():
+        return []
+    theirs = {(r["condition"], r["seed"]): r for r in csv.DictReader(baseline.open())}
+    out = []
+    for r in csv.DictReader((d / "runs.csv").open()):
+        other = theirs.get((r["condition"], r["seed"]))
+        if other is None or r["status"] != "done" or other["status"] != "done":
+            continue
+        out.append(
+            {
+                "condition": r["condition"],
+                "seed": int(r["seed"]),
+                "study": (float(r["final_mean_fitness"]), float(r["final_max_fitness"])),
+                "replication": (
+                    float(other["final_mean_fitness"]),
+                    float(other["final_max_fitness"]),
+                ),
+            }
+        )
+    return out
+
+
+def reproduced_table(rows: list[dict[str, Any]]) -> str:
+    if not rows:
+        return "No run of the study is also in the replication campaign's rows."
+    out = [
+        "| condition | seed | final mean: study, replication | final max: study, replication "
+        "| largest difference |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        (m, x), (m0, x0) = r["study"], r["replication"]
+        diff = max(abs(m - m0), abs(x - x0))
+        out.append(
+            f"| {r['condition']} | {r['seed']} | {m!r}, {m0!r} | {x!r}, {x0!r} | {diff:.1e} |"
+        )
+    return "\n".join(out)
+
+
 def _final_by_seed(runs: list[dict[str, str]], condition: str) -> dict[int, float]:
     return {
         int(r["seed"]): float(r["final_mean_fitness"])
@@ -138,6 +201,8 @@ def final_comparisons(runs: list[dict[str, str]]) -> list[dict[str, Any]]:
     for a, b, question in FINAL:
         va, vb = _final_by_seed(runs, a), _final_by_seed(runs, b)
         seeds = sorted(set(va) & set(vb))
+        if len(seeds) < 2:
+            continue
         res = _paired([va[s] for s in seeds], [vb[s] for s in seeds])
         out.append({"a": a, "b": b, "question": question, **res})
     return out
@@ -164,8 +229,8 @@ def final_table(comparisons: list[dict[str, Any]]) -> str:
 
 def runs_table(runs: list[dict[str, str]]) -> str:
     out = [
-        "| condition | runs | final mean fitness: mean (sd) | per seed | final max: mean |",
-        "| --- | --- | --- | --- | --- |",
+        "| condition | runs | final mean fitness: mean (sd) | per seed | final max: mean | from |",
+        "| --- | --- | --- | --- | --- | --- |",
     ]
     for c in STUDY:
         mine = sorted(
@@ -178,9 +243,10 @@ def runs_table(runs: list[dict[str, str]]) -> str:
         maxes = [float(r["final_max_fitness"]) for r in mine]
         sd = statistics.stdev(means) if len(means) > 1 else float("nan")
         per_seed = ", ".join(f"{r['seed']}: {rt._f(float(r['final_mean_fitness']))}" for r in mine)
+        source = "this study" if mine[0].get("source", "study") == "study" else "replication"
         out.append(
             f"| {c} | {len(mine)} | {rt._f(statistics.fmean(means))} ({rt._f(sd)}) "
-            f"| {per_seed} | {rt._f(statistics.fmean(maxes))} |"
+            f"| {per_seed} | {rt._f(statistics.fmean(maxes))} | {source} |"
         )
     return "\n".join(out)
 
@@ -213,6 +279,8 @@ def twin_comparisons(offspring: list[dict[str, str]]) -> list[dict[str, Any]]:
     out = []
     for a, b in TWINS:
         pairs = twins(offspring, a, b)
+        if not pairs:
+            continue
         ini = [(float(x["initial_fitness"]), float(y["initial_fitness"])) for x, y in pairs]
         fit = [(float(x["fitness"]), float(y["fitness"])) for x, y in pairs]
         same_start = sum(1 for x, y in ini if x == y)
@@ -356,16 +424,17 @@ def power_text(comparisons: list[dict[str, Any]], twin_rows: list[dict[str, Any]
 
 
 def costs_text(runs: list[dict[str, str]]) -> str:
-    new = [r for r in runs if r["condition"] in STUDY and "-" in r["condition"].split(",")[0]]
+    new = [r for r in runs if r.get("source", "study") == "study" and r["status"] == "done"]
     core_s = sum(float(r["core_s"] or 0.0) for r in new)
+    per_run = core_s / len(new) if new else 0.0
     return (
-        f"The study's {len(new)} new runs (the modes; the `darwin` and `lamarck` runs are the "
-        f"replication campaign's) took {core_s / 3600.0:.2f} core-hours of lifetimes."
+        f"The study's {len(new)} runs took {core_s / 3600.0:.2f} core-hours of lifetimes "
+        f"({per_run / 60.0:.1f} core-minutes per run)."
     )
 
 
-def render(d: Path) -> str:
-    runs = list(csv.DictReader((d / "runs.csv").open()))
+def render(d: Path, baseline: Path | None = BASELINE) -> str:
+    runs = load_runs(d, baseline)
     offspring = list(csv.DictReader((d / "offspring.csv").open()))
     inherited = json.loads((d / "inherited.json").read_text())
     finals = final_comparisons(runs)
@@ -378,6 +447,10 @@ def render(d: Path) -> str:
         "### Final fitness, paired by seed",
         "",
         final_table(finals),
+        "",
+        "### Reproduced: the study's runs that the replication campaign also made",
+        "",
+        reproduced_table(reproduced(d, baseline)),
         "",
         "### Generation-1 twins: the same child, a different start",
         "",
@@ -445,12 +518,13 @@ def figures(d: Path) -> list[Path]:
     plt.close(fig)
     written.append(path)
 
+    shown = [(a, b) for a, b in TWINS if twins(offspring, a, b)]
     fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharey=False)
     for ax, key, title in (
         (axes[0], "initial_fitness", "initial fitness, a − b"),
         (axes[1], "fitness", "learned fitness, a − b"),
     ):
-        for k, (a, b) in enumerate(TWINS):
+        for k, (a, b) in enumerate(shown):
             diffs = [float(x[key]) - float(y[key]) for x, y in twins(offspring, a, b)]
             if not diffs:
                 continue
@@ -458,8 +532,8 @@ def figures(d: Path) -> list[Path]:
             ax.scatter(jitter, diffs, s=10, color=COLORS[parse_condition(a)], alpha=0.8)
             ax.hlines(statistics.fmean(diffs), k - 0.3, k + 0.3, color="k", lw=1.5)
         ax.axhline(0.0, color="0.7", lw=0.8)
-        ax.set_xticks(range(len(TWINS)))
-        ax.set_xticklabels([f"{a}\nvs {b}" for a, b in TWINS], fontsize=6, rotation=30, ha="right")
+        ax.set_xticks(range(len(shown)))
+        ax.set_xticklabels([f"{a}\nvs {b}" for a, b in shown], fontsize=6, rotation=30, ha="right")
         ax.set_title(title, fontsize=10)
     fig.suptitle("Generation-1 twins: the same child from the same donor, a different start")
     fig.tight_layout()
@@ -475,13 +549,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("dir", type=Path, help="the study's output folder")
     ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
     ap.add_argument("--figures", action="store_true", help="write the two figures into DIR")
+    ap.add_argument(
+        "--baseline",
+        type=Path,
+        default=BASELINE,
+        help="the replication campaign's runs.csv, for the baselines the study did not run",
+    )
     args = ap.parse_args(argv)
     if args.figures:
         for path in figures(args.dir):
             print(f"wrote {path}", file=sys.stderr)
         if args.update is None:
             return 0
-    text = render(args.dir)
+    text = render(args.dir, args.baseline)
     if args.update is None:
         sys.stdout.write(text)
         return 0

@@ -127,7 +127,8 @@ def test_render_and_update_rewrite_only_the_marked_block(tables, tmp_path):
     (tmp_path / "inherited.json").write_text(json.dumps(inherited))
     doc = tmp_path / "doc.md"
     doc.write_text(f"before\n{tables.BEGIN}\nold\n{tables.END}\nafter\n")
-    assert tables.main([str(tmp_path), "--update", str(doc)]) == 0
+    none = str(tmp_path / "no-baseline.csv")
+    assert tables.main([str(tmp_path), "--update", str(doc), "--baseline", none]) == 0
     text = doc.read_text()
     assert text.startswith("before\n") and text.endswith("after\n") and "\nold\n" not in text
     assert (
@@ -135,7 +136,7 @@ def test_render_and_update_rewrite_only_the_marked_block(tables, tmp_path):
     )
     assert "| lamarck-gated,novelty | 3 | 2 |" in text
     doc.write_text("no markers\n")
-    assert tables.main([str(tmp_path), "--update", str(doc)]) == 2
+    assert tables.main([str(tmp_path), "--update", str(doc), "--baseline", none]) == 2
     assert doc.read_text() == "no markers\n"
 
 
@@ -149,3 +150,31 @@ def test_a_learned_twin_without_an_initial_fitness_is_left_out(tables):
     assert len(pairs) == before - 1
     assert all(b is not hole for _, b in pairs)
     tables.twin_comparisons(off)  # and the tables do not fail on it
+
+
+def test_the_baseline_fills_only_runs_the_study_did_not_make_and_overlaps_are_compared(
+    tables, tmp_path
+):
+    rng = np.random.default_rng(7)
+    study = [r for r in _runs(rng) if r["condition"] != "darwin,novelty"]
+    _write_csv(tmp_path / "runs.csv", study)
+    lamarck_1 = next(r for r in study if r["condition"] == "lamarck,novelty" and r["seed"] == 1)
+    baseline = [
+        {**lamarck_1, "final_mean_fitness": lamarck_1["final_mean_fitness"] + 1e-3},
+        {**lamarck_1, "condition": "darwin,novelty", "seed": 2, "final_mean_fitness": 0.5},
+        {**lamarck_1, "condition": "darwin,no-novelty", "seed": 2},  # not a study condition
+    ]
+    _write_csv(tmp_path / "base.csv", baseline)
+    runs = tables.load_runs(tmp_path, tmp_path / "base.csv")
+    assert len(runs) == len(study) + 1
+    added = [r for r in runs if r["source"] == "replication"]
+    assert [(r["condition"], r["seed"], r["final_mean_fitness"]) for r in added] == [
+        ("darwin,novelty", "2", "0.5")
+    ]
+    mine = next(r for r in runs if r["condition"] == "lamarck,novelty" and r["seed"] == "1")
+    assert float(mine["final_mean_fitness"]) == lamarck_1["final_mean_fitness"]  # the study's
+    (both,) = tables.reproduced(tmp_path, tmp_path / "base.csv")
+    assert (both["condition"], both["seed"]) == ("lamarck,novelty", 1)
+    assert both["replication"][0] - both["study"][0] == pytest.approx(1e-3)
+    assert "| lamarck,novelty | 1 |" in tables.reproduced_table([both])
+    assert "1.0e-03 |" in tables.reproduced_table([both])

@@ -1,0 +1,60 @@
+"""The studies' committed rows reproduce: rerunning one run gives its final fitness.
+
+docs/replication/runs.csv and docs/inheritance/runs.csv hold one row per run of the replication
+campaign (scripts/replicate.sh) and of the inheritance study (scripts/inheritance.sh). Any row
+must be reproducible by rerunning that single run in a fresh store; these tests rerun one of
+each (the first Darwinian run without novelty, whose lifetimes do not depend on stored states,
+and the first `lamarck-scaled` run, whose starts are the most derived ones) and compare the
+final mean and max locomotion fitness to 1e-9. Each takes about seven minutes on two cores, so
+they are slow-marked (`make test-slow`).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+
+
+def _rows(study: str) -> list[dict[str, str]]:
+    with (DOCS / study / "runs.csv").open(newline="") as fh:
+        return [r for r in csv.DictReader(fh) if r["status"] == "done"]
+
+
+def _final(db: Path) -> tuple[float, float]:
+    from lamarckctl.store.api import Store
+
+    with Store.open(db, readonly=True) as st:
+        (run,) = st.list_runs()
+        last = st.generation_stats(run.id)[-1]
+        return last.mean_fitness, last.max_fitness
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(3600)
+@pytest.mark.parametrize(
+    ("study", "condition"),
+    [("replication", "darwin,no-novelty"), ("inheritance", "lamarck-scaled,novelty")],
+)
+def test_a_committed_row_is_reproduced_by_rerunning_its_run(tmp_path, study, condition):
+    if not (DOCS / study / "runs.csv").exists():
+        pytest.skip(f"the {study} study has not been committed")
+    row = next(r for r in _rows(study) if r["condition"] == condition)
+    inheritance, objective = condition.split(",")
+    db = tmp_path / "rerun.db"
+    cmd = [
+        sys.executable, "-m", "lamarckctl", "--db", str(db), "run", "--preset", "replication",
+        "--inheritance", inheritance, f"--{objective}", "--seed", row["seed"], "--workers", "2",
+    ]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    subprocess.run(cmd, check=True, env=env, capture_output=True, cwd=tmp_path)
+    mean, best = _final(db)
+    assert mean == pytest.approx(float(row["final_mean_fitness"]), abs=1e-9)
+    assert best == pytest.approx(float(row["final_max_fitness"]), abs=1e-9)
