@@ -136,13 +136,15 @@ def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, Any]:
 
 def load_runs(d: Path, baseline: Path | None) -> list[dict[str, str]]:
     """The study's runs, each with ``source`` = study, then the baseline's runs of the study's
-    conditions that the study did not make itself (``source`` = replication)."""
+    conditions and seeds that the study did not make itself (``source`` = replication)."""
     runs = [{**r, "source": "study"} for r in csv.DictReader((d / "runs.csv").open())]
     if baseline is None or not baseline.exists():
         return runs
     made = {(r["condition"], r["seed"]) for r in runs}
+    seeds = {r["seed"] for r in runs}
     for r in csv.DictReader(baseline.open()):
-        if r["condition"] in STUDY and (r["condition"], r["seed"]) not in made:
+        key = (r["condition"], r["seed"])
+        if r["condition"] in STUDY and r["seed"] in seeds and key not in made:
             runs.append({**r, "source": "replication"})
     return runs
 

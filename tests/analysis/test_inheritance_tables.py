@@ -163,6 +163,7 @@ def test_the_baseline_fills_only_runs_the_study_did_not_make_and_overlaps_are_co
         {**lamarck_1, "final_mean_fitness": lamarck_1["final_mean_fitness"] + 1e-3},
         {**lamarck_1, "condition": "darwin,novelty", "seed": 2, "final_mean_fitness": 0.5},
         {**lamarck_1, "condition": "darwin,no-novelty", "seed": 2},  # not a study condition
+        {**lamarck_1, "condition": "darwin,novelty", "seed": 6},  # not a study seed
     ]
     _write_csv(tmp_path / "base.csv", baseline)
     runs = tables.load_runs(tmp_path, tmp_path / "base.csv")
