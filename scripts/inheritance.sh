@@ -40,11 +40,11 @@ if [ -e "$DB" ]; then
 else
     L init --preset "$PRESET" --name "$EXPERIMENT"
 fi
-# The study's conditions. `lamarck,novelty` is every question's baseline and the source of the
-# generation-1 twins, so it runs here too (on a replication store it is already done and
-# skipped); the other baselines' final fitness comes from the replication campaign's rows.
-NEW=(--conditions lamarck,novelty --conditions modes,novelty
-     --conditions lamarck-mean,no-novelty)
+# The study's conditions, its baselines included: the replication campaign's rows of the same
+# seeds are the same runs only on a machine with the same floating-point arithmetic
+# (docs/inheritance.md), so the baselines run here too (a replication store already has them).
+NEW=(--conditions modes,novelty --conditions lamarck-mean,no-novelty
+     --conditions lamarck,novelty --conditions darwin,novelty --conditions lamarck,no-novelty)
 SECONDS=0
 for seed in $SEEDS; do
     L run "${NEW[@]}" --seed "$seed" --preset "$PRESET" --experiment "$EXPERIMENT"
