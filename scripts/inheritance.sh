@@ -21,7 +21,8 @@
 # is done it writes OUT/runs.csv (one row per run of the study: condition, seed, final mean and
 # max locomotion fitness), OUT/summary.json (`stats summary --json` over the study's
 # conditions), OUT/offspring.csv (every offspring with its donor distance, initial and learned
-# fitness), OUT/inherited.json (what the starts carried) and the figures.
+# fitness), OUT/inherited.json (what the starts carried), OUT/machine.json (this machine's
+# floating-point fingerprint: the rows reproduce bit for bit where it matches) and the figures.
 set -euo pipefail
 
 DB="${1:-inheritance/lamarckctl.db}"
@@ -57,9 +58,10 @@ L stats summary --experiment "$EXPERIMENT" "${NEW[@]}" --json > "$OUT/summary.js
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
+"$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
 for figure in fitness initial; do
     L plot "$figure" --experiment "$EXPERIMENT" "${NEW[@]}" -o "$OUT" --force >/dev/null
 done
 "$PYTHON" "$HERE/inheritance_tables.py" "$OUT" --figures --baseline "$BASELINE"
-echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/offspring.csv, $OUT/inherited.json" \
-    "and the figures" >&2
+echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/offspring.csv, $OUT/inherited.json," \
+    "$OUT/machine.json and the figures" >&2

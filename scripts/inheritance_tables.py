@@ -2,7 +2,8 @@
 
 Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
 beside DIR/summary.json, the full ``stats summary``) and the replication campaign's runs.csv
-(``--baseline``, default docs/replication/runs.csv), and prints the tables as Markdown; with
+(``--baseline``, default docs/replication/runs.csv; compared, not pooled), and prints the tables
+as Markdown; with
 ``--update FILE`` it replaces the part of FILE between ``<!-- tables:begin -->`` and
 ``<!-- tables:end -->`` instead; with ``--figures`` it writes DIR/initial_by_distance.png and
 DIR/twins.png. Every number in the marked part comes from the files and can be regenerated:
@@ -18,10 +19,11 @@ when generation 1 closes, SPEC §7), so every condition of a seed breeds the sam
 bodies from the same donors, and a twin pair differs only in what the child's lifetime started
 from.
 
-The baselines the study did not run itself (``darwin,novelty``, ``lamarck,no-novelty``) are the
-replication campaign's committed rows of the same preset and seeds: a run is a function of its
-condition, seed and config, so they are the runs the study would have made. Where a condition
-and seed are in both files the study's row must equal the campaign's (the *reproduced* table).
+Every condition, baselines included, is run in the study itself, on one machine: a run is a
+function of its condition, seed and config and of the machine's floating-point arithmetic
+(scripts/fingerprint.py), so only runs made with the same arithmetic pair exactly. The
+replication campaign's rows of the same conditions and seeds (``--baseline``) are compared with
+the study's in the *across machines* table.
 """
 
 from __future__ import annotations
@@ -134,23 +136,12 @@ def _paired(a: Sequence[float], b: Sequence[float]) -> dict[str, Any]:
     }
 
 
-def load_runs(d: Path, baseline: Path | None) -> list[dict[str, str]]:
-    """The study's runs, each with ``source`` = study, then the baseline's runs of the study's
-    conditions and seeds that the study did not make itself (``source`` = replication)."""
-    runs = [{**r, "source": "study"} for r in csv.DictReader((d / "runs.csv").open())]
-    if baseline is None or not baseline.exists():
-        return runs
-    made = {(r["condition"], r["seed"]) for r in runs}
-    seeds = {r["seed"] for r in runs}
-    for r in csv.DictReader(baseline.open()):
-        key = (r["condition"], r["seed"])
-        if r["condition"] in STUDY and r["seed"] in seeds and key not in made:
-            runs.append({**r, "source": "replication"})
-    return runs
+def load_runs(d: Path) -> list[dict[str, str]]:
+    return list(csv.DictReader((d / "runs.csv").open()))
 
 
 def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]]:
-    """The runs in both the study and the baseline: the two final fitnesses of each."""
+    """The runs in both the study and the replication campaign: the final fitnesses of each."""
     if baseline is None or not baseline.exists():
         return []
     theirs = {(r["condition"], r["seed"]): r for r in csv.DictReader(baseline.open())}
@@ -176,6 +167,7 @@ def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]]:
 def reproduced_table(rows: list[dict[str, Any]]) -> str:
     if not rows:
         return "No run of the study is also in the replication campaign's rows."
+    same = sum(1 for r in rows if r["study"] == r["replication"])
     out = [
         "| condition | seed | final mean: study, replication | final max: study, replication "
         "| largest difference |",
@@ -187,6 +179,13 @@ def reproduced_table(rows: list[dict[str, Any]]) -> str:
         out.append(
             f"| {r['condition']} | {r['seed']} | {m!r}, {m0!r} | {x!r}, {x0!r} | {diff:.1e} |"
         )
+    out.append("")
+    out.append(
+        f"{same} of {len(rows)} runs have the same final fitness to the bit in both. The two "
+        "were made by the same code with the same seeds and config; a difference means the "
+        "machines' floating-point arithmetic differs (compare `machine.json` of the two studies; "
+        "scripts/fingerprint.py)."
+    )
     return "\n".join(out)
 
 
@@ -231,8 +230,8 @@ def final_table(comparisons: list[dict[str, Any]]) -> str:
 
 def runs_table(runs: list[dict[str, str]]) -> str:
     out = [
-        "| condition | runs | final mean fitness: mean (sd) | per seed | final max: mean | from |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| condition | runs | final mean fitness: mean (sd) | per seed | final max: mean |",
+        "| --- | --- | --- | --- | --- |",
     ]
     for c in STUDY:
         mine = sorted(
@@ -245,10 +244,9 @@ def runs_table(runs: list[dict[str, str]]) -> str:
         maxes = [float(r["final_max_fitness"]) for r in mine]
         sd = statistics.stdev(means) if len(means) > 1 else float("nan")
         per_seed = ", ".join(f"{r['seed']}: {rt._f(float(r['final_mean_fitness']))}" for r in mine)
-        source = "this study" if mine[0].get("source", "study") == "study" else "replication"
         out.append(
             f"| {c} | {len(mine)} | {rt._f(statistics.fmean(means))} ({rt._f(sd)}) "
-            f"| {per_seed} | {rt._f(statistics.fmean(maxes))} | {source} |"
+            f"| {per_seed} | {rt._f(statistics.fmean(maxes))} |"
         )
     return "\n".join(out)
 
@@ -426,7 +424,7 @@ def power_text(comparisons: list[dict[str, Any]], twin_rows: list[dict[str, Any]
 
 
 def costs_text(runs: list[dict[str, str]]) -> str:
-    new = [r for r in runs if r.get("source", "study") == "study" and r["status"] == "done"]
+    new = [r for r in runs if r["status"] == "done"]
     core_s = sum(float(r["core_s"] or 0.0) for r in new)
     per_run = core_s / len(new) if new else 0.0
     return (
@@ -436,7 +434,7 @@ def costs_text(runs: list[dict[str, str]]) -> str:
 
 
 def render(d: Path, baseline: Path | None = BASELINE) -> str:
-    runs = load_runs(d, baseline)
+    runs = load_runs(d)
     offspring = list(csv.DictReader((d / "offspring.csv").open()))
     inherited = json.loads((d / "inherited.json").read_text())
     finals = final_comparisons(runs)
@@ -450,7 +448,7 @@ def render(d: Path, baseline: Path | None = BASELINE) -> str:
         "",
         final_table(finals),
         "",
-        "### Reproduced: the study's runs that the replication campaign also made",
+        "### Across machines: the study's runs that the replication campaign also made",
         "",
         reproduced_table(reproduced(d, baseline)),
         "",
@@ -555,7 +553,7 @@ def main(argv: list[str] | None = None) -> int:
         "--baseline",
         type=Path,
         default=BASELINE,
-        help="the replication campaign's runs.csv, for the baselines the study did not run",
+        help="the replication campaign's runs.csv, compared where it has the study's runs",
     )
     args = ap.parse_args(argv)
     if args.figures:

@@ -7,11 +7,18 @@ each (the first Darwinian run without novelty, whose lifetimes do not depend on 
 and the first `lamarck-scaled` run, whose starts are the most derived ones) and compare the
 final mean and max locomotion fitness to 1e-9. Each takes about seven minutes on two cores, so
 they are slow-marked (`make test-slow`).
+
+A run is also a function of the machine's floating-point arithmetic (docs/reproducing.md), so a
+row can only be checked on a machine whose fingerprint (scripts/fingerprint.py, about 5 s)
+equals the one recorded beside the rows (docs/STUDY/machine.json); elsewhere the test is skipped
+and says why. The replication campaign recorded none.
 """
 
 from __future__ import annotations
 
 import csv
+import importlib.util
+import json
 import os
 import subprocess
 import sys
@@ -21,6 +28,28 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
+
+
+def _fingerprint_module():
+    path = ROOT / "scripts" / "fingerprint.py"
+    spec = importlib.util.spec_from_file_location("fingerprint", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _skip_unless_same_arithmetic(study: str) -> None:
+    recorded = DOCS / study / "machine.json"
+    if not recorded.exists():
+        pytest.skip(f"docs/{study}/machine.json is missing: its rows' arithmetic is unknown")
+    fp = _fingerprint_module()
+    theirs = json.loads(recorded.read_text())
+    mine = fp.fingerprint()
+    if not fp.matches(mine, theirs):
+        pytest.skip(
+            f"this machine's arithmetic differs from the one that made docs/{study}/runs.csv "
+            f"(fingerprint best {mine['best']} here, {theirs['best']} there)"
+        )
 
 
 def _rows(study: str) -> list[dict[str, str]]:
@@ -46,6 +75,7 @@ def _final(db: Path) -> tuple[float, float]:
 def test_a_committed_row_is_reproduced_by_rerunning_its_run(tmp_path, study, condition):
     if not (DOCS / study / "runs.csv").exists():
         pytest.skip(f"the {study} study has not been committed")
+    _skip_unless_same_arithmetic(study)
     row = next(r for r in _rows(study) if r["condition"] == condition)
     inheritance, objective = condition.split(",")
     db = tmp_path / "rerun.db"

@@ -152,30 +152,26 @@ def test_a_learned_twin_without_an_initial_fitness_is_left_out(tables):
     tables.twin_comparisons(off)  # and the tables do not fail on it
 
 
-def test_the_baseline_fills_only_runs_the_study_did_not_make_and_overlaps_are_compared(
-    tables, tmp_path
-):
+def test_runs_in_both_studies_are_compared_bit_for_bit_not_pooled(tables, tmp_path):
     rng = np.random.default_rng(7)
-    study = [r for r in _runs(rng) if r["condition"] != "darwin,novelty"]
+    study = _runs(rng)
     _write_csv(tmp_path / "runs.csv", study)
     lamarck_1 = next(r for r in study if r["condition"] == "lamarck,novelty" and r["seed"] == 1)
+    lamarck_2 = next(r for r in study if r["condition"] == "lamarck,novelty" and r["seed"] == 2)
     baseline = [
         {**lamarck_1, "final_mean_fitness": lamarck_1["final_mean_fitness"] + 1e-3},
-        {**lamarck_1, "condition": "darwin,novelty", "seed": 2, "final_mean_fitness": 0.5},
-        {**lamarck_1, "condition": "darwin,no-novelty", "seed": 2},  # not a study condition
-        {**lamarck_1, "condition": "darwin,novelty", "seed": 6},  # not a study seed
+        lamarck_2,  # the same run, the same bits
+        {**lamarck_1, "condition": "lamarck,novelty", "seed": 9},  # not a study run
     ]
     _write_csv(tmp_path / "base.csv", baseline)
-    runs = tables.load_runs(tmp_path, tmp_path / "base.csv")
-    assert len(runs) == len(study) + 1
-    added = [r for r in runs if r["source"] == "replication"]
-    assert [(r["condition"], r["seed"], r["final_mean_fitness"]) for r in added] == [
-        ("darwin,novelty", "2", "0.5")
+    rows = tables.reproduced(tmp_path, tmp_path / "base.csv")
+    assert [(r["condition"], r["seed"]) for r in rows] == [
+        ("lamarck,novelty", 1),
+        ("lamarck,novelty", 2),
     ]
-    mine = next(r for r in runs if r["condition"] == "lamarck,novelty" and r["seed"] == "1")
-    assert float(mine["final_mean_fitness"]) == lamarck_1["final_mean_fitness"]  # the study's
-    (both,) = tables.reproduced(tmp_path, tmp_path / "base.csv")
-    assert (both["condition"], both["seed"]) == ("lamarck,novelty", 1)
-    assert both["replication"][0] - both["study"][0] == pytest.approx(1e-3)
-    assert "| lamarck,novelty | 1 |" in tables.reproduced_table([both])
-    assert "1.0e-03 |" in tables.reproduced_table([both])
+    assert rows[0]["replication"][0] - rows[0]["study"][0] == pytest.approx(1e-3)
+    assert rows[1]["replication"] == rows[1]["study"]
+    text = tables.reproduced_table(rows)
+    assert "| lamarck,novelty | 1 |" in text and "1.0e-03 |" in text
+    assert "1 of 2 runs have the same final fitness to the bit" in text
+    assert len(tables.load_runs(tmp_path)) == len(study)  # the baseline is never pooled
