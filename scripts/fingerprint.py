@@ -10,22 +10,22 @@ whose best and final-mean fitness differ in their last digits between such machi
 
     .venv/bin/python scripts/fingerprint.py [-o machine.json]
 
-prints (or writes) JSON: the CPU, numpy's BLAS, the MuJoCo version, and the lifetime's best and
-final-mean fitness as exact decimal strings. Two machines match when the two fitnesses do.
+prints (or writes) JSON: the CPU, numpy's BLAS as it runs (library, version, the kernels chosen
+for the CPU, OPENBLAS_CORETYPE if set), the MuJoCo version, and the lifetime's best and
+final-mean fitness as exact decimal strings. Two machines match when the two fitnesses do; that
+is necessary for two runs to agree bit for bit, not sufficient (the lifetime is one small body).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import sys
 from pathlib import Path
 from typing import Any
-
-for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(var, "1")
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
@@ -44,14 +44,19 @@ def _cpu() -> str:
 
 
 def _blas() -> str:
-    import numpy as np
+    """numpy's BLAS as it runs here: library, version and the kernel chosen for this CPU."""
+    import numpy  # noqa: F401  (loads the BLAS that threadpoolctl reports)
+    from threadpoolctl import threadpool_info
 
-    try:
-        config = np.show_config(mode="dicts")
-        blas = config["Build Dependencies"]["blas"]
-        return f"{blas.get('name')} {blas.get('version')}"
-    except Exception:  # numpy's config layout is not an API
-        return "unknown"
+    libs = [
+        f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture', 'unknown')} kernels)"
+        for i in threadpool_info()
+        if i.get("user_api") == "blas"
+    ]
+    coretype = os.environ.get("OPENBLAS_CORETYPE")
+    if coretype:
+        libs.append(f"OPENBLAS_CORETYPE={coretype}")
+    return "; ".join(libs) or "unknown"
 
 
 def fingerprint() -> dict[str, Any]:
@@ -72,14 +77,24 @@ def fingerprint() -> dict[str, Any]:
 
 
 def matches(a: dict[str, Any], b: dict[str, Any]) -> bool:
-    """Whether two fingerprints have the same arithmetic (their fitnesses agree to the bit)."""
-    return all(a.get(k) == b.get(k) for k in KEYS)
+    """Whether two fingerprints have the same arithmetic: both fitnesses present, finite and
+    equal to the bit. A match is necessary, not sufficient: the lifetime is a small body."""
+
+    def ok(x: Any) -> bool:
+        try:
+            return math.isfinite(float(x))
+        except (TypeError, ValueError):
+            return False
+
+    return all(ok(a.get(k)) and ok(b.get(k)) and a[k] == b[k] for k in KEYS)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("-o", "--out", type=Path, help="write the JSON here instead of stdout")
     args = ap.parse_args(argv)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # one BLAS thread, as in a worker; before numpy loads
     text = json.dumps(fingerprint(), indent=2) + "\n"
     if args.out is None:
         sys.stdout.write(text)

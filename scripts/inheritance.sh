@@ -1,28 +1,28 @@
 #!/usr/bin/env bash
 # The inheritance-modes study (docs/inheritance.md): `lamarck` and the four modes beyond the
-# paper with novelty, and `lamarck-mean` without, at the `replication` preset and seeds, so that
-# every comparison is paired by seed, also with the replication campaign's `darwin` and
-# `lamarck` rows. Then its results as small files for the repository.
+# paper with novelty, `lamarck-mean` without, and the baselines `darwin` with novelty and
+# `lamarck` without, at the `replication` preset, all in one store on one machine, so that every
+# comparison is paired by seed. Then its results as small files for the repository.
 #
 #   scripts/inheritance.sh [DB] [SEEDS] [OUT]
 #
-#   DB     the study's store (default: inheritance/lamarckctl.db), created when missing; the
-#          replication campaign's finished store works too (it is upgraded to this lamarckctl's
-#          revision, and its `lamarck,novelty` runs are reused)
+#   DB     the study's own store (default: inheritance/lamarckctl.db), created when missing;
+#          rerunning the script on it continues the study (it is first upgraded to this
+#          lamarckctl's revision)
 #   SEEDS  the seeds, a space-separated list (default: 1 2 3)
 #   OUT    where the results go (default: docs/inheritance)
 #
 # PRESET and EXPERIMENT (environment; default: replication) name the preset and the experiment,
 # for trying the script on a small store; BASELINE (default: docs/replication/runs.csv) is the
-# replication campaign's rows, the baselines the study does not run itself.
+# replication campaign's rows, compared with the study's runs of the same conditions and seeds.
 #
-# The seeds run one after another (the six conditions of a seed at a time), so an interrupted
-# study holds whole seeds; rerunning the script continues it where it stopped. When every run
-# is done it writes OUT/runs.csv (one row per run of the study: condition, seed, final mean and
-# max locomotion fitness), OUT/summary.json (`stats summary --json` over the study's
-# conditions), OUT/offspring.csv (every offspring with its donor distance, initial and learned
-# fitness), OUT/inherited.json (what the starts carried), OUT/machine.json (this machine's
-# floating-point fingerprint: the rows reproduce bit for bit where it matches) and the figures.
+# The seeds run one after another (the eight conditions of a seed at a time), so an interrupted
+# study holds whole seeds. When every run is done it writes OUT/runs.csv (one row per run of
+# the experiment: condition, seed, final mean and max locomotion fitness), OUT/summary.json
+# (`stats summary --json` over the study's conditions), OUT/offspring.csv (every offspring with
+# its donor distance, initial and learned fitness), OUT/inherited.json (what the starts
+# carried), OUT/machine.json (this machine's floating-point fingerprint: the rows reproduce bit
+# for bit where it matches) and the figures.
 set -euo pipefail
 
 DB="${1:-inheritance/lamarckctl.db}"
@@ -43,9 +43,12 @@ else
 fi
 # The study's conditions, its baselines included: the replication campaign's rows of the same
 # seeds are the same runs only on a machine with the same floating-point arithmetic
-# (docs/inheritance.md), so the baselines run here too (a replication store already has them).
+# (docs/reproducing.md), so the baselines run here too. SHOWN is their order in the figures
+# and the summary.
 NEW=(--conditions modes,novelty --conditions lamarck-mean,no-novelty
      --conditions lamarck,novelty --conditions darwin,novelty --conditions lamarck,no-novelty)
+SHOWN=(--conditions darwin,novelty --conditions lamarck,novelty --conditions modes,novelty
+       --conditions lamarck,no-novelty --conditions lamarck-mean,no-novelty)
 SECONDS=0
 for seed in $SEEDS; do
     L run "${NEW[@]}" --seed "$seed" --preset "$PRESET" --experiment "$EXPERIMENT"
@@ -54,13 +57,13 @@ echo "inheritance study: this call ran ${SECONDS} s" >&2
 
 L query --csv --param experiment="$EXPERIMENT" --param paper_only=0 \
     -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
-L stats summary --experiment "$EXPERIMENT" "${NEW[@]}" --json > "$OUT/summary.json"
+L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.json"
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
 "$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
 for figure in fitness initial; do
-    L plot "$figure" --experiment "$EXPERIMENT" "${NEW[@]}" -o "$OUT" --force >/dev/null
+    L plot "$figure" --experiment "$EXPERIMENT" "${SHOWN[@]}" -o "$OUT" --force >/dev/null
 done
 "$PYTHON" "$HERE/inheritance_tables.py" "$OUT" --figures --baseline "$BASELINE"
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/offspring.csv, $OUT/inherited.json," \

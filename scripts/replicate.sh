@@ -13,7 +13,8 @@
 # in flight. When every run is done it writes OUT/runs.csv (one row per run), OUT/summary.json
 # (`stats summary --json` with the paired tests), OUT/costs.json, OUT/nonviable.csv (the share
 # of non-viable bodies per condition and generation), OUT/inherited.json (what Lamarckian
-# children started from) and the paper's figures.
+# children started from), OUT/machine.json (this machine's floating-point fingerprint: the rows
+# reproduce bit for bit where it matches) and the paper's figures.
 set -euo pipefail
 
 DB="${1:-replication/lamarckctl.db}"
@@ -38,5 +39,6 @@ L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$
 L query --csv --param experiment=replication -- "$(cat "$HERE/nonviable.sql")" > "$OUT/nonviable.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication --inheritance lamarck \
     --json "$OUT/inherited.json"
+"$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
 L plot all --experiment replication --conditions all -o "$OUT" --force >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2

@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 
 
-def _fingerprint_module():
+def _load_fingerprint_module():
     path = ROOT / "scripts" / "fingerprint.py"
     spec = importlib.util.spec_from_file_location("fingerprint", path)
     module = importlib.util.module_from_spec(spec)
@@ -42,9 +42,14 @@ def _skip_unless_same_arithmetic(study: str) -> None:
     recorded = DOCS / study / "machine.json"
     if not recorded.exists():
         pytest.skip(f"docs/{study}/machine.json is missing: its rows' arithmetic is unknown")
-    fp = _fingerprint_module()
     theirs = json.loads(recorded.read_text())
-    mine = fp.fingerprint()
+    # in a process of its own, as the study computed it (its thread settings stay there)
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "fingerprint.py")],
+        check=True, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )  # fmt: skip
+    mine = json.loads(out.stdout)
+    fp = _load_fingerprint_module()  # for its comparison only
     if not fp.matches(mine, theirs):
         pytest.skip(
             f"this machine's arithmetic differs from the one that made docs/{study}/runs.csv "
