@@ -2,8 +2,8 @@
 
 Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
 beside DIR/summary.json, the full ``stats summary``) and the replication campaign's runs.csv
-(``--baseline``, default docs/replication/runs.csv; compared, not pooled), and prints the tables
-as Markdown; with
+(``--baseline``, default docs/replication/runs.csv; compared, never pooled) and prints the
+tables as Markdown; with
 ``--update FILE`` it replaces the part of FILE between ``<!-- tables:begin -->`` and
 ``<!-- tables:end -->`` instead; with ``--figures`` it writes DIR/initial_by_distance.png and
 DIR/twins.png. Every number in the marked part comes from the files and can be regenerated:
@@ -23,7 +23,7 @@ Every condition, baselines included, is run in the study itself, on one machine:
 function of its condition, seed and config and of the machine's floating-point arithmetic
 (scripts/fingerprint.py), so only runs made with the same arithmetic pair exactly. The
 replication campaign's rows of the same conditions and seeds (``--baseline``) are compared with
-the study's in the *across machines* table.
+the study's in a table of their own.
 """
 
 from __future__ import annotations
@@ -77,15 +77,18 @@ FINAL = [
     ),
 ]
 
-#: The twin comparisons: each mode against `lamarck` with the same objective.
+#: Not a question but a check: the objective does not reach a generation-1 lifetime (its
+#: parents are chosen on locomotion alone), so these twins must be identical.
+CHECK = ("lamarck-mean,no-novelty", "lamarck-mean,novelty")
+
+#: The twin comparisons: each mode and `darwin` against `lamarck` (novelty), then a check.
 TWINS = [
     ("lamarck-mean,novelty", "lamarck,novelty"),
     ("lamarck-best,novelty", "lamarck,novelty"),
     ("lamarck-gated,novelty", "lamarck,novelty"),
     ("lamarck-scaled,novelty", "lamarck,novelty"),
     ("darwin,novelty", "lamarck,novelty"),
-    # Not a question but a check: the objective does not reach a generation-1 lifetime.
-    ("lamarck-mean,no-novelty", "lamarck-mean,novelty"),
+    CHECK,
 ]
 
 #: Donor–child descriptor distance bins for the initial fitness by similarity.
@@ -140,10 +143,11 @@ def load_runs(d: Path) -> list[dict[str, str]]:
     return list(csv.DictReader((d / "runs.csv").open()))
 
 
-def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]]:
-    """The runs in both the study and the replication campaign: the final fitnesses of each."""
+def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]] | None:
+    """The runs in both the study and the replication campaign: the final fitnesses of each
+    (None without the campaign's file)."""
     if baseline is None or not baseline.exists():
-        return []
+        return None
     theirs = {(r["condition"], r["seed"]): r for r in csv.DictReader(baseline.open())}
     out = []
     for r in csv.DictReader((d / "runs.csv").open()):
@@ -164,7 +168,9 @@ def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]]:
     return out
 
 
-def reproduced_table(rows: list[dict[str, Any]]) -> str:
+def reproduced_table(rows: list[dict[str, Any]] | None) -> str:
+    if rows is None:
+        return "The replication campaign's runs.csv was not found; nothing to compare."
     if not rows:
         return "No run of the study is also in the replication campaign's rows."
     same = sum(1 for r in rows if r["study"] == r["replication"])
@@ -181,10 +187,11 @@ def reproduced_table(rows: list[dict[str, Any]]) -> str:
         )
     out.append("")
     out.append(
-        f"{same} of {len(rows)} runs have the same final fitness to the bit in both. The two "
-        "were made by the same code with the same seeds and config; a difference means the "
-        "machines' floating-point arithmetic differs (compare `machine.json` of the two studies; "
-        "scripts/fingerprint.py)."
+        f"{same} of {len(rows)} runs have the same final fitness to the bit in both. Both were "
+        "made with the same seeds and config, the campaign's on an earlier commit whose "
+        "results-relevant code gives the same bits as this one where it was compared "
+        "([reproducing.md](reproducing.md#bit-for-bit-the-same-arithmetic)); a difference points "
+        "to a machine whose floating-point arithmetic differs."
     )
     return "\n".join(out)
 
@@ -412,7 +419,7 @@ def power_text(comparisons: list[dict[str, Any]], twin_rows: list[dict[str, Any]
                 f"smallest two-sided p is 2/2^{n} = {2 / 2**n:.4f})."
             )
         parts.append(text)
-    tw = [c["twins"] for c in twin_rows if c["twins"] >= 2]
+    tw = [c["twins"] for c in twin_rows if c["twins"] >= 2 and (c["a"], c["b"]) != CHECK]
     if tw:
         lo, hi = min(tw), max(tw)
         d_lo = rt._f(detectable_effect(hi, paired=True), 2)
@@ -448,7 +455,7 @@ def render(d: Path, baseline: Path | None = BASELINE) -> str:
         "",
         final_table(finals),
         "",
-        "### Across machines: the study's runs that the replication campaign also made",
+        "### The replication campaign's runs of the study's conditions and seeds",
         "",
         reproduced_table(reproduced(d, baseline)),
         "",

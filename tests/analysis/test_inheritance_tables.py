@@ -174,4 +174,33 @@ def test_runs_in_both_studies_are_compared_bit_for_bit_not_pooled(tables, tmp_pa
     text = tables.reproduced_table(rows)
     assert "| lamarck,novelty | 1 |" in text and "1.0e-03 |" in text
     assert "1 of 2 runs have the same final fitness to the bit" in text
-    assert len(tables.load_runs(tmp_path)) == len(study)  # the baseline is never pooled
+    # never pooled: every table but the comparison is the same with and without the file
+    (tmp_path / "offspring.csv").write_text("condition,seed,generation,slot,status\n")
+    (tmp_path / "inherited.json").write_text("{}")
+    heading = "### The replication campaign's runs"
+    with_base = tables.render(tmp_path, tmp_path / "base.csv").split(heading)
+    without = tables.render(tmp_path, None).split(heading)
+    assert with_base[0] == without[0]
+    assert "was not found" in without[1] and "was not found" not in with_base[1]
+
+
+def test_comparisons_without_data_are_left_out_and_the_check_pair_is_not_a_question(tables):
+    rng = np.random.default_rng(8)
+    runs = [{k: str(v) for k, v in r.items()} for r in _runs(rng)]
+    only_one = [r for r in runs if r["condition"] != "lamarck-gated,novelty" or r["seed"] == "1"]
+    pairs = {(c["a"], c["b"]) for c in tables.final_comparisons(only_one)}
+    assert ("lamarck-gated,novelty", "lamarck,novelty") not in pairs  # one seed: no test
+    assert ("lamarck-scaled,novelty", "lamarck,novelty") in pairs
+    off = [{k: str(v) for k, v in r.items()} for r in _offspring(rng)]
+    rows = {(r["a"], r["b"]) for r in tables.twin_comparisons(off)}
+    assert ("darwin,novelty", "lamarck,novelty") not in rows  # no darwin offspring
+    check = [
+        {**r, "condition": c}
+        for r in off
+        if r["condition"] == "lamarck-mean,novelty"
+        for c in ("lamarck-mean,novelty", "lamarck-mean,no-novelty")
+    ]
+    twin_rows = tables.twin_comparisons(check)
+    (row,) = [r for r in twin_rows if (r["a"], r["b"]) == tables.CHECK]
+    assert row["fitness"]["difference"] == 0.0
+    assert "twin comparisons" not in tables.power_text([], twin_rows)  # the check is no question
