@@ -3,10 +3,10 @@
 Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
 beside DIR/summary.json, the full ``stats summary``) and the replication campaign's runs.csv
 (``--baseline``, default docs/replication/runs.csv; compared, never pooled) and prints the
-tables as Markdown; with
-``--update FILE`` it replaces the part of FILE between ``<!-- tables:begin -->`` and
-``<!-- tables:end -->`` instead; with ``--figures`` it writes DIR/initial_by_distance.png and
-DIR/twins.png. Every number in the marked part comes from the files and can be regenerated:
+tables as Markdown; with ``--update FILE`` it replaces the part of FILE between
+``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead; with ``--figures`` it writes
+DIR/initial_by_distance.png and DIR/twins.png. Every number in the marked part comes from the
+files and can be regenerated:
 
     .venv/bin/python scripts/inheritance_tables.py docs/inheritance --figures \\
         --update docs/inheritance.md
@@ -14,10 +14,10 @@ DIR/twins.png. Every number in the marked part comes from the files and can be r
 Comparisons of final fitness are paired by seed (the conditions of a seed share their initial
 population and every random stream). The *twins* are the generation-1 offspring: their parents
 are chosen by tournaments over the initial population, which every condition of a seed learns
-from the same default starts and ranks by locomotion fitness alone (novelty is first computed
-when generation 1 closes, SPEC §7), so every condition of a seed breeds the same generation-1
-bodies from the same donors, and a twin pair differs only in what the child's lifetime started
-from.
+from the same default starts, so every condition of a seed with the same objective breeds the
+same generation-1 bodies from the same donors (across objectives they can differ), and a twin
+pair differs only in what the child's lifetime started from. Twins are matched by seed, slot
+and body, so a slot whose bodies differ is never a pair.
 
 Every condition, baselines included, is run in the study itself, on one machine: a run is a
 function of its condition, seed and config and of the machine's floating-point arithmetic
@@ -77,8 +77,8 @@ FINAL = [
     ),
 ]
 
-#: Not a question but a check: the objective does not reach a generation-1 lifetime (its
-#: parents are chosen on locomotion alone), so these twins must be identical.
+#: Not a question but a check: the objective never touches a lifetime itself, so twins of one
+#: mode with and without novelty (the same body from the same donor) must be identical.
 CHECK = ("lamarck-mean,no-novelty", "lamarck-mean,novelty")
 
 #: The twin comparisons: each mode and `darwin` against `lamarck` (novelty), then a check.
@@ -150,7 +150,7 @@ def reproduced(d: Path, baseline: Path | None) -> list[dict[str, Any]] | None:
         return None
     theirs = {(r["condition"], r["seed"]): r for r in csv.DictReader(baseline.open())}
     out = []
-    for r in csv.DictReader((d / "runs.csv").open()):
+    for r in load_runs(d):
         other = theirs.get((r["condition"], r["seed"]))
         if other is None or r["status"] != "done" or other["status"] != "done":
             continue
