@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DB     ?= demo/lamarckctl.db
 
 .DEFAULT_GOAL := help
-.PHONY: help venv demo test test-slow test-slurm lint format bench clean docs
+.PHONY: help venv demo test test-slow test-slurm test-machines lint format bench clean docs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-11s %s\n", $$1, $$2}'
@@ -15,10 +15,10 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check --upgrade pip
 	@# -qq: errors only; setuptools' notice that every editable install gets is not a warning.
-	$(BIN)/pip install -qq -e '.[dev]'
+	$(BIN)/pip install -qq -e '.[dev,reproducible]'
 	@touch $(STAMP)
 
-venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras
+venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras (exact numeric versions)
 
 demo: $(STAMP)  ## run a small real experiment end to end (demo preset)
 	bash scripts/demo.sh $(DB)
@@ -26,11 +26,14 @@ demo: $(STAMP)  ## run a small real experiment end to end (demo preset)
 test: $(STAMP)  ## run the default (fast) test suite
 	$(BIN)/python -m pytest
 
-test-slow: $(STAMP)  ## run every test, the slow ones too (not the SLURM ones)
-	$(BIN)/python -m pytest -m 'not slurm'
+test-slow: $(STAMP)  ## run every test, the slow ones too (not the SLURM or machines ones)
+	$(BIN)/python -m pytest -m 'not slurm and not machines'
+
+test-machines: $(STAMP)  ## cross-kernel proof of portable arithmetic (where the site sets no kernel)
+	$(BIN)/python -m pytest -m machines tests/driver/test_driver_machines.py -v
 
 test-slurm: $(STAMP)  ## SLURM on this machine: up, runs through it, down (root; installs slurm)
-	$(BIN)/pip install --quiet -e '.[dev,slurm]'
+	$(BIN)/pip install --quiet -e '.[dev,reproducible,slurm]'
 	$(BIN)/python -m pytest -m slurm tests/slurm -v --timeout=1200
 
 lint: $(STAMP)  ## ruff (lint + format check) and mypy

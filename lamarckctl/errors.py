@@ -16,6 +16,7 @@ __all__ = [
     "QueryError",
     "SchemaVersionError",
     "RunStateError",
+    "ArithmeticMismatchError",
     "SimulationError",
     "WorkersError",
 ]
@@ -74,6 +75,14 @@ class RunStateError(LamarckError):
     """A run is not in a state that allows the requested operation."""
 
     exit_code = 1
+
+
+class ArithmeticMismatchError(RunStateError):
+    """A run's lifetimes were computed with another floating-point arithmetic than this
+    machine's (or a worker's): continuing would mix results that do not reproduce. Exit code 2:
+    run on a matching machine, or allow the mix explicitly."""
+
+    exit_code = 2
 
 
 class SimulationError(LamarckError):

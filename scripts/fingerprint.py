@@ -1,4 +1,8 @@
-"""This machine's floating-point fingerprint: one fixed lifetime's result, to the last bit.
+"""The earlier floating-point fingerprint: one fixed lifetime's result, to the last bit.
+
+Superseded by ``lamarckctl fingerprint`` (docs/reproducing.md), which the campaign scripts now
+record; kept because the inheritance study's machine.json has this format, and the slow row
+test compares it with this script's output.
 
 A run is a function of its condition, seed and config *and of the machine's floating-point
 arithmetic*: the BLAS kernels numpy picks for the CPU (and their SIMD width) round differently,
@@ -28,6 +32,8 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import lamarckctl  # noqa: E402, F401  (first: the arithmetic is fixed before numpy loads)
 
 #: The fields that decide whether two machines' arithmetic matches.
 KEYS = ("best", "final_mean")

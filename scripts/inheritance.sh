@@ -61,7 +61,7 @@ L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
-"$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
+L fingerprint --json > "$OUT/machine.json"
 for figure in fitness initial; do
     L plot "$figure" --experiment "$EXPERIMENT" "${SHOWN[@]}" -o "$OUT" --force >/dev/null
 done

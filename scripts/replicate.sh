@@ -39,6 +39,6 @@ L query --json --param experiment=replication -- "$(cat "$HERE/costs.sql")" > "$
 L query --csv --param experiment=replication -- "$(cat "$HERE/nonviable.sql")" > "$OUT/nonviable.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment replication --inheritance lamarck \
     --json "$OUT/inherited.json"
-"$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
+L fingerprint --json > "$OUT/machine.json"
 L plot all --experiment replication --conditions all -o "$OUT" --force >/dev/null
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/costs.json and the figures" >&2

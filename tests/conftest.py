@@ -12,6 +12,10 @@ from pathlib import Path
 import pytest
 from synthetic_store import StoreTruth, build_store
 
+# First, before anything loads numpy: lamarckctl fixes the floating-point kernels as the
+# process starts (lamarckctl.arithmetic), so this process computes as the workers it spawns.
+import lamarckctl  # noqa: F401, I001
+
 
 def _writable(directory: Path) -> bool:
     probe = directory / ".write-probe"

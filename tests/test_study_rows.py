@@ -8,10 +8,11 @@ and the first `lamarck-scaled` run, whose starts are the most derived ones) and 
 final mean and max locomotion fitness to 1e-9. Each takes about seven minutes on two cores, so
 they are slow-marked (`make test-slow`).
 
-A run is also a function of the machine's floating-point arithmetic (docs/reproducing.md), so a
-row can only be checked on a machine whose fingerprint (scripts/fingerprint.py, about 5 s)
-equals the one recorded beside the rows (docs/STUDY/machine.json); elsewhere the test is skipped
-and says why. The replication campaign recorded none.
+A run is also a function of the floating-point arithmetic (docs/reproducing.md), so a row can
+only be checked where the fingerprint recorded beside the rows (docs/STUDY/machine.json) matches
+this machine's: the key of `lamarckctl fingerprint --json` (portable arithmetic: any x86-64 CPU
+with AVX2 and FMA and the `reproducible` versions), or for studies recorded before it, the
+fitnesses of scripts/fingerprint.py's fixed lifetime. Elsewhere the test is skipped and says why.
 """
 
 from __future__ import annotations
@@ -43,10 +44,24 @@ def _skip_unless_same_arithmetic(study: str) -> None:
     if not recorded.exists():
         pytest.skip(f"docs/{study}/machine.json is missing: its rows' arithmetic is unknown")
     theirs = json.loads(recorded.read_text())
-    # in a process of its own, as the study computed it (its thread settings stay there)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    if "key" in theirs:  # `lamarckctl fingerprint --json`: compare the keys
+        out = subprocess.run(
+            [sys.executable, "-m", "lamarckctl", "fingerprint", "--json"],
+            check=True, capture_output=True, text=True, env=env,
+        )  # fmt: skip
+        mine = json.loads(out.stdout)
+        if mine["key"] != theirs["key"]:
+            pytest.skip(
+                f"this machine's arithmetic ({mine['key']}) differs from the one that made "
+                f"docs/{study}/runs.csv ({theirs['key']}); `lamarckctl fingerprint` says how"
+            )
+        return
+    # The earlier format (scripts/fingerprint.py): one fixed lifetime's fitnesses, in a process
+    # of its own, as the study computed it.
     out = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "fingerprint.py")],
-        check=True, capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)},
+        check=True, capture_output=True, text=True, env=env,
     )  # fmt: skip
     mine = json.loads(out.stdout)
     fp = _load_fingerprint_module()  # for its comparison only

@@ -100,6 +100,56 @@ def learn_bench(
     print_table(t)
 
 
+@app.command("arithmetic")
+def arithmetic_bench(
+    json_out: bool = JSON_RESULTS,
+    scale: list[str] = typer.Option(
+        ["replication", "paper"],
+        "--scale",
+        help="replication (a whole replication-preset lifetime) or paper (a paper-scale "
+        "lifetime projected from one generation of episodes and 50 of CMA-ES); repeatable.",
+    ),
+    repeats: int = typer.Option(
+        3,
+        "--repeats",
+        help="Processes per mode, alternating.",
+        callback=checks.bounded(1, 50, "repeats"),
+    ),
+) -> None:
+    """Measure the cost of portable arithmetic: the same lifetimes, portable vs native kernels."""
+    from lamarckctl.bench.arithmetic import SCALES, bench_arithmetic
+    from lamarckctl.cli.console import err, print_json
+    from lamarckctl.errors import ConfigError
+
+    bad = [s for s in scale if s not in SCALES]
+    if bad:
+        raise ConfigError(f"--scale {bad[0]!r} is unknown; use one of {', '.join(SCALES)}")
+    results = []
+    for s in scale:
+        err.print(f"measuring {s}: {repeats} processes per mode ...", markup=False)
+        results.append(bench_arithmetic(s, repeats))
+    if json_out:
+        print_json({"scales": {r.scale: asdict(r) for r in results}, "cpu_count": os.cpu_count()})
+        return
+    from lamarckctl.cli.console import print_table, table
+
+    headers = ["scale", "portable s", "native s", "portable / native", "same bits", "keys"]
+    t = table(headers, right=headers[1:4], title="bench arithmetic (median of the repeats)")
+    for r in results:
+        keys = r.fingerprints
+        t.add_row(
+            r.scale,
+            f"{r.portable_s:.2f}",
+            f"{r.native_s:.2f}",
+            f"{r.ratio:.3f}",
+            "yes" if r.fitness_equal else "no",
+            "same"
+            if keys["portable"] == keys["native"]
+            else f"{keys['portable']} / {keys['native']}",
+        )
+    print_table(t)
+
+
 @app.command("workers")
 def workers_bench(
     json_out: bool = JSON_RESULTS,

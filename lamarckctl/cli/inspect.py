@@ -19,6 +19,7 @@ from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
     from lamarckctl.store.api import Store
+    from lamarckctl.store.arithmetic import RunArithmetic
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
 
 __all__ = ["app", "MAX_LINEAGE_DEPTH"]
@@ -273,6 +274,23 @@ def run_cmd(
                     "best_individual": pop[0].individual_id if pop else None,
                 }
             )
+        arith = store.run_arithmetic(run_id)
+    arithmetic = {
+        "fingerprint": arith.fingerprint,
+        "summary": arith.summary,
+        "mixed": arith.mixed,
+        "unrecorded_lifetimes": arith.unrecorded,
+        "workers": [
+            {
+                "kind": w.kind,
+                "host": w.host,
+                "fingerprint": w.fingerprint,
+                "lifetimes": w.lifetimes,
+                "first_at": w.first_at.isoformat(),
+            }
+            for w in arith.workers
+        ],
+    }
     if as_json:
         print_json(
             {
@@ -282,6 +300,7 @@ def run_cmd(
                 "condition": run.condition.label,
                 "seed": run.seed,
                 "status": run.status.value,
+                "arithmetic": arithmetic,
                 "generations": rows,
             }
         )
@@ -291,6 +310,8 @@ def run_cmd(
         f"{run.status.value}",
         markup=False,
     )
+    for line in _arithmetic_lines(arith):
+        err.print(line, markup=False)
     _table(
         ["generation", "size", "mean", "max", "novelty", "parent dist", "best id"],
         [
@@ -307,6 +328,26 @@ def run_cmd(
         ],
         right={"generation", "size", "mean", "max", "novelty", "parent dist", "best id"},
     )
+
+
+def _arithmetic_lines(arith: RunArithmetic) -> list[str]:
+    """What ``inspect run`` says of the run's arithmetic: its own, a mix, who computed what."""
+    if arith.fingerprint is None:
+        return ["arithmetic: not on record (stored before lamarckctl kept it)"]
+    lines = [f"arithmetic: {arith.summary or arith.fingerprint}"]
+    if arith.mixed:
+        others = [k for k in arith.fingerprints if k != arith.fingerprint]
+        lines.append(
+            f"arithmetic mixed: also computed with {', '.join(others) or 'another arithmetic'} "
+            "(let in with --allow-mixed-arithmetic): its lifetimes do not all reproduce on one "
+            "machine"
+        )
+    for w in arith.workers:
+        what = f", {w.lifetimes} lifetime(s)" if w.kind == "worker" else ""
+        lines.append(f"  {w.kind} on {w.host}: {w.fingerprint}{what}")
+    if arith.unrecorded:
+        lines.append(f"  {arith.unrecorded} lifetime(s) stored before the arithmetic was kept")
+    return lines
 
 
 def _individual_dict(store: Store, ind: IndividualRecord) -> dict[str, Any]:

@@ -85,6 +85,7 @@ def _report(body: Body, n_params: int, res: LearningResult, wall_s: float) -> di
 
 def _print_table(rep: dict[str, Any]) -> None:
     from lamarckctl.cli.console import out, print_table, table
+    from lamarckctl.cli.machine import arithmetic_line
 
     out.print(
         f"body {rep['body_hash'][:12]}: {rep['n_hinges']} hinges, {rep['n_params']} parameters; "
@@ -94,7 +95,7 @@ def _print_table(rep: dict[str, Any]) -> None:
     out.print(f"initial fitness  {_fmt(rep['initial_fitness'])}", markup=False)
     out.print(
         f"fitness          {_fmt(rep['fitness'])}"
-        f"  (generation {rep['best_generation']}; 0 = the start mean)",
+        f"  (generation {rep['best_generation']}; 0 = the start mean; exactly {rep['fitness']!r})",
         markup=False,
     )
     out.print(
@@ -107,6 +108,7 @@ def _print_table(rep: dict[str, Any]) -> None:
         f"CMA-ES {rep['cma_time_s']:.2f} s",
         markup=False,
     )
+    out.print(f"arithmetic       {arithmetic_line(rep['arithmetic'])}", markup=False)
     t = table(("generation", "best", "mean"), right=("generation", "best", "mean"))
     for g, (b, m) in enumerate(zip(rep["curve_best"], rep["curve_mean"], strict=True), start=1):
         t.add_row(str(g), _fmt(b), _fmt(m))
@@ -229,6 +231,9 @@ def learn(
             clock=time.perf_counter,
         )
     rep = _report(the_body, learned.n_params, learned.result, time.perf_counter() - wall0)
+    from lamarckctl.cli.machine import arithmetic_report
+
+    rep["arithmetic"] = arithmetic_report()
     if as_json:
         print_json(rep)
     else:

@@ -54,6 +54,7 @@ def _register() -> None:
     from lamarckctl.cli import init as init_cli
     from lamarckctl.cli import inspect as inspect_cli
     from lamarckctl.cli import learn as learn_cli
+    from lamarckctl.cli import machine as machine_cli
     from lamarckctl.cli import plot as plot_cli
     from lamarckctl.cli import query as query_cli
     from lamarckctl.cli import render as render_cli
@@ -68,6 +69,7 @@ def _register() -> None:
     app.command("run")(run_cli.run)
     app.command("resume")(run_cli.resume)
     app.command("learn")(learn_cli.learn)
+    app.command("fingerprint")(machine_cli.fingerprint)
     app.add_typer(inspect_cli.app, name="inspect")
     app.command("query")(query_cli.query)
     app.add_typer(stats_cli.app, name="stats")

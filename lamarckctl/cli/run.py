@@ -134,6 +134,7 @@ def _drive(
     backend: str | None,
     as_json: bool,
     cluster: str | None = None,
+    allow_mixed_arithmetic: bool = False,
 ) -> None:
     """Run ``runs`` on shared workers, show progress, print the summary, exit accordingly."""
     from lamarckctl.cli.console import err
@@ -165,7 +166,14 @@ def _drive(
                 chosen_backend, n, on_progress=view.lifetime_progress, cluster=cluster
             )
             try:
-                outcomes = Driver(store, pool, view, interrupts=signals).run([r.id for r in runs])
+                driver = Driver(
+                    store,
+                    pool,
+                    view,
+                    interrupts=signals,
+                    allow_mixed_arithmetic=allow_mixed_arithmetic,
+                )
+                outcomes = driver.run([r.id for r in runs])
             finally:
                 # Once the driver has returned, nothing in flight is wanted any more: do not
                 # wait for running lifetimes (after a stop they may have minutes to go).
@@ -361,6 +369,13 @@ def resume(
     workers: int | None = WORKERS,
     backend: str | None = BACKEND,
     cluster: str | None = CLUSTER,
+    allow_mixed_arithmetic: bool = typer.Option(
+        False,
+        "--allow-mixed-arithmetic",
+        help="Continue runs computed with another floating-point arithmetic than this "
+        "machine's (`lamarckctl fingerprint`), and accept workers of any; the store records "
+        "the mix. Without it such a resume is refused.",
+    ),
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
@@ -397,4 +412,4 @@ def resume(
             _print_summary(_summary_rows(store, runs), as_json)
             return
         cfg = config_from_json(store.get_experiment(runs[0].experiment_id).config)
-        _drive(store, runs, cfg, workers, backend, as_json, cluster)
+        _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)

@@ -19,13 +19,13 @@ from concurrent.futures import Future
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
 from functools import partial
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.interrupts import Interrupts, Stopped, signal_name
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.driver.run_loop import RunLoop
-from lamarckctl.errors import LamarckError, RunStateError
+from lamarckctl.errors import ArithmeticMismatchError, LamarckError, RunStateError
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import RunRecord, RunStatus
 from lamarckctl.workers.base import Workers
@@ -87,6 +87,9 @@ class Driver:
         clock: a monotonic clock in seconds (heartbeat timing).
         interrupts: stop signals already being handled by the caller (who installed them
             around starting and closing the workers too); None = installed for :meth:`run`.
+        allow_mixed_arithmetic: continue runs computed with another arithmetic than this
+            machine's, and accept workers of any arithmetic; the store records the mix. False:
+            refuse both (:class:`~lamarckctl.errors.ArithmeticMismatchError`).
     """
 
     def __init__(
@@ -96,8 +99,10 @@ class Driver:
         progress: Progress | None = None,
         clock: Callable[[], float] = time.monotonic,
         interrupts: Interrupts | None = None,
+        allow_mixed_arithmetic: bool = False,
     ) -> None:
         self.store = store
+        self.allow_mixed_arithmetic = allow_mixed_arithmetic
         self.workers = workers
         self.progress = progress or NullProgress()
         self._clock = clock
@@ -136,6 +141,11 @@ class Driver:
         signals: AbstractContextManager[Interrupts] = (
             Interrupts() if self._interrupts is None else nullcontext(self._interrupts)
         )
+        from lamarckctl.arithmetic import current
+
+        here = current()
+        for run_id in run_ids:  # before anything is claimed: a refusal changes nothing
+            self._check_arithmetic(run_id, here.key, here.summary)
         with signals as intr:
             try:
                 for run_id in run_ids:
@@ -150,6 +160,7 @@ class Driver:
                     loop = RunLoop(
                         self.store, run, self._config(run, configs), self.progress, intr.critical
                     )
+                    self._arithmetic(loop, here.key, here.summary, here.payload)
                     loops.append(loop)
                 for loop in loops:
                     self._guarded(loop, loop.begin, outcomes)
@@ -161,6 +172,41 @@ class Driver:
                         outcomes[loop.run_id] = self._release(loop, "interrupted", reason)
                 raise
         return [outcomes[r] for r in run_ids if r in outcomes]
+
+    def _check_arithmetic(self, run_id: int, key: str, summary: str) -> None:
+        """Refuse a run computed with another arithmetic, unless a mix is allowed."""
+        have = self.store.run_arithmetic(run_id)
+        if have.fingerprint is None or have.fingerprint == key or self.allow_mixed_arithmetic:
+            return
+        raise ArithmeticMismatchError(
+            f"run {run_id} was computed with arithmetic {have.summary or have.fingerprint}, "
+            f"but this machine's is {summary}: its next lifetimes would not reproduce the run's; "
+            f"continue it where `lamarckctl fingerprint` shows {have.fingerprint}, or pass "
+            "--allow-mixed-arithmetic to continue here anyway (the store records the mix)"
+        )
+
+    def _arithmetic(self, loop: RunLoop, key: str, summary: str, payload: dict[str, Any]) -> None:
+        """Record this driver session's arithmetic on a run it holds; set what workers need."""
+        have = self.store.run_arithmetic(loop.run_id)
+        mixed = have.fingerprint is not None and have.fingerprint != key
+        if (
+            have.fingerprint is None
+            and loop.store.last_complete_generation(loop.run_id) is not None
+        ):
+            self.progress.message(
+                f"run {loop.run_id} has no arithmetic on record (stored before it was kept); "
+                f"it takes this machine's, {key}"
+            )
+        rec = self.store.record_driver_arithmetic(
+            loop.run_id, key, summary, payload, self._host, mixed=mixed
+        )
+        loop.run_fingerprint = rec.fingerprint
+        loop.arithmetic = None if self.allow_mixed_arithmetic else rec.fingerprint
+        if mixed:
+            self.progress.message(
+                f"run {loop.run_id}: continuing with arithmetic {key} although its lifetimes "
+                f"were computed with {have.fingerprint}; the store records the mix"
+            )
 
     def _guarded(
         self, loop: RunLoop, step: Callable[[], T], outcomes: dict[int, RunOutcome]
@@ -235,6 +281,8 @@ class Driver:
                         f"a worker failed ({type(exc).__name__}: {exc}); "
                         "the runs are resumable with `lamarckctl resume`"
                     ) from exc
+                if result.status == "refused":  # a worker of another arithmetic: stop, lose nothing
+                    raise ArithmeticMismatchError(str(result.reason))
                 self._guarded(loop, partial(loop.accept, result), outcomes)
             self.progress.tick()
             now = self._clock()

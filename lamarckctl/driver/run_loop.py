@@ -126,6 +126,12 @@ class RunLoop:
         self._committed: dict[int, int] = {}  # slot -> individual id, this generation
         self._start_rows: dict[int, StateRow] = {}  # slot -> its start's row, while in flight
         self._parents: dict[Key, IndividualRecord] = {}  # P(g-1) by key
+        # The arithmetic workers must have (the run's fingerprint), or None when a mix was
+        # allowed; set by the driver. The run's own key, to notice a mix as it happens.
+        self.arithmetic: str | None = None
+        self.run_fingerprint: str | None = None
+        self._workers: dict[tuple[str, str], int] = {}  # (fingerprint, host) -> worker id
+        self._mixed = False
 
     @property
     def run_id(self) -> int:
@@ -236,6 +242,7 @@ class RunLoop:
             episode=self.config.episode,
             root_seed=self.run.seed,
             encoding=Encoding(self.config.store.codec, chain),
+            arithmetic=self.arithmetic,
         )
 
     def _start(self, plan: Plan) -> tuple[CmaState | None, PackedChain | None, StateRow]:
@@ -356,6 +363,8 @@ class RunLoop:
             viable=viable,
             parents=links,
         )
+        if result is not None:
+            common["worker_id"] = self._worker_id(result)
         if result is None:
             new = NewIndividual(**common, status=IndividualStatus.NONVIABLE, fitness=0.0)
         elif not result.ok:
@@ -386,6 +395,24 @@ class RunLoop:
         self.progress.individual_done(
             self.run.id, plan.key.generation, plan.key.slot, status, new.fitness
         )
+
+    def _worker_id(self, result: LifetimeResult) -> int | None:
+        """The store's row for the worker that computed ``result`` (made on first sight)."""
+        if result.fingerprint is None or result.fingerprint_payload is None:
+            return None
+        host = result.host or "unknown"
+        known = self._workers.get((result.fingerprint, host))
+        if known is not None:
+            return known
+        from lamarckctl.arithmetic import Fingerprint
+
+        fp = Fingerprint(result.fingerprint, result.fingerprint_payload)
+        wid = self.store.worker_for(self.run.id, fp.key, fp.summary, fp.payload, host)
+        self._workers[(fp.key, host)] = wid
+        if fp.key != self.run_fingerprint and not self._mixed:
+            self.store.mark_arithmetic_mixed(self.run.id)  # only reached when a mix is allowed
+            self._mixed = True
+        return wid
 
     # -- generation boundary -------------------------------------------------------------------
     def _maybe_close_generation(self) -> None:

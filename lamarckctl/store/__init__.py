@@ -12,6 +12,7 @@ alembic migrations (:mod:`lamarckctl.store.migrate`, ``lamarckctl db``).
 """
 
 from lamarckctl.store.api import Store, installed_versions
+from lamarckctl.store.arithmetic import RunArithmetic, WorkerRecord
 from lamarckctl.store.codecs import COV_CODECS, DEFAULT_COV_CODEC, cov_tolerance
 from lamarckctl.store.migrate import (
     RevisionInfo,
@@ -50,6 +51,8 @@ from lamarckctl.store.records import (
 from lamarckctl.store.schema import head_revision, revisions
 
 __all__ = [
+    "RunArithmetic",
+    "WorkerRecord",
     "Store",
     "installed_versions",
     "COV_CODECS",

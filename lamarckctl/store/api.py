@@ -18,6 +18,7 @@ from sqlalchemy import func, select
 
 from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError, RunStateError, StoreError
+from lamarckctl.store.arithmetic import ArithmeticMixin
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
 from lamarckctl.store.generations import GenerationsMixin
 from lamarckctl.store.individuals import IndividualsMixin
@@ -82,7 +83,7 @@ def check_experiment_name(name: str) -> None:
         )
 
 
-class Store(IndividualsMixin, GenerationsMixin, StoreBase):
+class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
     """An experiment store. Make one with :meth:`Store.open`; close it (or use ``with``).
 
     A Store may be used from several threads of one process (a driver's heartbeat thread, say)

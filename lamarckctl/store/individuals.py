@@ -154,6 +154,7 @@ class IndividualsMixin(CovariancesMixin):
                 height_penalty=_opt_float(ind.height_penalty),
                 wall_s=_opt_float(ind.wall_s),
                 created_at=self._now_db(),
+                worker_id=ind.worker_id,
                 **dict(zip(DESCRIPTOR_COLUMNS, ind.descriptors, strict=True)),
             )
             s.add(row)

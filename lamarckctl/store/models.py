@@ -26,6 +26,7 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
+from sqlalchemy.sql.expression import false
 
 from lamarckctl.conditions import INHERITANCES
 
@@ -40,6 +41,8 @@ __all__ = [
     "CmaStateRow",
     "LearningCurvePoint",
     "BestParams",
+    "FingerprintRow",
+    "Worker",
 ]
 
 # Explicit constraint names keep batch migrations on SQLite (table copy) deterministic.
@@ -100,6 +103,9 @@ class Run(Base):
     driver_pid: Mapped[int | None] = mapped_column(Integer)
     heartbeat_at: Mapped[datetime | None] = mapped_column(DateTime)
     message: Mapped[str | None] = mapped_column(Text)
+    # Revision 0006: the run's arithmetic (a fingerprint key; plain column, see the migration).
+    fingerprint: Mapped[str | None] = mapped_column(String(16))
+    arithmetic_mixed: Mapped[bool] = mapped_column(Boolean, server_default=false())
 
 
 class Individual(Base):
@@ -138,6 +144,8 @@ class Individual(Base):
     height_penalty: Mapped[float | None] = mapped_column(Float)
     wall_s: Mapped[float | None] = mapped_column(Float)
     created_at: Mapped[datetime] = mapped_column(DateTime)
+    # Revision 0006: the worker that learned it (plain column, see the migration).
+    worker_id: Mapped[int | None] = mapped_column(Integer)
 
 
 class ParentLink(Base):
@@ -216,3 +224,31 @@ class BestParams(Base):
     n_params: Mapped[int] = mapped_column(Integer)
     dtype: Mapped[str] = mapped_column(String(8))
     params: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class FingerprintRow(Base):
+    """One floating-point arithmetic (:mod:`lamarckctl.arithmetic`), revision 0006."""
+
+    __tablename__ = "fingerprint"
+
+    key: Mapped[str] = mapped_column(String(16), primary_key=True)
+    summary: Mapped[str] = mapped_column(String(300))
+    payload: Mapped[dict[str, Any]] = mapped_column(JSON)
+    created_at: Mapped[datetime] = mapped_column(DateTime)
+
+
+class Worker(Base):
+    """A driver session or worker, with its arithmetic, that took part in a run (0006)."""
+
+    __tablename__ = "worker"
+    __table_args__ = (
+        UniqueConstraint("run_id", "fingerprint", "host", "kind"),
+        CheckConstraint("kind IN ('driver', 'worker')", name="kind"),
+    )
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    run_id: Mapped[int] = mapped_column(ForeignKey("run.id"))
+    fingerprint: Mapped[str] = mapped_column(ForeignKey("fingerprint.key"))
+    host: Mapped[str] = mapped_column(String(255))
+    kind: Mapped[str] = mapped_column(String(8))
+    first_at: Mapped[datetime] = mapped_column(DateTime)

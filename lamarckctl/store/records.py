@@ -288,6 +288,7 @@ class NewIndividual:
             as they are.
         curve: the learning curve (None if learning never ran).
         best_params: best controller parameters (n_params,) float64 (None if none).
+        worker_id: the worker that learned it (:meth:`Store.worker_for`); None if none did.
     """
 
     run_id: int
@@ -315,6 +316,7 @@ class NewIndividual:
     final_row: StateRow | None = None
     curve: LearningCurve | None = None
     best_params: np.ndarray | None = None
+    worker_id: int | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "origin", Origin(self.origin))

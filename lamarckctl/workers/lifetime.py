@@ -10,7 +10,9 @@ run records it and goes on (STYLE: a failed individual is data).
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import socket
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -144,6 +146,8 @@ def learn_body(
     Raises:
         StartStateError: ``start`` has another dimension than the controller.
     """
+    from threadpoolctl import threadpool_limits
+
     from lamarckctl.brain.layout import BrainLayout
     from lamarckctl.learn.loop import learn
     from lamarckctl.seeding import Purpose, rng_for
@@ -156,17 +160,20 @@ def learn_body(
     runner = EpisodeRunner(body, episode, n_threads=n_threads)
     recorder = _Recorder(runner)
     rng = rng_for(root_seed, key.generation, key.slot, Purpose.LEARNING)
-    res = learn(
-        recorder,
-        start,
-        rng=rng,
-        budget=learning.budget,
-        popsize=learning.popsize,
-        engine=learning.engine,
-        eig_mode=learning.eig,
-        on_generation=on_generation,
-        clock=clock,
-    )
+    # BLAS with several threads sums in a different order than with one: one thread here,
+    # whoever calls, so a lifetime never depends on the caller's thread settings.
+    with threadpool_limits(limits=1):
+        res = learn(
+            recorder,
+            start,
+            rng=rng,
+            budget=learning.budget,
+            popsize=learning.popsize,
+            engine=learning.engine,
+            eig_mode=learning.eig,
+            on_generation=on_generation,
+            clock=clock,
+        )
     return Learned(res, dim, recorder)
 
 
@@ -183,15 +190,37 @@ def run_lifetime(
         clock: a monotonic clock in seconds, for the wall time.
 
     Returns:
-        An ``ok`` result with finite fitness, or a ``failed`` one with its reason. BLAS runs on
-        one thread meanwhile (results must not depend on the caller's thread settings).
+        An ``ok`` result with finite fitness, or a ``failed`` one with its reason, each with the
+        worker's fingerprint and host; a ``refused`` one, learning nothing, when the task names
+        another arithmetic than this process's. BLAS runs on one thread meanwhile (results must
+        not depend on the caller's thread settings).
     """
     from threadpoolctl import threadpool_limits
 
+    from lamarckctl.arithmetic import current
+
+    fp = current()
+    host = socket.gethostname()
+    if task.arithmetic is not None and fp.key != task.arithmetic:
+        return LifetimeResult(
+            task.run_id,
+            task.key,
+            "refused",
+            f"a worker on {host} computes with arithmetic {fp.summary}, but run {task.run_id}'s "
+            f"lifetimes are computed with {task.arithmetic}: its results would not reproduce; "
+            "run the workers on machines of the run's fingerprint (`lamarckctl fingerprint`), "
+            "or resume with --allow-mixed-arithmetic to let it in and record the mix",
+            fingerprint=fp.key,
+            fingerprint_payload=fp.payload,
+            host=host,
+        )
     # BLAS with several threads sums in a different order than with one: hold it to one
     # thread here, wherever the lifetime runs, so results never depend on the caller.
     with threadpool_limits(limits=1):
-        return _run_lifetime(task, on_progress, clock)
+        result = _run_lifetime(task, on_progress, clock)
+    return dataclasses.replace(
+        result, fingerprint=fp.key, fingerprint_payload=fp.payload, host=host
+    )
 
 
 def _run_lifetime(

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -56,6 +56,9 @@ class LifetimeTask:
         encoding: when given, the result carries the final state encoded for the store
             (``final_row``) and neither state dense: the driver built the start and keeps its
             row. None: the result carries both states dense.
+        arithmetic: the fingerprint key the run's lifetimes are computed with; a worker whose
+            own differs refuses the task before learning (a ``refused`` result). None: any
+            arithmetic is accepted (``lamarckctl learn``, or a mix the user allowed).
     """
 
     run_id: int
@@ -66,6 +69,7 @@ class LifetimeTask:
     episode: EpisodeSettings
     root_seed: int
     encoding: Encoding | None = None
+    arithmetic: str | None = None
 
     @property
     def task_id(self) -> TaskId:
@@ -80,7 +84,8 @@ class LifetimeResult:
         run_id, key: which individual (copied from the task).
         status: ``ok``, or ``failed`` when the simulation or learning broke (NaN state, compile
             error, every episode failed); then ``reason`` says why and the numbers may be None.
-        reason: why it failed, one line; None when ok.
+            ``refused``: the worker's arithmetic is not the run's; nothing was learned.
+        reason: why it failed or was refused, one line; None when ok.
         initial_fitness: fitness of the start mean, before learning (SPEC §5).
         fitness: locomotion fitness, the best episode fitness reached.
         best_params: the parameters (n,) that reached ``fitness``.
@@ -95,11 +100,14 @@ class LifetimeResult:
         n_failed: of those, how many failed (NaN).
         wall_s: wall-clock seconds of the whole lifetime.
         cma_s: seconds spent in CMA-ES (ask + tell).
+        fingerprint: the key of the arithmetic the worker computed with.
+        fingerprint_payload: that fingerprint whole (for the store's ``fingerprint`` table).
+        host: the machine the worker ran on.
     """
 
     run_id: int
     key: Key
-    status: Literal["ok", "failed"]
+    status: Literal["ok", "failed", "refused"]
     reason: str | None = None
     initial_fitness: float | None = None
     fitness: float | None = None
@@ -115,12 +123,15 @@ class LifetimeResult:
     n_failed: int = 0
     wall_s: float = 0.0
     cma_s: float | None = None
+    fingerprint: str | None = None
+    fingerprint_payload: dict[str, Any] | None = None
+    host: str | None = None
 
     def __post_init__(self) -> None:
         if self.status == "ok" and (self.fitness is None or not math.isfinite(self.fitness)):
             raise ValueError(f"an ok lifetime needs a finite fitness, got {self.fitness!r}")
-        if self.status == "failed" and not self.reason:
-            raise ValueError("a failed lifetime needs a reason")
+        if self.status in ("failed", "refused") and not self.reason:
+            raise ValueError(f"a {self.status} lifetime needs a reason")
 
     @property
     def task_id(self) -> TaskId:

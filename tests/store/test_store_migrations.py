@@ -148,9 +148,13 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
     for c, old_row in zip(configs, before["experiment"], strict=True):
         if written_out:
             del c["evolution"]["nonviable"]
-        del c["inheritance"]
+        if revision < "0005":
+            del c["inheritance"]
         assert c == json.loads(old_row[2])
-    strip = {t: rows for t, rows in after.items() if t != "experiment"}
+    # Tables added since (0006: fingerprint, worker) start empty: the old runs' arithmetic is
+    # unknown.
+    assert all(after[t] == [] for t in after if t not in before)
+    strip = {t: rows for t, rows in after.items() if t != "experiment" and t in before}
     assert strip == {t: rows for t, rows in before.items() if t != "experiment"}
     assert [r[:2] + r[3:] for r in after["experiment"]] == [
         r[:2] + r[3:] for r in before["experiment"]

@@ -1,0 +1,34 @@
+"""Arithmetic: the floating-point kernels a process computes with, fixed and fingerprinted.
+
+A stored number (a fitness, a CMA-ES state) is a function of the run's seed and config *and* of
+the machine's arithmetic: the OpenBLAS kernel, numpy's SIMD dispatch, the C library, the library
+versions (docs/reproducing.md). :mod:`~lamarckctl.arithmetic.pin` makes that arithmetic the same
+on every x86-64 CPU with AVX2 and FMA, before numpy loads (portable arithmetic, the default);
+:mod:`~lamarckctl.arithmetic.fingerprint` records a process's arithmetic with a short
+computation's bits, so the store can tell machines apart and refuse to mix them.
+
+Importing this package imports no numpy: ``lamarckctl/__init__`` runs the pin through it first.
+"""
+
+from lamarckctl.arithmetic.fingerprint import Fingerprint, compute, current, describe_key
+from lamarckctl.arithmetic.pin import (
+    PORTABLE_KERNEL,
+    PORTABLE_SIMD,
+    SWITCH,
+    Pin,
+    current_pin,
+    pin_kernels,
+)
+
+__all__ = [
+    "Fingerprint",
+    "Pin",
+    "PORTABLE_KERNEL",
+    "PORTABLE_SIMD",
+    "SWITCH",
+    "compute",
+    "current",
+    "current_pin",
+    "describe_key",
+    "pin_kernels",
+]

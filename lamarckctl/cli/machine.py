@@ -1,0 +1,79 @@
+"""``lamarckctl fingerprint``: this machine's arithmetic, and the one line other commands print.
+
+A run's lifetimes reproduce bit for bit only where the arithmetic matches
+(:mod:`lamarckctl.arithmetic`); the fingerprint names it. ``learn`` and ``bench`` print it with
+the fitness they report, ``run`` and ``resume`` record it in the store.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from lamarckctl.cli.options import JSON
+
+__all__ = ["fingerprint", "arithmetic_report", "arithmetic_line"]
+
+
+def arithmetic_report() -> dict[str, Any]:
+    """This process's fingerprint as a JSON-ready dict: key, summary, pinned, note."""
+    from lamarckctl.arithmetic import current
+
+    fp = current()
+    a = fp.payload["arithmetic"]
+    return {
+        "fingerprint": fp.key,
+        "summary": fp.summary,
+        "portable": fp.payload["portable"],
+        "note": a["note"],
+    }
+
+
+def arithmetic_line(rep: dict[str, Any] | None = None) -> str:
+    """One line: whether the arithmetic is portable, its fingerprint, and why not if it is not."""
+    rep = rep or arithmetic_report()
+    note = f" ({rep['note']})" if rep["note"] else ""
+    if rep["portable"]:
+        return f"portable{note}, fingerprint {rep['summary']}"
+    return f"machine-dependent{note}, fingerprint {rep['summary']}"
+
+
+def fingerprint(as_json: bool = JSON) -> None:
+    """Show this machine's floating-point fingerprint: kernels, versions and a probe's bits.
+
+    Two machines give the same results bit for bit only when their fingerprint keys match;
+    a run refuses workers, and `resume`, on another key (docs/reproducing.md).
+    """
+    from lamarckctl.arithmetic import current
+    from lamarckctl.cli.console import out, print_json
+
+    fp = current()
+    if as_json:
+        print_json({"key": fp.key, **fp.payload})
+        return
+    p = fp.payload
+    a = p["arithmetic"]
+    rows = [
+        ("fingerprint", fp.key),
+        (
+            "arithmetic",
+            ("portable" if p["portable"] else "machine-dependent")
+            + (f" ({a['note']})" if a["note"] else ""),
+        ),
+        ("kernel chosen by", f"{a['kernel_source']} (BLAS), {a['simd_source']} (ufuncs)"),
+        (
+            "BLAS",
+            "; ".join(f"{b['library']}: OpenBLAS {b['version']} {b['kernel']}" for b in p["blas"]),
+        ),
+        ("ufuncs", p["simd"]),
+        ("versions", ", ".join(f"{k} {v}" for k, v in p["versions"].items())),
+        ("C library", p["libc"]),
+        ("CPU", f"{p['cpu']['model']} ({p['cpu']['flags']}), {p['machine']}"),
+        ("probe", ", ".join(f"{k} {v}" for k, v in p["probe"].items())),
+    ]
+    if a.get("emulated"):
+        rows.insert(3, ("emulated CPU kernel", str(a["emulated"])))
+    if p["env"]:
+        rows.append(("environment", " ".join(f"{k}={v}" for k, v in p["env"].items())))
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        out.print(f"{k:<{width}}  {v}", markup=False)
