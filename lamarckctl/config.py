@@ -15,6 +15,7 @@ parameters of the modes beyond the paper. The body limits (25 parts,
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from pathlib import Path
@@ -166,12 +167,40 @@ class LearningSettings(_Section):
         default="zero",
         description="mean of a default start: 0, or uniform in [-1, 1] per individual",
     )
+    # The authors' code as a regime (SPEC §12.1, docs/config.md "The code regime"): each key
+    # one of its rules, the paper text's rule the default.
+    popsize_rule: Literal["fixed", "log"] = Field(
+        default="fixed",
+        description="CMA-ES population: popsize (fixed), or 4 + floor(3 ln P) per body (log)",
+    )
+    first_candidate: Literal["mean", "lineage"] = Field(
+        default="mean",
+        description="first controller evaluated: the start mean, or a vector of its own "
+        "(lineage: U(-1, 1) in generation 0, then the donor's best (Lamarckian) or first "
+        "(Darwinian) parameters mapped)",
+    )
+    first_in_budget: bool = Field(
+        default=False,
+        description="the first evaluation is candidate 0 of CMA-ES generation 1 (counted in "
+        "the budget, told to CMA-ES) instead of an extra evaluation before learning",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> LearningSettings:
-        if self.budget < self.popsize:
+        # The log rule's population depends on the body; the loop completes its generations.
+        if self.popsize_rule == "fixed" and self.budget < self.popsize:
             raise ValueError(f"budget: must be >= popsize ({self.popsize}), got {self.budget}")
         return self
+
+    def popsize_for(self, n_params: int) -> int:
+        """The CMA-ES population of a controller with ``n_params`` parameters.
+
+        ``fixed``: ``popsize``; ``log``: ``4 + floor(3 ln n_params)`` (pycma's default, the
+        authors' code: 26 for 1780-2171 parameters, 27 above; SPEC §12.1).
+        """
+        if self.popsize_rule == "fixed":
+            return self.popsize
+        return 4 + int(math.floor(3 * math.log(n_params)))
 
 
 class EpisodeSettings(_Section):
@@ -188,6 +217,8 @@ class EpisodeSettings(_Section):
         contact_limit: more hinge–floor contact onsets than this give fitness −1.
         contact_cost: fitness subtracted per hinge–floor contact onset.
         joint_velocity_inputs: feed hinge velocities to the controller too (authors' variant).
+        settle_target_sd: standard deviation of the settle phase's random targets; 0 = ctrl 0.
+        height_penalty: ``excess`` (SPEC §4.5) or ``spawn`` (the authors' code, SPEC §12.1).
     """
 
     settle_steps: int = Field(
@@ -211,6 +242,17 @@ class EpisodeSettings(_Section):
     joint_velocity_inputs: bool = Field(
         default=False, description="add joint velocities to the controller inputs (2h + 9 inputs)"
     )
+    settle_target_sd: float = Field(
+        default=0.0,
+        ge=0,
+        description="settle with ctrl = 0 (0) or with targets N(0, sd^2) per hinge from a "
+        "generator seeded 42 (the authors' code: 0.1)",
+    )
+    height_penalty: Literal["excess", "spawn"] = Field(
+        default="excess",
+        description="height penalty: the spawn height above a flat body's (excess), or the "
+        "core's whole spawn height when above 0.21 m (spawn, the authors' code)",
+    )
 
     @property
     def n_updates(self) -> int:
@@ -232,10 +274,20 @@ class NoveltySettings(_Section):
         le=MAX_POPULATION,
         description="novelty = mean distance to the k nearest other entries",
     )
+    scope: Literal["all", "offspring"] = Field(
+        default="all",
+        description="novelty recomputed every generation for all candidates (all), or scored "
+        "once for the offspring, parents keeping their birth scores (offspring)",
+    )
+    archive: Literal["entries", "distinct"] = Field(
+        default="entries",
+        description="nearest other entry, a clone scoring 0 (entries), or nearest distinct "
+        "descriptor, 1.0 if there is none (distinct)",
+    )
 
 
 class InheritanceSettings(_Section):
-    """Parameters of the inheritance modes beyond the paper (docs/inheritance.md)."""
+    """What a child inherits, beyond the paper's rule (docs/inheritance.md, docs/config.md)."""
 
     threshold: float = Field(
         default=0.3,
@@ -246,6 +298,25 @@ class InheritanceSettings(_Section):
         default=0.43,
         gt=0,
         description="lamarck-scaled: transfer weight exp(-distance / scale)",
+    )
+    covariance: Literal["mapped", "identity"] = Field(
+        default="mapped",
+        description="a Lamarckian start's C: the donor's final C mapped, or the identity",
+    )
+    sigma_blend: Literal["sigma0", "one"] = Field(
+        default="sigma0",
+        description="the inherited sigma is blended towards learning.sigma0, or towards 1.0 "
+        "(one; a donor without a learned state then hands on sigma 1.0)",
+    )
+    correspondence: Literal["signature", "positional"] = Field(
+        default="signature",
+        description="which parameters correspond: by hinge path signature, or by index prefix "
+        "per layer in the authors' input order (positional)",
+    )
+    precision: Literal["float64", "float16"] = Field(
+        default="float64",
+        description="the donor's final mean and sigma as handed on: as learned, or rounded "
+        "to float16",
     )
 
 

@@ -1,8 +1,10 @@
-"""Named starting points for a config: ``paper``, ``demo`` and ``test`` (SPEC §10).
+"""Named starting points for a config: ``paper``, ``demo``, ``replication``, ``test`` (SPEC §10).
 
-A preset is a set of overrides of the specification's defaults. Presets change only counts —
-generations, mu, lambda, learning budget, CMA-ES population, episode lengths — never the
-algorithm, so a demo or test run exercises exactly the code of a paper-scale run.
+A preset is a set of overrides of the specification's defaults. These presets change only
+counts — generations, mu, lambda, learning budget, CMA-ES population, episode lengths — never
+the algorithm, so a demo or test run exercises exactly the code of a paper-scale run. Two more
+select the rules of the authors' code (:mod:`lamarckctl.regime`): ``code`` at the paper's counts
+and ``replication-code`` at the replication study's.
 """
 
 from __future__ import annotations
@@ -10,7 +12,9 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+from lamarckctl.config import merge
 from lamarckctl.errors import ConfigError
+from lamarckctl.regime import code_overrides
 
 __all__ = ["PRESETS", "preset_mapping", "PRESET_HELP"]
 
@@ -55,6 +59,10 @@ PRESETS: dict[str, dict[str, Any]] = {
         "episode": {"settle_steps": 50, "active_steps": 300},
     },
 }
+# The authors' code (SPEC §12.1): every rule of lamarckctl.regime at the paper's counts, and
+# at the replication study's counts (its settle length stays the replication's, a count).
+PRESETS["code"] = code_overrides()
+PRESETS["replication-code"] = merge(PRESETS["replication"], code_overrides(keep_counts=True))
 
 #: One line per preset, for help texts and docs.
 PRESET_HELP: dict[str, str] = {
@@ -62,6 +70,8 @@ PRESET_HELP: dict[str, str] = {
     "demo": "a small real experiment: minutes on 2 cores",
     "replication": "the replication study: 4 conditions × 5 seeds in about 2 hours on 2 cores",
     "test": "seconds: tiny populations, budgets and episodes",
+    "code": "the authors' code's rules (SPEC §12.1) at the paper's scale",
+    "replication-code": "the authors' code's rules at the replication study's counts",
 }
 
 

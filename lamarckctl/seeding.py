@@ -24,6 +24,7 @@ class Purpose(str, Enum):
     CROSSOVER = "crossover"  # the crossover operator of one offspring
     LEARNING = "learning"  # CMA-ES sampling of one lifetime
     START_MEAN = "start_mean"  # an optional random starting mean
+    FIRST_CANDIDATE = "first_candidate"  # the new weights of a lineage's first candidate
     BODY_CLI = "body_cli"  # `lamarckctl body random`
 
 

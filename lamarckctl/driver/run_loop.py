@@ -23,6 +23,7 @@ from lamarckctl.body.descriptors import descriptors
 from lamarckctl.body.tree import Body
 from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.config import ExperimentConfig
+from lamarckctl.driver.lineage import Lineage
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.errors import RunStateError
 from lamarckctl.evolve import (
@@ -39,7 +40,7 @@ from lamarckctl.evolve import (
     transfer_weight,
 )
 from lamarckctl.evolve.inheritance import correspondence
-from lamarckctl.learn.state import CmaState
+from lamarckctl.learn.state import CmaState, default_state
 from lamarckctl.seeding import Purpose, rng_for
 from lamarckctl.store.api import Store
 from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
@@ -81,9 +82,9 @@ def standing(rec: IndividualRecord) -> Standing:
     return Standing.VIABLE
 
 
-def _candidate(rec: IndividualRecord) -> Candidate:
+def _candidate(rec: IndividualRecord, kept: tuple[float, float | None] | None = None) -> Candidate:
     return Candidate(
-        Key(rec.generation, rec.slot), standing(rec), rec.fitness, tuple(rec.descriptors)
+        Key(rec.generation, rec.slot), standing(rec), rec.fitness, tuple(rec.descriptors), kept
     )
 
 
@@ -117,7 +118,15 @@ class RunLoop:
             novelty=run.novelty,
             k=config.novelty.k,
             nonviable=config.evolution.nonviable,
+            scope=config.novelty.scope,
+            archive=config.novelty.archive,
         )
+        self._lineage = (
+            Lineage(store, run.seed, run.inheritance.value, config)
+            if config.learning.first_candidate == "lineage"
+            else None
+        )
+        self._kept: dict[Key, tuple[float, float | None]] = {}  # P(g-1)'s scores, by key
         self.generation = -1
         self.finished = False
         self._plans: dict[int, Plan] = {}
@@ -160,6 +169,11 @@ class RunLoop:
             members = self.store.population(self.run.id, g - 1)
             records = [self.store.get_individual(e.individual_id) for e in members]
             self._parents = {Key(r.generation, r.slot): r for r in records}
+            self._kept = {
+                Key(r.generation, r.slot): (e.novelty, e.combined_fitness)
+                for e, r in zip(members, records, strict=True)
+                if e.novelty is not None
+            }
             # Tournaments rank P(g-1) by the scores it was selected with (SPEC §7).
             contestants = [
                 contestant(
@@ -227,6 +241,10 @@ class RunLoop:
         self._in_flight.add(plan.key.slot)
         start, chain, row = self._start(plan)
         self._start_rows[plan.key.slot] = row
+        first = None
+        if self._lineage is not None:
+            donor = None if plan.donor is None else self._parents[plan.donor]
+            first = self._lineage.for_plan(plan, donor)
         return LifetimeTask(
             run_id=self.run.id,
             key=plan.key,
@@ -236,6 +254,7 @@ class RunLoop:
             episode=self.config.episode,
             root_seed=self.run.seed,
             encoding=Encoding(self.config.store.codec, chain),
+            first_candidate=first,
         )
 
     def _start(self, plan: Plan) -> tuple[CmaState | None, PackedChain | None, StateRow]:
@@ -275,17 +294,24 @@ class RunLoop:
         mode = self.condition.inheritance
         if mode == "darwin" or plan.donor is None:
             return None
+        modes = self.config.inheritance
         donor = self._parents[plan.donor]
         if donor.status is not IndividualStatus.OK or not donor.viable:
-            return None  # no learned distribution: the default start (SPEC §6)
+            return self._no_donor_state(plan)  # no learned distribution (SPEC §6)
         distance = next(link.descriptor_distance for link in plan.parents if link.donor)
-        modes = self.config.inheritance
         if transfer_weight(mode, distance, threshold=modes.threshold, scale=modes.scale) == 0.0:
             return None
         final = self.store.final_state_factored(donor.id)
         if final is None:
-            return None
+            return self._no_donor_state(plan)
         state, factored = final
+        if modes.precision == "float16":
+            # The authors' code stores the state it hands on as float16 (SPEC §12.1).
+            state = replace(
+                state,
+                mean=state.mean.astype(np.float16).astype(np.float64),
+                sigma=float(np.float16(state.sigma)),
+            )
         best = self.store.best_params(donor.id) if mode == "lamarck-best" else None
         if mode == "lamarck-best" and best is None:
             return None
@@ -302,9 +328,28 @@ class RunLoop:
             distance=distance,
             threshold=modes.threshold,
             scale=modes.scale,
+            rule=modes.correspondence,
+            identity_cov=modes.covariance == "identity",
+            sigma_target=self._sigma_target,
         )
-        idx_c, idx_d = correspondence(plan.body, donor_body, joint_velocity_inputs=jv)
+        idx_c, idx_d = correspondence(
+            plan.body, donor_body, joint_velocity_inputs=jv, rule=modes.correspondence
+        )
         return start, inherited_chain(factored, start.cov, idx_c, idx_d)
+
+    @property
+    def _sigma_target(self) -> float | None:
+        """What an inherited sigma is blended towards: None = sigma0 (SPEC §6), or 1.0."""
+        return 1.0 if self.config.inheritance.sigma_blend == "one" else None
+
+    def _no_donor_state(self, plan: Plan) -> tuple[CmaState, FactoredCov] | None:
+        """A Lamarckian child of a donor without a learned state: the default start, except
+        that the authors' sigma blend hands on sigma 1.0 (SPEC §12.1)."""
+        target = self._sigma_target
+        if target is None:
+            return None
+        dim = BrainLayout(plan.body.n_hinges, self.config.episode.joint_velocity_inputs).n_params
+        return default_state(dim, target), FactoredCov.identity(dim)
 
     # -- results -------------------------------------------------------------------------------
     def accept(self, result: LifetimeResult) -> None:
@@ -415,7 +460,7 @@ class RunLoop:
             dtype=float,
         )
         outcome = close_generation(
-            [_candidate(r) for r in parents],
+            [_candidate(r, self._kept.get(Key(r.generation, r.slot))) for r in parents],
             [_candidate(r) for r in offspring],
             others,
             self._selection,

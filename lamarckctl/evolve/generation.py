@@ -50,12 +50,15 @@ class Candidate:
         standing: viable (learned), non-viable or failed.
         fitness: its locomotion fitness; 0 for a non-viable body; ignored when failed.
         descriptors: its morphological descriptor vector (SPEC §8).
+        kept: a parent's scores of the generation it was selected in (novelty, combined);
+            under ``scope = "offspring"`` it keeps them instead of being scored again.
     """
 
     key: Key
     standing: Standing
     fitness: float | None
     descriptors: tuple[float, ...]
+    kept: tuple[float, float | None] | None = None
 
 
 @dataclass(frozen=True)
@@ -67,12 +70,17 @@ class SurvivorSettings:
         novelty: whether selection uses locomotion × novelty (the condition's objective).
         k: nearest other archive entries averaged for novelty.
         nonviable: how non-viable bodies rank (:data:`NONVIABLE_RULES`).
+        scope: ``all`` (every candidate scored every generation, SPEC §7 step 3) or
+            ``offspring`` (only O(g) is scored; parents keep their scores, SPEC §12.1).
+        archive: how novelty reads the archive (``novelty.archive``: entries or distinct).
     """
 
     mu: int
     novelty: bool
     k: int = 1
     nonviable: NonviableRule = "last"
+    scope: Literal["all", "offspring"] = "all"
+    archive: Literal["entries", "distinct"] = "entries"
 
     def __post_init__(self) -> None:
         if self.nonviable not in NONVIABLE_RULES:
@@ -145,6 +153,14 @@ def contestant(
     return Contestant(key, float(value), standing)
 
 
+def _kept(parent: Candidate) -> Scored:
+    """A parent's scores when only offspring are scored: those it was selected with."""
+    if parent.kept is None:
+        raise ValueError(f"parent {parent.key} has no kept scores; scope 'offspring' needs them")
+    novelty, combined = parent.kept
+    return Scored(parent.key, float(novelty), combined)
+
+
 def close_generation(
     parents: Sequence[Candidate],
     offspring: Sequence[Candidate],
@@ -156,7 +172,9 @@ def close_generation(
     Novelty is recomputed for every candidate, parents included, against the run's whole
     archive: every individual evaluated before this generation (the parents among them) plus
     O(g). A candidate's own entry is never its neighbour, so an exact clone of another entry
-    scores 0.
+    scores 0. Under ``scope = "offspring"`` only O(g) is scored and every parent keeps the
+    scores it was selected with (``Candidate.kept``: its birth scores, carried from
+    generation to generation).
 
     Args:
         parents: P(g-1) (empty for generation 0); each is already in the archive.
@@ -178,11 +196,13 @@ def close_generation(
     rest = np.asarray(others, dtype=float).reshape(-1, dims)
     archive = np.vstack([rest, np.array([c.descriptors for c in candidates], dtype=float)])
     rows = range(len(rest), len(archive))
-    novelty = novelty_scores(archive, list(rows), settings.k)
+    novelty = novelty_scores(archive, list(rows), settings.k, settings.archive)
     loc = np.array([_locomotion(c.standing, c.fitness) for c in candidates])
     combined = combined_fitness(loc, novelty)
     scores = tuple(
-        Scored(
+        _kept(c)
+        if settings.scope == "offspring" and i < len(parents)
+        else Scored(
             c.key,
             float(novelty[i]),
             float(combined[i]) if settings.novelty and math.isfinite(combined[i]) else None,

@@ -94,7 +94,11 @@ def choose_donor(child: Body, parent_a: Body, parent_b: Body) -> Literal["a", "b
 
 
 def correspondence(
-    child: Body, donor: Body, *, joint_velocity_inputs: bool = False
+    child: Body,
+    donor: Body,
+    *,
+    joint_velocity_inputs: bool = False,
+    rule: str = "signature",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pairs of corresponding parameter indices between a child's and a donor's controller.
 
@@ -102,11 +106,24 @@ def correspondence(
         child: the offspring body (at least one hinge).
         donor: the donor body (at least one hinge).
         joint_velocity_inputs: the controller variant both brains use.
+        rule: ``signature`` (SPEC §6: hinges matched by path signature) or ``positional``
+            (the authors' index prefix, :mod:`lamarckctl.evolve.positional`).
 
     Returns:
         ``(child_idx, donor_idx)``: equal-length int arrays; parameter ``child_idx[k]`` of the
         child corresponds to ``donor_idx[k]`` of the donor. Sorted by ``child_idx``.
+
+    Raises:
+        ConfigError: an unknown rule.
     """
+    if rule == "positional":
+        from lamarckctl.evolve.positional import positional_correspondence
+
+        return positional_correspondence(child.n_hinges, donor.n_hinges, joint_velocity_inputs)
+    if rule != "signature":
+        raise ConfigError(
+            f"inheritance.correspondence must be 'signature' or 'positional', got {rule!r}"
+        )
     lay_c = BrainLayout(child.n_hinges, joint_velocity_inputs)
     lay_d = BrainLayout(donor.n_hinges, joint_velocity_inputs)
     shared_c = lay_c.shared_param_indices()
@@ -200,7 +217,12 @@ def _check_mode(mode: str) -> None:
 
 
 def mapped_vector(
-    child: Body, donor: Body, values: np.ndarray, *, joint_velocity_inputs: bool = False
+    child: Body,
+    donor: Body,
+    values: np.ndarray,
+    *,
+    joint_velocity_inputs: bool = False,
+    rule: str = "signature",
 ) -> np.ndarray:
     """A donor parameter vector mapped onto the child: ``v_o[i] = v_p[i_p]``, else 0 (SPEC §6).
 
@@ -209,19 +231,27 @@ def mapped_vector(
         donor: the donor body (at least one hinge).
         values: a vector over the donor's parameters (its final mean, or its best parameters).
         joint_velocity_inputs: the controller variant both brains use.
+        rule: the correspondence rule (:func:`correspondence`).
 
     Returns:
         A new (d_child,) float64 vector.
     """
     d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
-    idx_c, idx_d = correspondence(child, donor, joint_velocity_inputs=joint_velocity_inputs)
+    idx_c, idx_d = correspondence(
+        child, donor, joint_velocity_inputs=joint_velocity_inputs, rule=rule
+    )
     out = np.zeros(d_child)
     out[idx_c] = values[idx_d]
     return out
 
 
 def inherited_cov(
-    child: Body, donor: Body, donor_cov: np.ndarray, *, joint_velocity_inputs: bool = False
+    child: Body,
+    donor: Body,
+    donor_cov: np.ndarray,
+    *,
+    joint_velocity_inputs: bool = False,
+    rule: str = "signature",
 ) -> np.ndarray:
     """``C_o[i, j] = C_p[i_p, j_p]`` when both correspond, ``delta_ij`` otherwise (SPEC §6).
 
@@ -238,7 +268,9 @@ def inherited_cov(
             f"the donor covariance has shape {np.shape(donor_cov)} but the donor's controller "
             f"has {d_donor} parameters; check joint_velocity_inputs"
         )
-    idx_c, idx_d = correspondence(child, donor, joint_velocity_inputs=joint_velocity_inputs)
+    idx_c, idx_d = correspondence(
+        child, donor, joint_velocity_inputs=joint_velocity_inputs, rule=rule
+    )
     cov = np.eye(d_child)
     cov[np.ix_(idx_c, idx_c)] = donor_cov[np.ix_(idx_d, idx_d)]
     return cov
@@ -277,6 +309,8 @@ def inherit_lamarck(
     joint_velocity_inputs: bool = False,
     mean_from: np.ndarray | None = None,
     identity_cov: bool = False,
+    rule: str = "signature",
+    sigma_target: float | None = None,
 ) -> CmaState:
     """``lamarck``: the donor's final distribution mapped onto the child (SPEC §6).
 
@@ -288,7 +322,11 @@ def inherit_lamarck(
         joint_velocity_inputs: the controller variant (both brains use the same).
         mean_from: a donor vector to map as the mean in place of the final mean
             (``lamarck-best``).
-        identity_cov: start from C = I instead of the mapped C (``lamarck-mean``).
+        identity_cov: start from C = I instead of the mapped C (``lamarck-mean``, and every
+            mode under ``inheritance.covariance = "identity"``).
+        rule: the correspondence rule (:func:`correspondence`).
+        sigma_target: what sigma is blended towards; None = ``sigma0`` (SPEC §6), 1.0 in the
+            authors' code (SPEC §12.1).
 
     Raises:
         ValueError: a donor state (or ``mean_from``) whose dimension does not match the donor's
@@ -301,15 +339,15 @@ def inherit_lamarck(
         raise ValueError(
             f"the donor vector to inherit has shape {source.shape}, expected ({d_donor},)"
         )
-    mean = mapped_vector(child, donor, source, joint_velocity_inputs=joint_velocity_inputs)
+    jv = joint_velocity_inputs
+    mean = mapped_vector(child, donor, source, joint_velocity_inputs=jv, rule=rule)
     cov = (
         np.eye(d_child)
         if identity_cov
-        else inherited_cov(
-            child, donor, donor_state.cov, joint_velocity_inputs=joint_velocity_inputs
-        )
+        else inherited_cov(child, donor, donor_state.cov, joint_velocity_inputs=jv, rule=rule)
     )
-    return _start(mean, sigma_blend(donor_state.sigma, d_child, d_donor, sigma0), cov)
+    target = sigma0 if sigma_target is None else sigma_target
+    return _start(mean, sigma_blend(donor_state.sigma, d_child, d_donor, target), cov)
 
 
 def inherit_mean(
@@ -428,6 +466,9 @@ def inherit(
     distance: float | None = None,
     threshold: float = 0.0,
     scale: float = 1.0,
+    rule: str = "signature",
+    identity_cov: bool = False,
+    sigma_target: float | None = None,
 ) -> CmaState:
     """The starting distribution of an offspring's lifetime (SPEC §6, docs/inheritance.md).
 
@@ -443,6 +484,11 @@ def inherit(
         distance: the donor–child descriptor distance (``lamarck-gated``, ``lamarck-scaled``).
         threshold: the gate of ``lamarck-gated`` (``inheritance.threshold``).
         scale: the distance scale of ``lamarck-scaled`` (``inheritance.scale``).
+        rule: the correspondence rule (``inheritance.correspondence``).
+        identity_cov: every Lamarckian start with C = I (``inheritance.covariance``).
+        sigma_target: what sigma is blended towards (``inheritance.sigma_blend``); None =
+            ``sigma0``. A Lamarckian child of a donor without a state then starts with sigma
+            ``sigma_target`` (nothing inherited: the blend's weight is 1).
 
     Returns:
         A fresh :class:`CmaState` of the child's dimension: zero paths, generation 0, no rng
@@ -460,35 +506,32 @@ def inherit(
     if child.n_hinges < 1:
         raise ValueError("the child has no hinges and so no controller to inherit")
     d_child = BrainLayout(child.n_hinges, joint_velocity_inputs).n_params
-    if mode == "darwin" or donor is None or donor_state is None or not donor.viable:
+    if mode == "darwin":
         return default_state(d_child, sigma0)
-    jv = joint_velocity_inputs
-    if mode == "lamarck":
-        return inherit_lamarck(child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=jv)
-    if mode == "lamarck-mean":
-        return inherit_mean(child, donor, donor_state, sigma0=sigma0, joint_velocity_inputs=jv)
-    if mode == "lamarck-best":
-        if best_params is None:
-            return default_state(d_child, sigma0)
-        return inherit_best(
-            child, donor, donor_state, best_params, sigma0=sigma0, joint_velocity_inputs=jv
-        )
-    if mode == "lamarck-gated":
-        return inherit_gated(
+    if donor is None or donor_state is None or not donor.viable:
+        return default_state(d_child, sigma0 if sigma_target is None else sigma_target)
+
+    def full(mean_from: np.ndarray | None = None, identity: bool = identity_cov) -> CmaState:
+        assert donor is not None and donor_state is not None
+        return inherit_lamarck(
             child,
             donor,
             donor_state,
-            _check_distance(distance, mode),
-            threshold=threshold,
             sigma0=sigma0,
-            joint_velocity_inputs=jv,
+            joint_velocity_inputs=joint_velocity_inputs,
+            mean_from=mean_from,
+            identity_cov=identity,
+            rule=rule,
+            sigma_target=sigma_target,
         )
-    return inherit_scaled(
-        child,
-        donor,
-        donor_state,
-        _check_distance(distance, mode),
-        scale=scale,
-        sigma0=sigma0,
-        joint_velocity_inputs=jv,
-    )
+
+    if mode == "lamarck":
+        return full()
+    if mode == "lamarck-mean":
+        return full(identity=True)
+    if mode == "lamarck-best":
+        return default_state(d_child, sigma0) if best_params is None else full(best_params)
+    w = transfer_weight(mode, distance, threshold=threshold, scale=scale)
+    if w == 0.0:
+        return default_state(d_child, sigma0)
+    return full() if mode == "lamarck-gated" else scaled_start(full(), w, sigma0)

@@ -6,15 +6,19 @@
 
 Definitions (also in ``docs/learning.md``):
 
-- **initial fitness**: the starting mean evaluated once before learning, outside the budget
-  (SPEC §5; the paper's "first fitness evaluation of the offspring").
+- **initial fitness**: the first candidate evaluated once before learning, outside the budget
+  (SPEC §5; the paper's "first fitness evaluation of the offspring"). The first candidate is
+  the starting mean unless one is given (``first``: the authors' code evaluates a vector of
+  its own, SPEC §12.1). With ``first_in_budget`` it is instead candidate 0 of the first CMA-ES
+  generation (the rest of that generation sampled as usual): counted in the budget, told to
+  CMA-ES with its generation, and still the initial fitness.
 - **generations**: ``ceil(budget / popsize)`` full CMA-ES generations. When the budget is not a
   multiple of the population size the last generation is still complete, so ``n_evals`` can
   exceed the budget by less than one population (CMA-ES cannot update from a partial one).
 - **fitness** (locomotion fitness): the best fitness among the initial evaluation and every
-  evaluation of the budget; ``best_params`` is the vector that reached it (the start mean if
-  nothing beat the initial fitness). Counting the initial evaluation means an individual never
-  scores below the controller it was born with. Ties keep the earliest.
+  evaluation of the budget; ``best_params`` is the vector that reached it (the first
+  candidate if nothing beat the initial fitness). Counting the initial evaluation means an
+  individual never scores below the controller it was born with. Ties keep the earliest.
 - **curves**: per generation, the best and the mean fitness of that generation's candidates,
   failed (NaN) candidates left out; NaN for a generation in which every candidate failed.
 
@@ -49,16 +53,17 @@ class LearningResult:
     """The outcome of one lifetime.
 
     Attributes:
-        initial_fitness: fitness of the start mean, evaluated once outside the budget.
+        initial_fitness: fitness of the first candidate (the start mean unless one was given).
         fitness: the best fitness seen, the initial evaluation included (locomotion fitness).
         best_params: the parameter vector (n,) that reached ``fitness``.
-        best_generation: the generation (1..G) of ``best_params``; 0 for the start mean.
+        best_generation: the generation (1..G) of ``best_params``; 0 for the first candidate.
         start_state: the start distribution, with ``rng_state`` set to the generator's state
             when learning began (so the lifetime can be replayed from it alone).
         final_state: the distribution after the last generation, ``rng_state`` set likewise.
         curve_best: best fitness per generation (G,).
         curve_mean: mean fitness per generation (G,), failed candidates left out.
-        n_evals: evaluations done within the budget (G * popsize; the initial one excluded).
+        n_evals: evaluations done within the budget (G * popsize; the initial one excluded
+            unless it was part of the first generation).
         n_failed: of those, how many returned NaN.
         engine: the engine name used.
         eig_mode: the eigendecomposition mode used (always ``every`` for ``cmaes``).
@@ -132,6 +137,8 @@ def learn(
     eig_mode: str = "lazy",
     on_generation: OnGeneration | None = None,
     clock: Callable[[], float] | None = None,
+    first: np.ndarray | None = None,
+    first_in_budget: bool = False,
 ) -> LearningResult:
     """Learn for one lifetime with CMA-ES (maximising ``evaluate``).
 
@@ -147,13 +154,18 @@ def learn(
         eig_mode: ``"lazy"`` (default) or ``"every"`` (fast engine only).
         on_generation: called after each generation with (generation, best, mean).
         clock: a monotonic clock in seconds for the timings; None leaves them out.
+        first: the first candidate (n,), evaluated before anything is sampled; None = the
+            start mean (SPEC §5). Not the CMA-ES mean: the distribution stays ``start``.
+        first_in_budget: evaluate the first candidate as candidate 0 of generation 1 (part of
+            the budget, told to CMA-ES) instead of once before learning (SPEC §12.1).
 
     Returns:
         The :class:`LearningResult`.
 
     Raises:
         ConfigError: for a negative budget, a popsize below 4 or an unknown engine/mode.
-        ValueError: when ``evaluate`` returns the wrong shape.
+        ValueError: when ``evaluate`` returns the wrong shape, or ``first`` has another
+            dimension than ``start``.
     """
     if budget < 0:
         raise ConfigError(f"learning budget must be >= 0 evaluations, got {budget}")
@@ -164,15 +176,21 @@ def learn(
     cma_s = 0.0
     eval_s = 0.0
 
-    t0 = clock() if clock else 0.0
-    initial = float(_evaluate(evaluate, np.asarray(start.mean, dtype=float)[None, :])[0])
-    if clock:
-        eval_s += clock() - t0
+    x0 = np.array(start.mean if first is None else first, dtype=float, copy=True)
+    if x0.shape != (start.dim,):
+        raise ValueError(f"the first candidate has shape {x0.shape}, expected ({start.dim},)")
+    gens = n_generations(budget, popsize)
+    inside = first_in_budget and gens > 0
+    initial = math.nan
+    if not inside:
+        t0 = clock() if clock else 0.0
+        initial = float(_evaluate(evaluate, x0[None, :])[0])
+        if clock:
+            eval_s += clock() - t0
 
     best_f = initial
-    best_x = np.array(start.mean, dtype=float, copy=True)
+    best_x = x0
     best_gen = 0
-    gens = n_generations(budget, popsize)
     curve_best = np.full(gens, math.nan)
     curve_mean = np.full(gens, math.nan)
     n_failed = 0
@@ -180,6 +198,8 @@ def learn(
     for g in range(gens):
         t0 = clock() if clock else 0.0
         x = opt.ask()
+        if inside and g == 0:
+            x[0] = x0  # the first candidate takes the first draw's place in generation 1
         x.setflags(write=False)  # evaluate must not change what tell will be told
         t1 = clock() if clock else 0.0
         f = _evaluate(evaluate, x)
@@ -192,10 +212,16 @@ def learn(
         n_failed += int(np.count_nonzero(np.isnan(f)))
         gen_best, gen_mean = _summary(f)
         curve_best[g], curve_mean[g] = gen_best, gen_mean
+        sampled = f
+        offset = 0
+        if inside and g == 0:
+            initial = best_f = float(f[0])
+            sampled, offset = f[1:], 1
+        best_s, _ = _summary(sampled)
         # NaN never compares greater, so a failed initial evaluation is beaten by any number.
-        if not math.isnan(gen_best) and (math.isnan(best_f) or gen_best > best_f):
-            k = int(np.nanargmax(f))
-            best_f, best_x, best_gen = gen_best, x[k].copy(), g + 1
+        if not math.isnan(best_s) and (math.isnan(best_f) or best_s > best_f):
+            k = offset + int(np.nanargmax(sampled))
+            best_f, best_x, best_gen = best_s, x[k].copy(), g + 1
         if on_generation is not None:
             on_generation(g + 1, gen_best, gen_mean)
 

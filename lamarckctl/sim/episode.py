@@ -40,7 +40,7 @@ from lamarckctl.brain.layout import BrainLayout
 from lamarckctl.brain.network import Brain
 from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import ConfigError, SimulationError
-from lamarckctl.sim.fitness import fitness, height_penalty
+from lamarckctl.sim.fitness import fitness, height_penalty, settle_targets
 from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody, build_model
 from lamarckctl.sim.observe import Observer
 
@@ -187,7 +187,7 @@ class EpisodeRunner:
         self.compiled: CompiledBody = build_model(body, self.settings.clearance_m)
         self.layout = BrainLayout(body.n_hinges, self.settings.joint_velocity_inputs)
         self.height_penalty = height_penalty(
-            self.compiled.spawn_height_m, self.settings.clearance_m
+            self.compiled.spawn_height_m, self.settings.clearance_m, self.settings.height_penalty
         )
         self._observe = Observer(self.compiled, self.settings.joint_velocity_inputs)
         self._paired = is_paired(self.compiled.contact_sensor_adr, self.compiled.model.nsensordata)
@@ -198,14 +198,18 @@ class EpisodeRunner:
     def _settle(self) -> tuple[np.ndarray, np.ndarray]:
         m = self.compiled.model
         d = mujoco.MjData(m)
+        # ctrl 0, or the authors' fixed random targets; held through the settle phase and part
+        # of the settled state, so the first control update blends from them.
+        d.ctrl[self.compiled.actuator_ids] = settle_targets(
+            self.compiled.n_hinges, self.settings.settle_target_sd
+        )
         if self.settings.settle_steps:
             mujoco.mj_step(m, d, self.settings.settle_steps)
         state = np.empty(mujoco.mj_stateSize(m, STATE_SPEC))
         mujoco.mj_getState(m, d, state, STATE_SPEC)
         if d.warning.number.any() or not np.isfinite(state).all():
             raise SimulationError(
-                f"body {self.body.hash[:12]} is unstable while settling with ctrl = 0; "
-                "report this body"
+                f"body {self.body.hash[:12]} is unstable while settling; report this body"
             )
         # Touch flags of the last settle step (none when there is no settle phase).
         touch0 = touch_flags(d.sensordata, self.compiled.contact_sensor_adr)
@@ -267,7 +271,7 @@ class EpisodeRunner:
         brain = Brain(self.layout, p)
         act = cb.actuator_ids
         x_start = lane.qpos[:, cb.core_qpos_adr].copy()
-        ctrl = lane.ctrl[:, act].copy()  # zero after settling: the brain sent no commands
+        ctrl = lane.ctrl[:, act].copy()  # the settle phase's: 0 unless settle_target_sd > 0
         before = np.broadcast_to(self._touch0, (k, cb.n_hinges))
         contacts = np.zeros(k, dtype=np.int64)
         failed = np.zeros(k, dtype=bool)

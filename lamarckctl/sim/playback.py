@@ -44,8 +44,11 @@ class Frame:
 
 
 def settle(compiled: CompiledBody, settings: EpisodeSettings) -> mujoco.MjData:
-    """A fresh simulation of ``compiled`` after the settle phase (ctrl = 0, SPEC §4.2)."""
+    """A fresh simulation of ``compiled`` after the settle phase (SPEC §4.2, §12.1)."""
+    from lamarckctl.sim.fitness import settle_targets
+
     data = mujoco.MjData(compiled.model)
+    data.ctrl[compiled.actuator_ids] = settle_targets(compiled.n_hinges, settings.settle_target_sd)
     for _ in range(settings.settle_steps):
         mujoco.mj_step(compiled.model, data)
     if data.warning.number.any():
@@ -89,7 +92,7 @@ def play(
     x_start = float(data.qpos[adr])
     n = settings.active_steps if max_steps is None else min(max_steps, settings.active_steps)
     yield Frame(0, x_start, 0.0), data
-    ctrl = np.zeros(h)
+    ctrl = data.ctrl[compiled.actuator_ids].copy()  # the settle phase's (0 by default)
     for t in range(n):
         # Same order of operations as the reference episode: control, then step.
         if brain is not None and t % settings.control_every == 0:

@@ -20,7 +20,7 @@ from lamarckctl.brain.network import Brain
 from lamarckctl.config import EpisodeSettings
 from lamarckctl.errors import ConfigError
 from lamarckctl.sim.episode import EpisodeBatch, touch_flags
-from lamarckctl.sim.fitness import fitness, height_penalty
+from lamarckctl.sim.fitness import fitness, height_penalty, settle_targets
 from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody, build_model
 from lamarckctl.sim.observe import Observer
 
@@ -86,6 +86,7 @@ def reference_episode(
         return flags
 
     before = np.zeros(h, dtype=bool)
+    d.ctrl[cb.actuator_ids] = settle_targets(h, s.settle_target_sd)
     for _ in range(s.settle_steps):
         mujoco.mj_step(m, d)
         before = touching()
@@ -93,7 +94,7 @@ def reference_episode(
         return _failed(cb, s)
 
     x_start = float(d.qpos[cb.core_qpos_adr])
-    ctrl = np.zeros(h)
+    ctrl = d.ctrl[cb.actuator_ids].copy()  # the settle phase's targets (0 by default)
     n_onsets = 0
     for t in range(s.active_steps):
         if t % s.control_every == 0:
@@ -109,11 +110,11 @@ def reference_episode(
 
     disp = np.array([float(d.qpos[cb.core_qpos_adr]) - x_start])
     c = np.array([n_onsets], dtype=np.int64)
-    pen = height_penalty(cb.spawn_height_m, s.clearance_m)
+    pen = height_penalty(cb.spawn_height_m, s.clearance_m, s.height_penalty)
     return EpisodeBatch(fitness(disp, c, pen, s), disp, c, pen)
 
 
 def _failed(cb: CompiledBody, s: EpisodeSettings) -> EpisodeBatch:
-    pen = height_penalty(cb.spawn_height_m, s.clearance_m)
+    pen = height_penalty(cb.spawn_height_m, s.clearance_m, s.height_penalty)
     nan = np.array([np.nan])
     return EpisodeBatch(nan, nan, np.zeros(1, np.int64), pen)

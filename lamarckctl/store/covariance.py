@@ -100,6 +100,20 @@ class CovariancesMixin(StoreBase):
         sigma0 = config.get("learning", {}).get("sigma0", LearningSettings().sigma0)
         return bool(jv), float(sigma0)
 
+    @classmethod
+    def _correspondence_rule(cls, s: Session, run_id: int) -> str:
+        """The experiment's ``inheritance.correspondence`` (the default where it is absent)."""
+        from lamarckctl.config import InheritanceSettings
+
+        section = cls._experiment_config(s, run_id).get("inheritance", {})
+        default = InheritanceSettings().correspondence
+        return str(section.get("correspondence", default) if isinstance(section, dict) else default)
+
+    def _rule_of(self, s: Session, individual_id: int) -> str:
+        """The correspondence rule of the individual's experiment."""
+        child = s.get(Individual, individual_id)
+        return "signature" if child is None else self._correspondence_rule(s, child.run_id)
+
     def _codec_of(self, run_id: int) -> str:
         """How the run's covariances are written: its experiment's ``store.codec``.
 
@@ -150,7 +164,10 @@ class CovariancesMixin(StoreBase):
             donor, child, jv = self._donor_of(s, row.individual_id)
             parent = self._factored(s, self._donor_final(s, row.individual_id, donor))
             idx_c, idx_d = correspondence(
-                Body.from_json(child), self._body_of(s, donor), joint_velocity_inputs=jv
+                Body.from_json(child),
+                self._body_of(s, donor),
+                joint_velocity_inputs=jv,
+                rule=self._rule_of(s, row.individual_id),
             )
             return parent.mapped(idx_c, idx_d, n)
         if row.cov is None:
@@ -176,6 +193,7 @@ class CovariancesMixin(StoreBase):
             self._body_of(s, donor),
             self._factored(s, final).dense(),
             joint_velocity_inputs=jv,
+            rule=self._rule_of(s, individual_id),
         )
 
     def _donor_final(self, s: Session, individual_id: int, donor: int) -> CmaStateRow:
@@ -310,13 +328,16 @@ class CovariancesMixin(StoreBase):
             if final is None or final.cov is None:
                 return None
             jv, _ = self._learning_context(s, ind.run_id)
+            rule = self._correspondence_rule(s, ind.run_id)
             try:
                 child, parent = Body.from_json(ind.genotype), self._body_of(s, donor)
                 factored = self._factored(s, final)
-                rebuilt = inherited_cov(child, parent, factored.dense(), joint_velocity_inputs=jv)
+                rebuilt = inherited_cov(
+                    child, parent, factored.dense(), joint_velocity_inputs=jv, rule=rule
+                )
             except (LamarckError, ValueError):
                 return None  # not a body and donor SPEC §6 maps (e.g. a hand-made state)
             if not np.array_equal(rebuilt, state.cov):
                 return None
-            idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv)
+            idx_c, idx_d = correspondence(child, parent, joint_velocity_inputs=jv, rule=rule)
             return factored.mapped(idx_c, idx_d, state.dim)

@@ -84,7 +84,8 @@ class _Recorder:
     """Wraps the runner's batch evaluation for :func:`learn`, keeping every batch's details.
 
     ``learn`` sees only fitness; contacts and height penalty of the best episode are looked up
-    afterwards from the batch it came from (call 0 is the start mean, call g generation g).
+    afterwards from the batch it came from (call 0 is the first candidate, call g generation g;
+    with the first candidate in the budget, call g - 1 is generation g).
     """
 
     def __init__(self, runner: EpisodeRunner) -> None:
@@ -96,9 +97,22 @@ class _Recorder:
         self.batches.append(batch)
         return np.asarray(batch.fitness, dtype=float)
 
-    def best_details(self, generation: int) -> tuple[int | None, float | None]:
-        batch = self.batches[generation]
+    def best_details(
+        self, generation: int, in_budget: bool = False
+    ) -> tuple[int | None, float | None]:
+        """Contacts and height penalty of the best episode of CMA generation ``generation``.
+
+        Generation 0 is the first candidate: its own call, or candidate 0 of generation 1's
+        call when it was part of the budget (``in_budget``).
+        """
+        batch = self.batches[max(0, generation - 1)] if in_budget else self.batches[generation]
         fitness = np.asarray(batch.fitness, dtype=float)
+        if in_budget and generation <= 1:
+            fitness = fitness.copy()
+            if generation == 0:
+                fitness[1:] = np.nan  # the first candidate is row 0
+            else:
+                fitness[0] = np.nan  # the best was sampled, not the first candidate
         if np.isnan(fitness).all():
             return None, None
         k = int(np.nanargmax(fitness))  # the same pick as learn(): the first best
@@ -123,6 +137,7 @@ def learn_body(
     key: Key = Key(0, 0),
     start: CmaState | None = None,
     *,
+    first: np.ndarray | None = None,
     n_threads: int = 1,
     on_generation: Callable[[int, float, float], None] | None = None,
     clock: Callable[[], float] = time.perf_counter,
@@ -137,6 +152,8 @@ def learn_body(
             random start mean, (root_seed, key, start_mean) (SPEC §11).
         key: the individual's (generation, slot); ``lamarckctl learn`` uses (0, 0).
         start: an inherited start state; None = the default start of SPEC §5.
+        first: the first candidate (``learning.first_candidate = "lineage"``); None = the
+            start mean.
         n_threads: threads simulating the candidates of a generation.
         on_generation: called after every CMA-ES generation with (generation, best, mean).
         clock: a monotonic clock in seconds.
@@ -161,11 +178,13 @@ def learn_body(
         start,
         rng=rng,
         budget=learning.budget,
-        popsize=learning.popsize,
+        popsize=learning.popsize_for(dim),
         engine=learning.engine,
         eig_mode=learning.eig,
         on_generation=on_generation,
         clock=clock,
+        first=first,
+        first_in_budget=learning.first_in_budget,
     )
     return Learned(res, dim, recorder)
 
@@ -207,10 +226,12 @@ def _run_lifetime(
 
     try:
         from lamarckctl.body.tree import Body
+        from lamarckctl.brain.layout import BrainLayout
         from lamarckctl.learn.loop import n_generations
 
         body = Body.from_json(task.body_json)
-        total = n_generations(task.learning.budget, task.learning.popsize)
+        dim = BrainLayout(body.n_hinges, task.episode.joint_velocity_inputs).n_params
+        total = n_generations(task.learning.budget, task.learning.popsize_for(dim))
 
         def on_generation(gen: int, best: float, _mean: float) -> None:
             if on_progress is not None:
@@ -223,6 +244,7 @@ def _run_lifetime(
             task.root_seed,
             task.key,
             task.start_state,
+            first=task.first_candidate,
             on_generation=on_generation,
             clock=clock,
         )
@@ -234,7 +256,8 @@ def _run_lifetime(
     res = learned.result
     if not math.isfinite(res.fitness):
         return failed(f"every episode failed (fitness {res.fitness}, {res.n_failed} NaN)")
-    contacts, height = learned.recorder.best_details(res.best_generation)
+    in_budget = task.learning.first_in_budget and res.generations > 0
+    contacts, height = learned.recorder.best_details(res.best_generation, in_budget)
     start_state: CmaState | None = res.start_state
     final_state: CmaState | None = res.final_state
     final_row = None

@@ -56,6 +56,8 @@ class LifetimeTask:
         encoding: when given, the result carries the final state encoded for the store
             (``final_row``) and neither state dense: the driver built the start and keeps its
             row. None: the result carries both states dense.
+        first_candidate: the first controller to evaluate, when it is not the start mean
+            (``learning.first_candidate = "lineage"``, SPEC §12.1); None = the start mean.
     """
 
     run_id: int
@@ -66,6 +68,7 @@ class LifetimeTask:
     episode: EpisodeSettings
     root_seed: int
     encoding: Encoding | None = None
+    first_candidate: np.ndarray | None = None
 
     @property
     def task_id(self) -> TaskId:
@@ -81,7 +84,7 @@ class LifetimeResult:
         status: ``ok``, or ``failed`` when the simulation or learning broke (NaN state, compile
             error, every episode failed); then ``reason`` says why and the numbers may be None.
         reason: why it failed, one line; None when ok.
-        initial_fitness: fitness of the start mean, before learning (SPEC §5).
+        initial_fitness: fitness of the first candidate (SPEC §5; the start mean by default).
         fitness: locomotion fitness, the best episode fitness reached.
         best_params: the parameters (n,) that reached ``fitness``.
         start_state: the distribution learning started from (its generator state included);
