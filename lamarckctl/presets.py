@@ -63,6 +63,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 # at the replication study's counts (its settle length stays the replication's, a count).
 PRESETS["code"] = code_overrides()
 PRESETS["replication-code"] = merge(PRESETS["replication"], code_overrides(keep_counts=True))
+PRESETS["test-code"] = merge(PRESETS["test"], code_overrides(keep_counts=True))
 
 #: One line per preset, for help texts and docs.
 PRESET_HELP: dict[str, str] = {
@@ -72,6 +73,7 @@ PRESET_HELP: dict[str, str] = {
     "test": "seconds: tiny populations, budgets and episodes",
     "code": "the authors' code's rules (SPEC §12.1) at the paper's scale",
     "replication-code": "the authors' code's rules at the replication study's counts",
+    "test-code": "the authors' code's rules at the test preset's counts (seconds)",
 }
 
 

@@ -57,10 +57,8 @@ CODE_RULES: tuple[Rule, ...] = (
     Rule(
         "learning.first_candidate",
         "the start mean is the first controller evaluated",
-        "a vector of its own: U(−1, 1) in generation 0; a Darwinian child's is its donor's "
-        "first candidate mapped, a Lamarckian child's its donor's best parameters mapped "
-        "(new weights U(−1, 1)); the CMA mean is kept apart (Darwinian 0, Lamarckian the "
-        "donor's final mean)",
+        "a vector of its own, apart from the CMA mean: U(−1, 1) in generation 0, then the "
+        "donor's first candidate (Darwinian) or best parameters (Lamarckian) mapped",
         "lineage",
     ),
     Rule(

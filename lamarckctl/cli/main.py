@@ -49,6 +49,7 @@ def _root(
 def _register() -> None:
     from lamarckctl.cli import bench as bench_cli
     from lamarckctl.cli import body as body_cli
+    from lamarckctl.cli import config as config_cli
     from lamarckctl.cli import db as db_cli
     from lamarckctl.cli import export as export_cli
     from lamarckctl.cli import init as init_cli
@@ -63,6 +64,7 @@ def _register() -> None:
 
     app.add_typer(body_cli.app, name="body")
     app.add_typer(bench_cli.app, name="bench")
+    app.add_typer(config_cli.app, name="config")
     app.add_typer(db_cli.app, name="db")
     app.command("init")(init_cli.init)
     app.command("run")(run_cli.run)

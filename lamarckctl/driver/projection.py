@@ -77,12 +77,13 @@ def project(cfg: ExperimentConfig) -> Projection:
     ev, lr = cfg.evolution, cfg.learning
     n_init = len(cfg.body.init_depths) * cfg.body.init_per_depth
     individuals = n_init + ev.generations * ev.lambda_
-    cma_generations = math.ceil(lr.budget / lr.popsize)
-    steps = cfg.episode.settle_steps + (1 + cma_generations * lr.popsize) * cfg.episode.active_steps
     n = n_params(MAX_HINGES, cfg.episode.joint_velocity_inputs)
+    popsize = lr.popsize_for(n)  # the largest body's (the log rule grows with P)
+    cma_generations = math.ceil(lr.budget / popsize)
+    steps = cfg.episode.settle_steps + (1 + cma_generations * popsize) * cfg.episode.active_steps
     codec = cfg.store.codec
     dense = dense_bytes(n, codec)
-    rows = (lr.popsize + 1) * cma_generations
+    rows = (popsize + 1) * cma_generations
     factored = lowrank_bytes(n, rows)
     usable = (
         codec == COMPACT
