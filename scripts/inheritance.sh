@@ -21,7 +21,8 @@
 # the experiment: condition, seed, final mean and max locomotion fitness), OUT/summary.json
 # (`stats summary --json` over the study's conditions), OUT/offspring.csv (every offspring with
 # its donor distance, initial and learned fitness), OUT/inherited.json (what the starts
-# carried), OUT/machine.json (this machine's floating-point fingerprint: the rows reproduce bit
+# carried), OUT/novelty_sign.csv (negative locomotion fitness per generation and what novelty
+# then rewards), OUT/machine.json (this machine's floating-point fingerprint: the rows reproduce bit
 # for bit where it matches) and the figures.
 set -euo pipefail
 
@@ -61,6 +62,7 @@ L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
 "$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
+"$PYTHON" "$HERE/novelty_sign.py" "$DB" --experiment "$EXPERIMENT" --csv "$OUT/novelty_sign.csv"
 "$PYTHON" "$HERE/fingerprint.py" -o "$OUT/machine.json"
 for figure in fitness initial; do
     L plot "$figure" --experiment "$EXPERIMENT" "${SHOWN[@]}" -o "$OUT" --force >/dev/null

@@ -440,6 +440,36 @@ def costs_text(runs: list[dict[str, str]]) -> str:
     )
 
 
+def negative_table(offspring: list[dict[str, str]], d: Path) -> str:
+    """The share of learned offspring with negative locomotion fitness, per generation."""
+    learned = [r for r in offspring if r["status"] == "ok" and r["fitness"]]
+    gens = sorted({int(r["generation"]) for r in learned})
+    out = [
+        "| condition | " + " | ".join(f"g{g}" for g in gens) + " |",
+        "| --- | " + " | ".join("---" for _ in gens) + " |",
+    ]
+    for c in STUDY:
+        cells = []
+        for g in gens:
+            rows = [r for r in learned if r["condition"] == c and int(r["generation"]) == g]
+            neg = sum(1 for r in rows if float(r["fitness"]) < 0)
+            cells.append(f"{neg / len(rows):.0%} of {len(rows)}" if rows else "")
+        out.append(f"| {c} | " + " | ".join(cells) + " |")
+    out.append("")
+    out.append(
+        "Per generation g, the learned offspring born at g (seeds pooled) with negative "
+        "locomotion fitness, from `offspring.csv`. For them the combined fitness "
+        "f_loc × novelty is lower the more novel the body: a novelty condition selects *against* "
+        "novelty among them. `offspring.csv` has no novelty per individual, so what selection "
+        "then did among the negative ones is not measured here; `scripts/novelty_sign.py` "
+        "measures it from the store (`novelty_sign.csv`, written by the study script)."
+    )
+    sign = rt.load_novelty_sign(d)
+    if sign is not None:
+        out += ["", rt.novelty_sign_table(sign, STUDY)]
+    return "\n".join(out)
+
+
 def render(d: Path, baseline: Path | None = BASELINE) -> str:
     runs = load_runs(d)
     offspring = list(csv.DictReader((d / "offspring.csv").open()))
@@ -466,6 +496,10 @@ def render(d: Path, baseline: Path | None = BASELINE) -> str:
         "### Initial fitness of offspring by similarity to their donor",
         "",
         similarity_table(offspring),
+        "",
+        "### Novelty's sign: negative locomotion fitness per generation",
+        "",
+        negative_table(offspring, d),
         "",
         "### What the starts carried",
         "",

@@ -45,8 +45,13 @@ def _rows(
     store = Store.open(store_path, readonly=True)
     try:
         exp = store.find_experiment(experiment)
-        jvi = bool(exp.config.get("brain", {}).get("joint_velocity_inputs", False))
-        sigma0 = float(exp.config.get("learning", {}).get("sigma0", 0.5))
+        # The experiment's config as the driver read it (absent keys at their defaults).
+        from lamarckctl.config import config_from_json
+
+        cfg = config_from_json(exp.config)
+        jvi = cfg.episode.joint_velocity_inputs
+        rule = cfg.inheritance.correspondence
+        sigma0 = cfg.learning.sigma0
         rows: list[dict[str, object]] = []
         for run in store.list_runs(exp.id):
             inheritance = str(run.inheritance)
@@ -68,7 +73,9 @@ def _rows(
                     continue
                 child_body = Body.from_json(ind.genotype)
                 donor_body = Body.from_json(donor.genotype)
-                idx_c, _ = correspondence(child_body, donor_body, joint_velocity_inputs=jvi)
+                idx_c, _ = correspondence(
+                    child_body, donor_body, joint_velocity_inputs=jvi, rule=rule
+                )
                 diff = start.cov - np.eye(start.dim)
                 max_diff = float(np.max(np.abs(diff)))
                 transferred = bool(

@@ -182,6 +182,8 @@ def power_table(n: int, n_pairs: int) -> str:
 
     from lamarckctl.analysis.power import detectable_effect, runs_needed
 
+    if n < 2:  # a campaign's first seed: no test has a variance to work with yet
+        return f"{n} seed per condition so far: power needs at least 2."
     d_min = detectable_effect(n)
     dz_min = detectable_effect(n_pairs, paired=True)
     out = [
@@ -285,6 +287,50 @@ def costs_text(costs: list[dict[str, Any]] | dict[str, Any], runs: list[dict[str
     return text
 
 
+def novelty_sign_table(rows: list[dict[str, str]] | None, conditions: list[str]) -> str:
+    """Novelty's sign per generation (DIR/novelty_sign.csv of scripts/novelty_sign.py)."""
+    if rows is None:
+        return (
+            "Not measured for these files: they hold no fitness per individual. "
+            "`scripts/novelty_sign.py` writes `novelty_sign.csv` from the store (the campaign "
+            "script runs it), and this table then shows it."
+        )
+    gens = sorted({int(r["generation"]) for r in rows})
+    out = [
+        "| condition | " + " | ".join(f"g{g}" for g in gens) + " |",
+        "| --- | " + " | ".join("---" for _ in gens) + " |",
+    ]
+    cell = {(r["condition"], int(r["generation"])): r for r in rows}
+    for c in [c for c in conditions if any(r["condition"] == c for r in rows)]:
+        parts = []
+        for g in gens:
+            r = cell.get((c, g))
+            if r is None or not r["learned"]:
+                parts.append("")
+                continue
+            text = f"{float(r['negative_share']):.0%} of {r['learned']}"
+            rho = [r.get("rho_novelty_combined"), r.get("rho_novelty_survived")]
+            if any(rho):
+                text += " (ρ " + " / ".join(x if x else "–" for x in rho) + ")"
+            parts.append(text)
+        out.append(f"| {c} | " + " | ".join(parts) + " |")
+    out.append("")
+    out.append(
+        "Per generation g: the share of the individuals born at g (g0: the initial population) "
+        "that learned and have negative locomotion fitness, of how many; in brackets Spearman's "
+        "ρ among those negative ones between novelty and combined fitness (−1: the combined "
+        "fitness ranks the more novel lower) / between novelty and surviving into P_g (novelty "
+        "conditions). Seeds pooled."
+    )
+    return "\n".join(out)
+
+
+def load_novelty_sign(d: Path) -> list[dict[str, str]] | None:
+    """DIR/novelty_sign.csv, or None where the study's files do not have it."""
+    path = d / "novelty_sign.csv"
+    return list(csv.DictReader(path.open())) if path.exists() else None
+
+
 def render(d: Path) -> str:
     summary = json.loads((d / "summary.json").read_text())
     runs = list(csv.DictReader((d / "runs.csv").open()))
@@ -316,6 +362,10 @@ def render(d: Path) -> str:
         "### Non-viable bodies per condition and generation",
         "",
         nonviable_table(nonviable),
+        "",
+        "### Novelty's sign: negative locomotion fitness per generation",
+        "",
+        novelty_sign_table(load_novelty_sign(d), CONDITIONS),
         "",
         "### Power",
         "",

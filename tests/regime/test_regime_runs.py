@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pytest
+from coderuns import code_config as _config
 
 from lamarckctl.body.tree import Body
 from lamarckctl.config import config_from_mapping, merge
@@ -24,31 +24,6 @@ from lamarckctl.sim.episode import EpisodeRunner
 from lamarckctl.store.api import Store
 from lamarckctl.workers import InlineWorkers
 from lamarckctl.workers.lifetime import learn_body
-
-#: 4 + 3 × 4 individuals per run; a budget of 30 is 2 CMA-ES generations of 26-27 (log rule).
-TINY = {
-    "body": {"init_depths": [3, 4], "init_per_depth": 2},
-    "evolution": {"mu": 4, "lambda": 4, "n_mutation": 3, "n_crossover": 1, "generations": 3},
-    "learning": {"budget": 30, "popsize": 4},
-    "episode": {"settle_steps": 20, "active_steps": 100},
-}
-CONDITIONS = (("darwin", True, 3), ("lamarck", True, 3))
-
-
-def _config():
-    return config_from_mapping(merge(TINY, code_overrides(keep_counts=True)), "test")
-
-
-@pytest.fixture(scope="module")
-def code_store(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("code") / "code.db"
-    with Store.open(path, create=True) as st:
-        exp = st.create_experiment("code", _config().to_dict())
-        ids = [st.create_run(exp.id, inh, nov, seed).id for inh, nov, seed in CONDITIONS]
-        with InlineWorkers() as pool:
-            outcomes = Driver(st, pool).run(ids)
-    assert [o.status for o in outcomes] == ["done", "done"]
-    return path
 
 
 def _runs(st: Store) -> dict[str, object]:
