@@ -7,22 +7,17 @@ fails if the driver or a worker ignored that key (the paper text's rule gives ot
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 from coderuns import code_config as _config
 
 from lamarckctl.body.tree import Body
-from lamarckctl.config import config_from_mapping, merge
-from lamarckctl.driver import Driver
 from lamarckctl.driver.lineage import Lineage
 from lamarckctl.driver.run_loop import RunLoop
 from lamarckctl.evolve.inheritance import inherit
 from lamarckctl.evolve.selection import Key
-from lamarckctl.regime import code_overrides
 from lamarckctl.sim.episode import EpisodeRunner
 from lamarckctl.store.api import Store
-from lamarckctl.workers import InlineWorkers
 from lamarckctl.workers.lifetime import learn_body
 
 
