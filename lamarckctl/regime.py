@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["Rule", "CODE_RULES", "code_overrides"]
+__all__ = ["Rule", "CODE_RULES", "SCALE_KEYS", "code_overrides", "rules_markdown"]
 
 
 @dataclass(frozen=True)
@@ -150,3 +150,31 @@ def code_overrides(keep_counts: bool = False) -> dict[str, dict[str, Any]]:
             continue
         out.setdefault(rule.section, {})[rule.name] = rule.value
     return out
+
+
+def _md(value: Any) -> str:
+    if isinstance(value, bool):
+        return "`true`" if value else "`false`"
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    return f"`{value}`"
+
+
+def rules_markdown() -> str:
+    """The table of docs/config.md and docs/reproducing.md: key, paper, code, values."""
+    from lamarckctl.config import ExperimentConfig
+
+    defaults = {
+        f"{section}.{key}": v
+        for section, keys in ExperimentConfig().to_dict().items()
+        for key, v in keys.items()
+    }
+    lines = [
+        "| key | paper text | authors' code | our default | `code` |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for r in CODE_RULES:
+        lines.append(
+            f"| `{r.key}` | {r.paper} | {r.code} | {_md(defaults[r.key])} | {_md(r.value)} |"
+        )
+    return "\n".join(lines)
