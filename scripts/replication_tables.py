@@ -125,6 +125,21 @@ def _rank_row(t: dict[str, Any], paper: str) -> str:
     )
 
 
+#: What every Mann–Whitney row of these tables assumes, said where they are shown.
+POOLED = (
+    "Mann–Whitney treats every offspring as independent, but the offspring of one run share "
+    "lineages and a population; pooled over {n} runs per condition, its p-values overstate the "
+    "evidence (a test clustered by run would be the honest one; per-offspring rows are not in "
+    "these files)."
+)
+
+
+def _runs_per_condition(summary: dict[str, Any]) -> str:
+    """Runs per condition of the paper's four (``runs_analysed`` counts them all)."""
+    n = summary.get("runs_analysed")
+    return str(n // len(CONDITIONS)) if isinstance(n, int) and n else "the"
+
+
 def similarity_table(summary: dict[str, Any]) -> str:
     out = [
         "| group a vs group b | paper (in words) | median a | median b | n a, n b | "
@@ -138,7 +153,8 @@ def similarity_table(summary: dict[str, Any]) -> str:
     out.append("")
     out.append(
         f"Groups split at the median parent–offspring descriptor distance of all offspring "
-        f"({_f(summary.get('median_distance'))}); `more` = at most the median (more similar)."
+        f"({_f(summary.get('median_distance'))}); `more` = at most the median (more similar). "
+        + POOLED.format(n=_runs_per_condition(summary))
     )
     return "\n".join(out)
 
@@ -154,6 +170,15 @@ def capped_table(summary: dict[str, Any]) -> str:
             continue
         paper = PAPER_CAPPED["lamarck" if t["a"].startswith("lamarck") else "darwin"]
         out.append(_rank_row(t, paper) + f" {t.get('note', '')} |")
+    notes = [str(t.get("note", "")) for t in summary["tests"] if t["section"] == "capped"]
+    out.append("")
+    if notes and all(n.endswith(" 0 dropped") for n in notes):
+        out.append(
+            "The cap drops nobody here (no offspring of a locomotion-only condition learned more "
+            "than the best of its novelty condition), so each row is the uncapped comparison: "
+            "it cannot test what the cap was for. "
+        )
+    out[-1] += POOLED.format(n=_runs_per_condition(summary))
     return "\n".join(out)
 
 
