@@ -3,13 +3,15 @@
 A config is a tree of frozen pydantic models, one section per concept (``body``, ``evolution``,
 ``learning``, ``episode``, ``novelty``, ``inheritance``, ``store``, ``workers``). Unknown keys are
 errors, and every error names its key: ``config: evolution.mu: must be > 0, got -3``. Presets
-(:mod:`lamarckctl.presets`) change only counts, never the algorithm. A config is read from TOML,
-written back as commented TOML (``lamarckctl init --write-config``), and stored with its
-experiment as JSON.
+(:mod:`lamarckctl.presets`) change only counts, never the algorithm, except the ``*code`` ones.
+A config is read from TOML, written back as commented TOML (``lamarckctl init
+--write-config``), and stored with its experiment as JSON.
 
 A *condition* (inheritance × objective) is not part of the config: every experiment runs any of
-them, chosen per run (:mod:`lamarckctl.conditions`); the ``inheritance`` section holds only the
-parameters of the modes beyond the paper. The body limits (25 parts,
+them, chosen per run (:mod:`lamarckctl.conditions`); the ``inheritance`` section holds the
+parameters of the modes beyond the paper and the authors' code's inheritance rules. Keys that
+select a rule of the authors' code (SPEC §12.1, :mod:`lamarckctl.regime`) default to the paper
+text's rule, so a stored config without them means what it meant. The body limits (25 parts,
 12 hinges, 4 hinges to be viable) are constants of :mod:`lamarckctl.body.modules`, not keys.
 """
 

@@ -50,7 +50,8 @@ def init(
         output_file(write_config, "--write-config", force)
         header = (
             f"lamarckctl experiment config (preset {base}).\n"
-            "Every key has the specification's value as its default; presets change only counts.\n"
+            "Every key has the specification's value as its default; presets change only counts\n"
+            "(the code presets also select the authors' rules: `lamarckctl config show`).\n"
             "Use it with: lamarckctl init --config FILE"
         )
         write_config.write_text(config_to_toml(cfg, header=header), encoding="utf-8")

@@ -240,3 +240,23 @@ def test_the_settle_targets_and_spawn_rules_reach_the_episode():
     params = np.random.default_rng(2).uniform(-1, 1, b.n_params)
     # The batched runner and the step-by-step reference agree under the code's rules too.
     assert b.evaluate(params).fitness[0] == reference_episode(body, params, code).fitness[0]
+
+
+def test_a_config_stored_before_the_regime_keys_reads_as_the_paper_texts():
+    import json
+    import sqlite3
+    from pathlib import Path
+
+    from lamarckctl.config import config_from_json
+
+    fixture = Path(__file__).resolve().parents[1] / "fixtures" / "store-0004.db"
+    with sqlite3.connect(f"file:{fixture}?mode=ro", uri=True) as db:
+        stored = json.loads(db.execute("SELECT config FROM experiment").fetchone()[0])
+    assert "first_candidate" not in stored["learning"]
+    cfg = _flat(config_from_json(stored))
+    defaults = _flat(ExperimentConfig())
+    assert all(
+        cfg[r.key] == defaults[r.key]
+        for r in CODE_RULES
+        if r.key.split(".")[1] not in stored.get(r.section, {})
+    )
