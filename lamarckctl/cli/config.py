@@ -7,11 +7,12 @@ from typing import Any
 
 import typer
 
+from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import CONFIG, JSON, PRESET
 
 __all__ = ["app", "show"]
 
-app = typer.Typer(help="Look at experiment configs without a store.", no_args_is_help=True)
+app = LamarckTyper(help="Look at experiment configs without a store.", no_args_is_help=True)
 
 
 def _flat(data: dict[str, Any]) -> dict[str, Any]:

@@ -86,9 +86,9 @@ def preset_option(default: str = "paper") -> Any:
         None,
         "--preset",
         help="Config preset: paper (the paper's scale), demo (minutes on 2 cores), replication "
-        "(the replication study, about 2 hours on 2 cores), test (seconds), code and "
-        "replication-code (the authors' code's rules, SPEC §12.1, at the paper's and the "
-        f"replication's counts; `config show --preset code`); default: {default}.",
+        "(the replication study, about 2 hours on 2 cores), test (seconds), code, "
+        "replication-code and test-code (the authors' code's rules, SPEC §12.1, at the "
+        f"paper's, the replication's and the test counts; see `config show`); default: {default}.",
         show_default=False,
     )
 
