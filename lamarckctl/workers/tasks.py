@@ -59,6 +59,8 @@ class LifetimeTask:
         arithmetic: the fingerprint key the run's lifetimes are computed with; a worker whose
             own differs refuses the task before learning (a ``refused`` result). None: any
             arithmetic is accepted (``lamarckctl learn``, or a mix the user allowed).
+        first_candidate: the first controller to evaluate, when it is not the start mean
+            (``learning.first_candidate = "lineage"``, SPEC §12.1); None = the start mean.
     """
 
     run_id: int
@@ -70,6 +72,7 @@ class LifetimeTask:
     root_seed: int
     encoding: Encoding | None = None
     arithmetic: str | None = None
+    first_candidate: np.ndarray | None = None
 
     @property
     def task_id(self) -> TaskId:
@@ -86,7 +89,7 @@ class LifetimeResult:
             error, every episode failed); then ``reason`` says why and the numbers may be None.
             ``refused``: the worker's arithmetic is not the run's; nothing was learned.
         reason: why it failed or was refused, one line; None when ok.
-        initial_fitness: fitness of the start mean, before learning (SPEC §5).
+        initial_fitness: fitness of the first candidate (SPEC §5; the start mean by default).
         fitness: locomotion fitness, the best episode fitness reached.
         best_params: the parameters (n,) that reached ``fitness``.
         start_state: the distribution learning started from (its generator state included);
