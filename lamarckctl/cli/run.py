@@ -197,6 +197,16 @@ def _drive(
         raise typer.Exit(1)
 
 
+#: Continuing a run on another arithmetic (docs/reproducing.md, "The fingerprint and the store").
+ALLOW_MIXED = typer.Option(
+    False,
+    "--allow-mixed-arithmetic",
+    help="Continue runs computed with another floating-point arithmetic than this machine's "
+    "(`lamarckctl fingerprint`), and accept workers of any; the store records the mix. "
+    "Without it that is refused.",
+)
+
+
 def run(
     ctx: typer.Context,
     inheritance: str | None = typer.Option(
@@ -238,6 +248,7 @@ def run(
     preset: str | None = preset_option("paper for a new store, else the experiment's config"),
     config: Path | None = CONFIG,
     experiment: str | None = EXPERIMENT,
+    allow_mixed_arithmetic: bool = ALLOW_MIXED,
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
@@ -308,7 +319,7 @@ def run(
             else store.create_run(exp.id, ch.condition.inheritance, ch.condition.novelty, ch.seed)
             for ch in todo
         ]
-        _drive(store, runs, cfg, workers, backend, as_json, cluster)
+        _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)
 
 
 def _new_choice(condition: Any, seed: int) -> RunChoice:
@@ -369,13 +380,7 @@ def resume(
     workers: int | None = WORKERS,
     backend: str | None = BACKEND,
     cluster: str | None = CLUSTER,
-    allow_mixed_arithmetic: bool = typer.Option(
-        False,
-        "--allow-mixed-arithmetic",
-        help="Continue runs computed with another floating-point arithmetic than this "
-        "machine's (`lamarckctl fingerprint`), and accept workers of any; the store records "
-        "the mix. Without it such a resume is refused.",
-    ),
+    allow_mixed_arithmetic: bool = ALLOW_MIXED,
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
