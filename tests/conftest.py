@@ -2,6 +2,13 @@
 
 from __future__ import annotations
 
+# isort: off
+# First, before anything loads numpy: lamarckctl fixes the floating-point kernels as the process
+# starts (lamarckctl.arithmetic), so this process computes as the workers it spawns. Kept above
+# the sorted imports (synthetic_store imports numpy).
+import lamarckctl  # noqa: F401
+# isort: on
+
 import contextlib
 import os
 import shutil
@@ -11,10 +18,6 @@ from pathlib import Path
 
 import pytest
 from synthetic_store import StoreTruth, build_store
-
-# First, before anything loads numpy: lamarckctl fixes the floating-point kernels as the
-# process starts (lamarckctl.arithmetic), so this process computes as the workers it spawns.
-import lamarckctl  # noqa: F401, I001
 
 
 def _writable(directory: Path) -> bool:

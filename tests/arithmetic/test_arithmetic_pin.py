@@ -104,3 +104,14 @@ def test_the_emulation_hook_gives_each_process_the_next_kernel(cpu, tmp_path) ->
     env = dict(base, LAMARCKCTL_ARITHMETIC="portable")
     p = pin(env, numpy_loaded=False)
     assert p.pinned and env["OPENBLAS_CORETYPE"] == PORTABLE_KERNEL and p.emulated is not None
+
+
+def test_the_test_process_computes_as_the_workers_it_spawns() -> None:
+    """tests/conftest.py imports lamarckctl before numpy: otherwise inline runs here and
+    process workers would compute with different kernels (and the store would refuse them)."""
+    from lamarckctl.arithmetic import current_pin
+
+    here = current_pin()
+    if here.kernel_source == "site" or here.note.startswith("this CPU lacks"):
+        pytest.skip(f"no portable kernels here: {here.note}")
+    assert "imported before lamarckctl" not in here.note
