@@ -1,13 +1,16 @@
 """The one place that prints: data on stdout, progress and messages on stderr.
 
 Every table of every command is made by :func:`table` and printed by :func:`print_table`: one
-style (a rule under the header, no borders), numbers right-aligned, at the terminal's width on a
-terminal and at the table's natural width into a file or pipe.
+style (a rule under the header, no borders), numbers right-aligned. On a terminal (or with
+``COLUMNS`` set) a table fits its width by the rules of :mod:`lamarckctl.cli.fit`: the columns
+that identify a row and the numbers are never cut; into a file or pipe it prints at its natural
+width.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Iterable
 from typing import Any
@@ -15,8 +18,9 @@ from typing import Any
 from rich import box
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
-__all__ = ["out", "err", "print_json", "table", "print_table"]
+__all__ = ["out", "err", "print_json", "table", "print_table", "FitTable", "table_width"]
 
 #: Data (tables, JSON) goes to stdout. Into a file or pipe rich would assume 80 columns and
 #: squeeze wide tables; there, tables print at their natural width instead.
@@ -31,46 +35,124 @@ def print_json(obj: Any) -> None:
     sys.stdout.flush()
 
 
+class FitTable:
+    """A table's columns and cells, laid out to the width when it is printed.
+
+    Attributes:
+        headers: the column headers.
+        right: the headers of the right-aligned (number) columns.
+        keys: the headers of the columns that identify a row.
+        title: a line above the table.
+        show_header: whether the header row is printed.
+        rows: the cells added so far, as text.
+    """
+
+    def __init__(
+        self,
+        headers: Iterable[str],
+        right: Iterable[str],
+        keys: Iterable[str] | None,
+        title: str | None,
+        show_header: bool,
+    ) -> None:
+        from lamarckctl.cli.fit import KEY_HEADERS
+
+        self.headers = tuple(headers)
+        self.right = frozenset(right)
+        self.keys = frozenset(keys) if keys is not None else KEY_HEADERS & set(self.headers)
+        self.title = title
+        self.show_header = show_header
+        self.rows: list[tuple[str, ...]] = []
+
+    def add_row(self, *cells: Any) -> None:
+        """Add a row; every cell is shown as its text (never read as markup)."""
+        if len(cells) != len(self.headers):
+            raise ValueError(f"a row of {len(cells)} cells for {len(self.headers)} columns")
+        self.rows.append(tuple(c.plain if isinstance(c, Text) else str(c) for c in cells))
+
+
 def table(
     columns: Iterable[str],
     *,
     right: Iterable[str] = (),
+    keys: Iterable[str] | None = None,
     title: str | None = None,
     show_header: bool = True,
-) -> Table:
+) -> FitTable:
     """An empty table in the one style of the CLI.
 
     Args:
         columns: the column headers, in order.
-        right: the headers of the columns to right-align (numbers).
+        right: the headers of the columns to right-align (numbers, never cut).
+        keys: the headers of the columns that identify a row (never cut); default: those of
+            :data:`~lamarckctl.cli.fit.KEY_HEADERS` among ``columns``.
         title: a title above the table, left-aligned.
         show_header: whether to print the header row (off for key–value tables).
     """
-    from rich.text import Text
+    return FitTable(columns, right, keys, title, show_header)
 
-    t = Table(
+
+def table_width() -> int | None:
+    """The width tables fit: the terminal's, or ``COLUMNS`` when set; None into a pipe."""
+    columns = os.environ.get("COLUMNS", "")
+    if columns.isdigit() and int(columns) > 0:
+        return int(columns)
+    return out.width if out.is_terminal else None
+
+
+def print_table(t: FitTable) -> None:
+    """Print a table on stdout: fitted to the width of :func:`table_width`, else natural."""
+    from lamarckctl.cli.fit import fit
+
+    width = table_width()
+    kept = [h in t.keys or h in t.right for h in t.headers]
+    layout = fit(t.headers, t.rows, width if width is not None else 10**6, kept)
+    console = Console(width=width or 10**4, highlight=False, soft_wrap=False)
+    if layout.widths is None:
+        _print_records(console, t)
+        return
+    if layout.shortened:
+        err.print(
+            "conditions shortened to fit: INHERITANCE is INHERITANCE,no-novelty, "
+            "INHERITANCE+nov is INHERITANCE,novelty",
+            markup=False,
+        )
+    if t.title:
+        # Above the table at the terminal's width, not wrapped to the table's.
+        console.print(Text(t.title, style="italic"), soft_wrap=width is None)
+    rt = Table(
         box=box.SIMPLE_HEAD,
-        title=title,
-        title_justify="left",
-        show_header=show_header,
+        show_header=t.show_header,
         show_edge=False,
         pad_edge=False,
+        padding=(0, 1, 0, 0),
+        collapse_padding=True,
     )
-    numeric = set(right)
-    for col in columns:
-        # Text, not str: a header is never read as markup.
-        t.add_column(Text(col), justify="right" if col in numeric else "left")
-    return t
+    for header, w in zip(t.headers, layout.widths, strict=True):
+        rt.add_column(
+            Text(header),
+            justify="right" if header in t.right else "left",
+            width=w,
+            overflow="fold",
+        )
+    for row in layout.rows:
+        rt.add_row(*(Text(c) for c in row))
+    console.width = sum(layout.widths) + 2 * max(0, len(t.headers) - 1)
+    console.print(rt)
+    sys.stdout.flush()
 
 
-def print_table(t: Table) -> None:
-    """Print a table on stdout: fitted to a terminal, at its natural width into a pipe."""
-    if out.is_terminal:
-        out.print(t)
-        return
-    from rich.measure import Measurement
-
-    # A file or pipe has no width, and rich's default of 80 columns would cut cells.
-    wide = Console(width=1000, highlight=False)
-    width = Measurement.get(wide, wide.options, t).maximum
-    Console(width=width, highlight=False, soft_wrap=True).print(t)
+def _print_records(console: Console, t: FitTable) -> None:
+    """A table too wide for the terminal: one record per row, nothing cut."""
+    if t.title:
+        console.print(Text(t.title, style="italic"))
+    keys = [i for i, h in enumerate(t.headers) if h in t.keys]
+    rest = [i for i in range(len(t.headers)) if i not in keys]
+    pad = max((len(t.headers[i]) for i in rest), default=0)
+    for n, row in enumerate(t.rows):
+        if n:
+            console.print()
+        heading = " · ".join(f"{t.headers[i]} {row[i]}" for i in keys) or f"row {n + 1}"
+        console.print(Text(heading, style="bold"))
+        for i in rest:
+            console.print(Text(f"  {t.headers[i]:<{pad}}  {row[i]}"), soft_wrap=True)

@@ -132,20 +132,25 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
         print_json(rows)
         return
     running = {"running", DEAD}
+    # Where no run is unfinished (or none running), the columns about progress say nothing.
+    live = {
+        "in progress": any(r["in_progress"] is not None for r in rows),
+        "heartbeat": any(r["status"] in running for r in rows),
+        "eta": any(r["eta_s"] is not None for r in rows),
+    }
+    cells = {
+        "in progress": lambda r: "-"
+        if r["in_progress"] is None
+        else f"g{r['in_progress']['generation']} "
+        f"{r['in_progress']['done']}/{r['in_progress']['of']}",
+        "heartbeat": lambda r: f"{_age(r['heartbeat_age_s'])} ago"
+        if r["status"] in running
+        else "-",
+        "eta": lambda r: _age(r["eta_s"]),
+    }
+    shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
     _table(
-        [
-            "run",
-            "experiment",
-            "condition",
-            "seed",
-            "status",
-            "generation",
-            "in progress",
-            "heartbeat",
-            "eta",
-            "best",
-            "mean",
-        ],  # fmt: skip
+        ["run", "experiment", "condition", "seed", "status", "generation", *shown, "best", "mean"],
         [
             [
                 str(r["run"]),
@@ -154,12 +159,7 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
                 str(r["seed"]),
                 r["status"],
                 f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
-                "-"
-                if r["in_progress"] is None
-                else f"g{r['in_progress']['generation']} "
-                f"{r['in_progress']['done']}/{r['in_progress']['of']}",
-                f"{_age(r['heartbeat_age_s'])} ago" if r["status"] in running else "-",
-                _age(r["eta_s"]),
+                *(cells[c](r) for c in shown),
                 _num(r["best_fitness"]),
                 _num(r["mean_fitness"]),
             ]

@@ -77,16 +77,12 @@ def _is_numeric(rows: list[list[Any]], i: int) -> bool:
 
 
 def _table(columns: tuple[str, ...], rows: list[list[Any]]) -> None:
-    from rich.text import Text
-
     from lamarckctl.cli.console import err, print_table, table
 
     numeric = [c for i, c in enumerate(columns) if _is_numeric(rows, i)]
-    t = table(columns, right=numeric)
-    for col in t.columns:
-        col.overflow = "fold"
+    # Only the numbers are kept whole: a query's columns are whatever it selects.
+    t = table(columns, right=numeric, keys=())
     for row in rows:
-        # Text, not str: genotype JSON is full of brackets that rich would read as markup.
-        t.add_row(*(Text("NULL" if v is None else str(v)) for v in row))
+        t.add_row(*("NULL" if v is None else str(v) for v in row))
     print_table(t)
     err.print(f"{len(rows)} row{'s' if len(rows) != 1 else ''}", markup=False)
