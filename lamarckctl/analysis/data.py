@@ -36,6 +36,7 @@ __all__ = [
     "load",
     "load_path",
     "OFFSPRING_SQL",
+    "BEST_SQL",
     "Table",
     "TABLE_SQL",
     "DEFAULT_TABLES",
@@ -56,6 +57,20 @@ WHERE r.experiment_id = :experiment
   AND c.initial_fitness IS NOT NULL AND c.fitness IS NOT NULL
   AND l.descriptor_distance IS NOT NULL
 ORDER BY c.id
+"""
+
+
+#: The best individual of every run of one experiment, as ``Store.best_individual`` means it:
+#: viable and learned (status ``ok``), highest locomotion fitness, the lowest id of a tie.
+BEST_SQL = """
+SELECT run_id, id, fitness FROM (
+    SELECT i.run_id, i.id, i.fitness,
+           ROW_NUMBER() OVER (PARTITION BY i.run_id ORDER BY i.fitness DESC, i.id) AS place
+    FROM individual AS i
+    JOIN run AS r ON r.id = i.run_id
+    WHERE r.experiment_id = :experiment AND i.status = 'ok' AND i.fitness IS NOT NULL
+)
+WHERE place = 1
 """
 
 
@@ -116,6 +131,10 @@ def load(
     for cond in ALL_CONDITIONS:
         chosen = [r for r in runs if r.condition == cond and analysed(r)]
         series[cond] = _series(store, chosen, n_columns)
+    best = {
+        run_id: (iid, fit)
+        for run_id, iid, fit in store.query(BEST_SQL, {"experiment": exp.id}).rows
+    }
     summaries = tuple(
         RunSummary(
             run_id=r.id,
@@ -125,6 +144,8 @@ def load(
             generations_done=-1 if r.current_generation is None else r.current_generation,
             generations_planned=planned,
             analysed=analysed(r),
+            best_individual=best.get(r.id, (None, None))[0],
+            best_fitness=best.get(r.id, (None, None))[1],
         )
         for r in runs
     )

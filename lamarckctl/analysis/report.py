@@ -90,7 +90,16 @@ def _runs_section(data: AnalysisData) -> str:
     rows.append(total)
     summary = _table(["condition", *_STATUSES, "analysed"], rows, set(range(1, 7)))
     detail = _table(
-        ["run", "condition", "seed", "status", "generation", "analysed"],
+        [
+            "run",
+            "condition",
+            "seed",
+            "status",
+            "generation",
+            "analysed",
+            "best individual",
+            "best fitness",
+        ],
         [
             [
                 str(r.run_id),
@@ -100,14 +109,18 @@ def _runs_section(data: AnalysisData) -> str:
                 f"{r.generations_done if r.generations_done >= 0 else '–'} / "
                 f"{r.generations_planned}",
                 "yes" if r.analysed else "no",
+                "–" if r.best_individual is None else str(r.best_individual),
+                "–" if r.best_fitness is None else f"{r.best_fitness:.4g}",
             ]
             for r in data.runs
         ],  # fmt: skip
-        {0, 2},
+        {0, 2, 6, 7},
     )
     return (
         f"<h2>Runs</h2>{summary}<p class='note'>Analyses use the runs marked analysed: by default "
-        "only runs that are done, each at its final generation.</p>"
+        "only runs that are done, each at its final generation. A run's best individual is its "
+        "viable, learned one of highest locomotion fitness (a non-viable body's recorded 0 is "
+        "not a fitness it reached).</p>"
         f"<details><summary>Every run ({len(data.runs)})</summary>{detail}</details>"
     )
 

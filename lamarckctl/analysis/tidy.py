@@ -29,6 +29,9 @@ class RunSummary:
         generations_done: the last generation whose population is committed (−1: none yet).
         generations_planned: the number of generations the run is configured for.
         analysed: whether the analyses include the run (by default only finished runs).
+        best_individual: the run's best individual: viable, learned (status ``ok``), of highest
+            locomotion fitness (None: none yet), as ``Store.best_individual`` means it.
+        best_fitness: that individual's locomotion fitness.
     """
 
     run_id: int
@@ -38,6 +41,8 @@ class RunSummary:
     generations_done: int
     generations_planned: int
     analysed: bool = True
+    best_individual: int | None = None
+    best_fitness: float | None = None
 
 
 @dataclass(frozen=True, eq=False)

@@ -127,8 +127,7 @@ def fit(
             # A column too narrow for one of its intervals has all of them on a line of their own.
             split = [kept[i] and widths[i] < full[i] for i in range(n)]
             out = tuple(
-                tuple(_split_interval(c) if split[i] else c for i, c in enumerate(r))
-                for r in cells
+                tuple(_split_interval(c) if split[i] else c for i, c in enumerate(r)) for r in cells
             )
             return Layout(tuple(widths), out, shortened)
     return Layout(None, body, False)

@@ -139,13 +139,15 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
         "eta": any(r["eta_s"] is not None for r in rows),
     }
     cells = {
-        "in progress": lambda r: "-"
-        if r["in_progress"] is None
-        else f"g{r['in_progress']['generation']} "
-        f"{r['in_progress']['done']}/{r['in_progress']['of']}",
-        "heartbeat": lambda r: f"{_age(r['heartbeat_age_s'])} ago"
-        if r["status"] in running
-        else "-",
+        "in progress": lambda r: (
+            "-"
+            if r["in_progress"] is None
+            else f"g{r['in_progress']['generation']} "
+            f"{r['in_progress']['done']}/{r['in_progress']['of']}"
+        ),
+        "heartbeat": lambda r: (
+            f"{_age(r['heartbeat_age_s'])} ago" if r["status"] in running else "-"
+        ),
         "eta": lambda r: _age(r["eta_s"]),
     }
     shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
@@ -538,10 +540,21 @@ def best_cmd(
     run_id: int | None = typer.Option(
         None, "--run", help="Only this run.", callback=checks.store_id, show_default=False
     ),
+    include_nonviable: bool = typer.Option(
+        False,
+        "--include-nonviable",
+        help="Rank every individual by its recorded fitness, non-viable bodies (fitness 0, "
+        "never simulated) included, and show which are viable.",
+    ),
     as_json: bool = JSON,
 ) -> None:
-    """The best individual (highest locomotion fitness) of each run."""
-    from lamarckctl.cli.console import print_json
+    """The best individual of each run: the viable, learned one of highest locomotion fitness.
+
+    A non-viable body (fewer than 4 hinges) is recorded with fitness 0 but never simulated, so
+    it is not a best, even where every learned body scored below 0; --include-nonviable ranks
+    it by that 0 and marks it. A run with no learned individual yet is said on stderr.
+    """
+    from lamarckctl.cli.console import err, print_json
 
     with _store(ctx) as store:
         if run_id is not None:
@@ -550,9 +563,11 @@ def best_cmd(
         else:
             exp, runs = _experiment_runs(store, experiment)
         rows: list[dict[str, Any]] = []
+        none: list[int] = []
         for r in runs:
-            best = store.best_individual(r.id)
+            best = store.best_individual(r.id, include_nonviable=include_nonviable)
             if best is None:
+                none.append(r.id)
                 continue
             rows.append(
                 {
@@ -563,38 +578,36 @@ def best_cmd(
                     "individual": best.id,
                     "generation": best.generation,
                     "hinges": best.n_hinges,
+                    "viable": best.viable,
+                    "status": best.status.value,
                     "fitness": best.fitness,
                     "initial_fitness": best.initial_fitness,
                 }
             )
     if as_json:
         print_json(rows)
-        return
-    _table(
-        [
-            "run",
-            "experiment",
-            "condition",
-            "seed",
-            "individual",
-            "generation",
-            "hinges",
-            "fitness",
-            "initial",
-        ],  # fmt: skip
-        [
+    else:
+        flag = ["viable"] if include_nonviable else []
+        _table(
+            ["run", "experiment", "condition", "seed", "individual", "generation", "hinges",
+             *flag, "fitness", "initial"],
             [
-                str(r["run"]),
-                r["experiment"],
-                r["condition"],
-                str(r["seed"]),
-                str(r["individual"]),
-                str(r["generation"]),
-                str(r["hinges"]),
-                _num(r["fitness"]),
-                _num(r["initial_fitness"]),
-            ]
-            for r in rows
-        ],
-        right={"run", "seed", "individual", "generation", "hinges", "fitness", "initial"},
-    )
+                [
+                    str(r["run"]),
+                    r["experiment"],
+                    r["condition"],
+                    str(r["seed"]),
+                    str(r["individual"]),
+                    str(r["generation"]),
+                    str(r["hinges"]),
+                    *(["yes" if r["viable"] else "no"] if flag else []),
+                    _num(r["fitness"]),
+                    _num(r["initial_fitness"]),
+                ]
+                for r in rows
+            ],
+            right={"run", "seed", "individual", "generation", "hinges", "fitness", "initial"},
+        )  # fmt: skip
+    for run in none:
+        what = "individual with a fitness" if include_nonviable else "learned individual"
+        err.print(f"run {run}: no {what} yet", markup=False)

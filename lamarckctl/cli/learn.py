@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import typer
@@ -21,7 +22,6 @@ import typer
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
 from lamarckctl.cli.options import JSON
-from lamarckctl.config import EpisodeSettings, LearningSettings
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -30,9 +30,11 @@ if TYPE_CHECKING:
 
 __all__ = ["learn", "resolve_body"]
 
-# The options' defaults are the config's: SPEC's values, stated once (lamarckctl.config).
-_LEARNING = LearningSettings()
-_EPISODE = EpisodeSettings()
+# The options' defaults are the config's (SPEC §4-5), written out so that building the CLI
+# does not import the config models (pydantic: a tenth of a second at every start);
+# tests/cli/test_cli_learn.py checks they are the config's.
+_LEARNING = SimpleNamespace(budget=1000, popsize=20, engine="fast", eig="lazy", sigma0=0.5)
+_EPISODE = SimpleNamespace(settle_steps=2500, active_steps=15000, joint_velocity_inputs=False)
 
 
 def resolve_body(source: str) -> Body:
@@ -166,7 +168,7 @@ def learn(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
     from lamarckctl.cli.console import err, print_json
-    from lamarckctl.config import settings_from_options
+    from lamarckctl.config import EpisodeSettings, LearningSettings, settings_from_options
     from lamarckctl.learn import n_generations
 
     # The same rules as the config's [learning] and [episode] keys, named by option.

@@ -23,22 +23,18 @@ from typing import Any, TypeVar
 
 from lamarckctl.config import ExperimentConfig, config_from_json
 from lamarckctl.driver.interrupts import Interrupts, Stopped, signal_name
+from lamarckctl.driver.liveness import HEARTBEAT_S, STALE_AFTER_S, holder_is_gone
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.driver.run_loop import RunLoop
 from lamarckctl.errors import ArithmeticMismatchError, LamarckError, RunStateError
 from lamarckctl.store.api import Store
-from lamarckctl.store.records import RunRecord, RunStatus
+from lamarckctl.store.records import RunRecord
 from lamarckctl.workers.base import Workers
 from lamarckctl.workers.tasks import LifetimeResult
 
 __all__ = ["Driver", "RunOutcome", "holder_is_gone", "HEARTBEAT_S", "STALE_AFTER_S"]
 
 T = TypeVar("T")
-
-#: Seconds between heartbeats of a held run.
-HEARTBEAT_S = 10.0
-#: A heartbeat older than this means the driver holding the run is dead.
-STALE_AFTER_S = 120.0
 
 
 @dataclass(frozen=True)
@@ -54,27 +50,6 @@ class RunOutcome:
     run_id: int
     status: str
     message: str | None = None
-
-
-def holder_is_gone(run: RunRecord, host: str | None = None) -> bool:
-    """True when a ``running`` run's driver is known dead: same host and its process is gone.
-
-    A driver killed with SIGKILL leaves its run ``running``; on the same machine its pid tells
-    at once that nobody holds it any more (elsewhere, the heartbeat ages out).
-    """
-    if run.status is not RunStatus.RUNNING or run.driver_pid is None:
-        return False
-    if run.driver_host != (host or socket.gethostname()):
-        return False
-    if run.driver_pid == os.getpid():
-        return False
-    try:
-        os.kill(run.driver_pid, 0)
-    except ProcessLookupError:
-        return True
-    except PermissionError:
-        return False
-    return False
 
 
 class Driver:

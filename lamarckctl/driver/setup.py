@@ -10,14 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Literal
 
 from lamarckctl.bounds import MAX_INTEGER, MAX_SEEDS
 from lamarckctl.conditions import Condition
 from lamarckctl.config import ExperimentConfig, config_from_json
-from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
+from lamarckctl.driver.liveness import is_abandoned
 from lamarckctl.errors import ConfigError, NotFoundError
 from lamarckctl.store.api import Store
 from lamarckctl.store.choice import ExperimentChoice, choose_experiment
@@ -154,18 +153,6 @@ class RunChoice:
     seed: int
     run: RunRecord | None
     action: Action
-
-
-def is_abandoned(run: RunRecord, now: datetime | None = None) -> bool:
-    """A ``running`` run whose driver is gone: a dead pid on this host, or a stale heartbeat."""
-    if run.status is not RunStatus.RUNNING:
-        return False
-    if holder_is_gone(run):
-        return True
-    if run.heartbeat_at is None:
-        return True
-    age = ((now or datetime.now(UTC)) - run.heartbeat_at).total_seconds()
-    return age >= STALE_AFTER_S
 
 
 def choose_runs(

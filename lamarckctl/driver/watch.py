@@ -3,7 +3,7 @@
 Everything comes from the store, so it works from any machine that can read the store (a login
 node watching a batch job, a read-only copy): the run's status and its driver's heartbeat, the
 individuals committed per generation, and the commit times of its latest lifetimes. A
-``running`` run whose driver is gone (the rule ``resume`` uses, :func:`~.setup.is_abandoned`)
+``running`` run whose driver is gone (the rule ``resume`` uses, :func:`~.liveness.is_abandoned`)
 is shown as ``dead``, not ``running``.
 
 The ETA assumes the run keeps the pace of its latest lifetimes: the median time between their
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 
 from lamarckctl.config import ExperimentConfig
-from lamarckctl.driver.setup import is_abandoned
+from lamarckctl.driver.liveness import is_abandoned
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import RunRecord, RunStatus
 

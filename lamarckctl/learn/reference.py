@@ -17,11 +17,15 @@ Three things connect the library to lamarckctl's conventions:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from cmaes import CMA
 
 from lamarckctl.learn.base import Engine, minimisation_values
 from lamarckctl.learn.state import CmaState
+
+if TYPE_CHECKING:
+    from cmaes import CMA
 
 __all__ = ["CmaesEngine"]
 
@@ -59,6 +63,9 @@ class CmaesEngine(Engine):
     """
 
     def __init__(self, start: CmaState, popsize: int, rng: np.random.Generator) -> None:
+        # cmaes imports scipy (a second or more): only a run on this engine pays for it.
+        from cmaes import CMA
+
         super().__init__(start, popsize, rng)
         opt = CMA(
             mean=np.array(start.mean, dtype=float, copy=True),

@@ -308,17 +308,30 @@ class IndividualsMixin(CovariancesMixin):
                 for phase, sigma, gen, codec, stored, size, error in s.execute(stmt)
             ]
 
-    def best_individual(self, run_id: int) -> IndividualRecord | None:
-        """The run's individual of highest locomotion fitness (the lowest id of a tie).
+    def best_individual(
+        self, run_id: int, include_nonviable: bool = False
+    ) -> IndividualRecord | None:
+        """The run's best individual: the learned one of highest locomotion fitness.
 
-        None when no individual of the run has a fitness yet.
+        "Best" means one thing everywhere (``inspect best``, the report, docs/queries.md): among
+        the individuals that are viable and learned (status ``ok``), the highest locomotion
+        fitness, the lowest id of a tie. A non-viable body's recorded 0 is not a fitness it
+        reached (it was never simulated), so it is not a best.
+
+        Args:
+            run_id: the run.
+            include_nonviable: rank every individual with a recorded fitness by that number
+                instead, non-viable bodies (fitness 0) included.
+
+        Returns:
+            None when no individual of the run qualifies yet.
         """
-        stmt = (
-            select(Individual)
-            .where(Individual.run_id == run_id, Individual.fitness.is_not(None))
-            .order_by(Individual.fitness.desc(), Individual.id)
-            .limit(1)
+        stmt = select(Individual).where(
+            Individual.run_id == run_id, Individual.fitness.is_not(None)
         )
+        if not include_nonviable:
+            stmt = stmt.where(Individual.status == IndividualStatus.OK.value)
+        stmt = stmt.order_by(Individual.fitness.desc(), Individual.id).limit(1)
         with self._read() as s:
             row = s.scalar(stmt)
             return None if row is None else _individual(row)

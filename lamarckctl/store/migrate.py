@@ -10,9 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from alembic import command
-from alembic.autogenerate import compare_metadata
-from alembic.migration import MigrationContext
 from sqlalchemy import Engine
 
 from lamarckctl.errors import NotFoundError, SchemaVersionError, StoreError
@@ -111,6 +108,8 @@ def migrate_engine(engine: Engine, target: Target, revision: str = "head") -> No
             # Batch migrations copy tables; with foreign keys enforced, dropping the old copy
             # would cascade or fail. They are checked as a whole at the end instead.
             raw_sqlite(conn).execute("PRAGMA foreign_keys = OFF")
+        from alembic import command  # only an upgrade needs alembic's machinery
+
         try:
             with conn.begin():
                 command.upgrade(alembic_config(conn), revision)
@@ -173,6 +172,9 @@ def check_store(url_or_path: str | Path, *, integrity: bool = False) -> list[str
             "empty": f"run `lamarckctl db upgrade {info.store}` to make it a store",
         }[info.state]
         return [f"revision {info.revision or 'none'} is not head {info.head}: {hint}"]
+    from alembic.autogenerate import compare_metadata
+    from alembic.migration import MigrationContext
+
     target = resolve(url_or_path)
     engine = make_engine(target, readonly=True)
     problems: list[str] = []

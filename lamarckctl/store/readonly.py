@@ -2,9 +2,10 @@
 
 On SQLite three locks are in place: a read-only store opens the file ``mode=ro`` (a store at
 rest also ``immutable``: see :mod:`lamarckctl.store.schema`); the connection runs with ``PRAGMA
-query_only``; and an authorizer admits only reads (SELECT, reading columns, functions, recursive
-CTEs and introspection pragmas) while the statement is prepared, so a write is refused before
-anything runs, with a message that says why. Parameters are bound by
+query_only``; and an authorizer admits only reads (SELECT, reading columns, functions and
+table-valued functions such as ``json_each`` and ``pragma_table_info``, CTEs, EXPLAIN, and pragmas
+that only read) while the statement is prepared, so a write is refused before anything runs, with a
+message that says why. Parameters are bound by
 the driver (``:name`` placeholders), never formatted into the SQL.
 """
 
@@ -26,8 +27,8 @@ _READ_ACTIONS = {
     sqlite3.SQLITE_FUNCTION,
     getattr(sqlite3, "SQLITE_RECURSIVE", 33),
 }
-# Pragmas that only describe the schema; any other pragma (or a pragma with a value) may write.
-_READ_PRAGMAS = {
+#: Pragmas that only read, whatever their argument (a table or index name, a row limit).
+_READ_PRAGMAS_WITH_ARGUMENT = {
     "table_info",
     "table_xinfo",
     "table_list",
@@ -35,11 +36,35 @@ _READ_PRAGMAS = {
     "index_info",
     "index_xinfo",
     "foreign_key_list",
+    "foreign_key_check",
+    "integrity_check",
+    "quick_check",
+}
+#: Pragmas that read without an argument and would set something with one.
+_READ_PRAGMAS_BARE = {
     "database_list",
     "collation_list",
     "function_list",
+    "module_list",
     "pragma_list",
+    "compile_options",
+    "user_version",
+    "schema_version",
+    "application_id",
+    "data_version",
+    "encoding",
+    "page_size",
+    "page_count",
+    "freelist_count",
+    "max_page_count",
+    "journal_mode",
+    "auto_vacuum",
+    "foreign_keys",
 }
+#: The schema tables. SQLite reports the first use, on a connection, of a table-valued function
+#: (``json_each``, ``json_tree``, ``pragma_table_info``, ...) as an UPDATE of their columns
+#: while it declares the function's columns; nothing is written, and only a SELECT gets there.
+_SCHEMA_TABLES = {"sqlite_master", "sqlite_schema", "sqlite_temp_master", "sqlite_temp_schema"}
 
 _TABLE_ACTIONS = {sqlite3.SQLITE_INSERT, sqlite3.SQLITE_UPDATE, sqlite3.SQLITE_DELETE}
 #: SQLite errors that are the database failing, not the statement being wrong.
@@ -50,21 +75,44 @@ _RUNTIME = re.compile(
 
 _REFUSED = (
     "refused: queries are read-only and this statement would change the store ({what}); "
-    "only SELECT (and WITH ... SELECT) statements run"
+    "only reading statements run (SELECT, WITH ... SELECT, EXPLAIN, table-valued functions "
+    "such as json_each and pragma_table_info)"
 )
 
 
+def _read_pragma(name: str | None, argument: str | None) -> bool:
+    """Whether ``PRAGMA name(argument)`` (or the function ``pragma_name``) only reads."""
+    name = (name or "").lower()
+    return name in _READ_PRAGMAS_WITH_ARGUMENT or (name in _READ_PRAGMAS_BARE and argument is None)
+
+
 def _authorizer(refused: list[str]) -> Any:
+    """An authorizer that admits what only reads and records what it refuses.
+
+    A statement is authorized action by action while it is prepared: a SELECT starts with
+    ``SQLITE_SELECT``; whatever writes asks for an action outside :data:`_READ_ACTIONS` (an
+    INSERT, UPDATE or DELETE of a table, CREATE, DROP, ATTACH, a pragma that sets something).
+    Two actions are admitted only inside a SELECT, where SQLite asks for them without
+    writing: the schema-table UPDATE of a table-valued function's first use
+    (:data:`_SCHEMA_TABLES`) and the pragma behind a ``pragma_*`` table-valued function.
+    """
+    selecting = False
+
     def authorize(action: int, arg1: str | None, arg2: str | None, _db: Any, _trig: Any) -> int:
+        nonlocal selecting
+        if action == sqlite3.SQLITE_SELECT:
+            selecting = True
         if action in _READ_ACTIONS:
             return sqlite3.SQLITE_OK
-        if action == sqlite3.SQLITE_PRAGMA and arg1 is not None and arg1.lower() in _READ_PRAGMAS:
+        if action == sqlite3.SQLITE_PRAGMA and _read_pragma(arg1, arg2):
+            return sqlite3.SQLITE_OK
+        if action == sqlite3.SQLITE_UPDATE and selecting and (arg1 or "").lower() in _SCHEMA_TABLES:
             return sqlite3.SQLITE_OK
         what = _ACTION_NAMES.get(action, f"action {action}")
         if action in _TABLE_ACTIONS and arg1:
             what += f" on {arg1}"
         elif action == sqlite3.SQLITE_PRAGMA and arg1:
-            what += f" {arg1}"
+            what += f" {arg1}" + (f" = {arg2}" if arg2 is not None else "")
         refused.append(what)
         return sqlite3.SQLITE_DENY
 
@@ -158,13 +206,39 @@ def run_sqlite_query(
         if "readonly" in msg or "read-only" in msg:
             raise QueryError(_REFUSED.format(what=msg)) from None
         if isinstance(exc, sqlite3.OperationalError) and not _RUNTIME.search(msg):
-            raise QueryError(f"query: {msg}") from None
+            raise QueryError(f"query: {msg}{_did_you_mean(con, msg)}") from None
         raise StoreError(f"query failed: {msg}") from None
     finally:
         con.set_authorizer(None)
         if not readonly_connection:
             con.execute("PRAGMA query_only = OFF")
     return QueryResult(columns=columns, rows=rows)
+
+
+_NO_SUCH_TABLE = re.compile(r"no such table: (?:\w+\.)?(\w+)")
+
+
+def _did_you_mean(con: sqlite3.Connection, message: str) -> str:
+    """``; did you mean `run`?`` for a misspelt table or view, else nothing."""
+    import difflib
+
+    match = _NO_SUCH_TABLE.search(message)
+    if match is None:
+        return ""
+    try:
+        names = [
+            r[0]
+            for r in con.execute(
+                "SELECT name FROM sqlite_master WHERE type IN ('table', 'view') "
+                "AND name NOT LIKE 'sqlite_%'"
+            )
+        ]
+    except sqlite3.Error:
+        return ""
+    close = difflib.get_close_matches(match.group(1).lower(), names, n=1, cutoff=0.6)
+    if close:
+        return f"; did you mean `{close[0]}`? (docs/store.md lists the tables and views)"
+    return "; docs/store.md lists the tables and views"
 
 
 def parse_param(item: str) -> tuple[str, Any]:

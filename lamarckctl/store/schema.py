@@ -28,22 +28,24 @@ Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` 
 
 from __future__ import annotations
 
+import re
 import sqlite3
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
 
-from alembic.config import Config
-from alembic.script import ScriptDirectory
 from sqlalchemy import Connection, Engine, create_engine, event, inspect, make_url, text
 from sqlalchemy.exc import IntegrityError, StatementError
 from sqlalchemy.pool import NullPool, QueuePool, StaticPool
 
 from lamarckctl.errors import SchemaVersionError, StoreError
+
+if TYPE_CHECKING:
+    from alembic.config import Config
 
 __all__ = [
     "VERSION_TABLE",
@@ -268,6 +270,8 @@ def migrations_dir() -> Path:
 
 def alembic_config(connection: Connection | None = None) -> Config:
     """An alembic Config pointing at the shipped scripts, optionally bound to ``connection``."""
+    from alembic.config import Config
+
     cfg = Config()
     cfg.set_main_option("script_location", str(migrations_dir()))
     cfg.attributes["connection"] = connection
@@ -275,21 +279,47 @@ def alembic_config(connection: Connection | None = None) -> Config:
     return cfg
 
 
+_REVISION_LINE = re.compile(
+    r"^(down_revision|revision)\s*(?::[^=]*)?=\s*(None|['\"]([^'\"]+)['\"])\s*$", re.M
+)
+
+
 @lru_cache(maxsize=1)
-def _script() -> ScriptDirectory:
-    return ScriptDirectory.from_config(alembic_config())
+def _chain() -> tuple[str, ...]:
+    """The shipped revisions, oldest first, read from the scripts' ``revision`` lines.
+
+    Opening a store only needs the head revision; alembic's own script directory (which imports
+    every script and half a second of alembic) is for upgrading. The scripts form one chain;
+    ``tests/store/test_store_migrations.py`` checks this reading against alembic's.
+    """
+    parent: dict[str, str | None] = {}
+    for script in sorted((migrations_dir() / "versions").glob("*.py")):
+        found = dict(
+            (m.group(1), m.group(3)) for m in _REVISION_LINE.finditer(script.read_text("utf-8"))
+        )
+        if found.get("revision"):
+            parent[found["revision"]] = found.get("down_revision")
+    children = {p: r for r, p in parent.items()}
+    chain: list[str] = []
+    at = children.get(None)
+    while at is not None:
+        chain.append(at)
+        at = children.get(at)
+    if len(chain) != len(parent):
+        raise StoreError(
+            "the store migrations of this installation are not one chain; reinstall lamarckctl"
+        )
+    return tuple(chain)
 
 
 def revisions() -> list[str]:
     """Every revision this lamarckctl knows, oldest first."""
-    return [s.revision for s in reversed(list(_script().walk_revisions()))]
+    return list(_chain())
 
 
 def head_revision() -> str:
     """The revision this lamarckctl writes."""
-    head = _script().get_current_head()
-    assert head is not None
-    return head
+    return _chain()[-1]
 
 
 def read_revision(conn: Connection, label: str = "the database") -> str | None:

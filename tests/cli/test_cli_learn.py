@@ -113,3 +113,14 @@ def test_a_tiny_budget_improves_on_the_initial_fitness_with_full_episodes() -> N
     rep = json.loads(result.stdout)
     assert rep["fitness"] > rep["initial_fitness"] + 0.01
     assert rep["curve_best"][-1] > rep["initial_fitness"]
+
+
+def test_the_learn_options_default_to_the_config_defaults() -> None:
+    # cli.learn writes the defaults out (building the CLI does not import the config models).
+    from lamarckctl.cli import learn as learn_cli
+    from lamarckctl.config import EpisodeSettings, LearningSettings
+
+    for spec, settings in ((learn_cli._LEARNING, LearningSettings()),
+                           (learn_cli._EPISODE, EpisodeSettings())):  # fmt: skip
+        for key, value in vars(spec).items():
+            assert getattr(settings, key) == value, key
