@@ -30,7 +30,12 @@ from lamarckctl.analysis.comparisons import (
     initial_fitness,
     mann_whitney_test,
 )
-from lamarckctl.analysis.curves import difference_bands, distance_bands, fitness_bands
+from lamarckctl.analysis.curves import (
+    FITNESS_STATS,
+    difference_bands,
+    distance_bands,
+    fitness_bands,
+)
 from lamarckctl.analysis.stats import MeanBand
 from lamarckctl.analysis.summary import p_label
 from lamarckctl.analysis.tidy import AnalysisData
@@ -90,16 +95,48 @@ def _level_text(bands: Mapping[K, MeanBand]) -> str:
     return f"bands: {level:.0%} CI over runs"
 
 
-def plot_fitness(ax: Axes, data: AnalysisData, stat: str = "mean", level: float = 0.95) -> None:
+def plot_fitness(
+    ax: Axes,
+    data: AnalysisData,
+    stat: str = "mean",
+    level: float = 0.95,
+    per_seed: bool = False,
+) -> None:
     """Mean over runs of the population's mean (or max) locomotion fitness per generation.
 
-    Draws one line and one band per condition of ``data.conditions``, in that order.
+    Draws one line and one band per condition of ``data.conditions``, in that order. With
+    ``per_seed``, one thin line per run instead of the band (labelled with its seed at its
+    last generation), so that a few seeds are seen as they are rather than through a band
+    that two runs make very wide.
     """
     bands = fitness_bands(data, stat, level)
-    _bands(ax, data.generations, bands, {c: c.title for c in bands}, COLORS)
+    if not per_seed:
+        _bands(ax, data.generations, bands, {c: c.title for c in bands}, COLORS)
+        title = _level_text(bands)
+    else:
+        seeds = {r.run_id: r.seed for r in data.runs}
+        attr = FITNESS_STATS[stat]
+        for cond, band in bands.items():
+            series = data.series[cond]
+            values = getattr(series, attr)
+            for run_id, row in zip(series.run_ids, values, strict=True):
+                ax.plot(data.generations, row, color=COLORS[cond], linewidth=0.9, alpha=0.55)
+                done = np.flatnonzero(np.isfinite(row))
+                if done.size:
+                    g = done[-1]
+                    ax.annotate(
+                        f"s{seeds.get(run_id, '?')}",
+                        (data.generations[g], row[g]),
+                        fontsize="x-small",
+                        color=COLORS[cond],
+                        xytext=(2, 0),
+                        textcoords="offset points",
+                    )
+            ax.plot(data.generations, band.mean, color=COLORS[cond], label=cond.title, lw=1.8)
+        title = "thin: one run, sN = seed N; thick: mean"
     _generation_axis(ax)
     ax.set_ylabel(f"{stat} locomotion fitness of the population")
-    ax.set_title(f"Locomotion fitness per generation ({_level_text(bands)})")
+    ax.set_title(f"Locomotion fitness per generation ({title})")
     ax.legend(loc="best", fontsize="small")
 
 

@@ -116,11 +116,19 @@ def _runs_section(data: AnalysisData) -> str:
         ],  # fmt: skip
         {0, 2, 6, 7},
     )
+    partial = [r for r in data.runs if r.analysed and r.status != "done"]
+    warning = (
+        f"<p class='note'><strong>{len(partial)} of the analysed runs are not done</strong>: "
+        "they are analysed up to their last committed generation, so figures and tests may "
+        "change as they go on.</p>"
+        if partial
+        else ""
+    )
     return (
-        f"<h2>Runs</h2>{summary}<p class='note'>Analyses use the runs marked analysed: by default "
-        "only runs that are done, each at its final generation. A run's best individual is its "
-        "viable, learned one of highest locomotion fitness (a non-viable body's recorded 0 is "
-        "not a fitness it reached).</p>"
+        f"<h2>Runs</h2>{summary}{warning}<p class='note'>Analyses use the runs marked analysed: "
+        "by default only runs that are done, each at its final generation. A run's best "
+        "individual is its viable, learned one of highest locomotion fitness (a non-viable "
+        "body's recorded 0 is not a fitness it reached).</p>"
         f"<details><summary>Every run ({len(data.runs)})</summary>{detail}</details>"
     )
 

@@ -16,11 +16,21 @@ from collections.abc import Iterable
 from typing import Any
 
 from rich import box
-from rich.console import Console
+from rich.console import Console, Group
 from rich.table import Table
 from rich.text import Text
 
-__all__ = ["out", "err", "print_json", "table", "print_table", "FitTable", "table_width"]
+__all__ = [
+    "out",
+    "err",
+    "print_json",
+    "table",
+    "print_table",
+    "render_table",
+    "FitTable",
+    "table_width",
+    "SHORTENED",
+]
 
 #: Data (tables, JSON) goes to stdout. Into a file or pipe rich would assume 80 columns and
 #: squeeze wide tables; there, tables print at their natural width instead.
@@ -102,30 +112,45 @@ def table_width() -> int | None:
 
 def print_table(t: FitTable) -> None:
     """Print a table on stdout: fitted to the width of :func:`table_width`, else natural."""
-    from lamarckctl.cli.fit import fit
-
     width = table_width()
+    rendered, shortened = render_table(t, width)
+    if shortened:
+        err.print(SHORTENED, markup=False)
+    Console(width=width or 10**4, highlight=False).print(rendered)
+    sys.stdout.flush()
+
+
+#: What a table with shortened conditions says on stderr.
+SHORTENED = (
+    "conditions shortened to fit: INHERITANCE is INHERITANCE,no-novelty, "
+    "INHERITANCE+nov is INHERITANCE,novelty"
+)
+
+
+def render_table(t: FitTable, width: int | None) -> tuple[Group, bool]:
+    """A table laid out for ``width`` columns (None: its natural width), ready to print.
+
+    Returns:
+        The renderable (its title, then the table or its records) and whether conditions
+        were shortened to fit (:data:`SHORTENED` says how).
+    """
+    from lamarckctl.cli.fit import GAP, fit
+
     kept = [h in t.keys or h in t.right for h in t.headers]
     layout = fit(t.headers, t.rows, width if width is not None else 10**6, kept)
-    console = Console(width=width or 10**4, highlight=False, soft_wrap=False)
-    if layout.widths is None:
-        _print_records(console, t)
-        return
-    if layout.shortened:
-        err.print(
-            "conditions shortened to fit: INHERITANCE is INHERITANCE,no-novelty, "
-            "INHERITANCE+nov is INHERITANCE,novelty",
-            markup=False,
-        )
+    parts: list[Any] = []
     if t.title:
         # Above the table at the terminal's width, not wrapped to the table's.
-        console.print(Text(t.title, style="italic"), soft_wrap=width is None)
+        parts.append(Text(t.title, style="italic"))
+    if layout.widths is None:
+        parts.extend(_records(t))
+        return Group(*parts), False
     rt = Table(
         box=box.SIMPLE_HEAD,
         show_header=t.show_header,
         show_edge=False,
         pad_edge=False,
-        padding=(0, 1, 0, 0),
+        padding=(0, GAP - 1, 0, 0),
         collapse_padding=True,
     )
     for header, w in zip(t.headers, layout.widths, strict=True):
@@ -137,22 +162,20 @@ def print_table(t: FitTable) -> None:
         )
     for row in layout.rows:
         rt.add_row(*(Text(c) for c in row))
-    console.width = sum(layout.widths) + 2 * max(0, len(t.headers) - 1)
-    console.print(rt)
-    sys.stdout.flush()
+    parts.append(rt)
+    return Group(*parts), layout.shortened
 
 
-def _print_records(console: Console, t: FitTable) -> None:
+def _records(t: FitTable) -> list[Text]:
     """A table too wide for the terminal: one record per row, nothing cut."""
-    if t.title:
-        console.print(Text(t.title, style="italic"))
     keys = [i for i, h in enumerate(t.headers) if h in t.keys]
     rest = [i for i in range(len(t.headers)) if i not in keys]
     pad = max((len(t.headers[i]) for i in rest), default=0)
+    lines: list[Text] = []
     for n, row in enumerate(t.rows):
         if n:
-            console.print()
+            lines.append(Text(""))
         heading = " · ".join(f"{t.headers[i]} {row[i]}" for i in keys) or f"row {n + 1}"
-        console.print(Text(heading, style="bold"))
-        for i in rest:
-            console.print(Text(f"  {t.headers[i]:<{pad}}  {row[i]}"), soft_wrap=True)
+        lines.append(Text(heading, style="bold"))
+        lines.extend(Text(f"  {t.headers[i]:<{pad}}  {row[i]}") for i in rest)
+    return lines

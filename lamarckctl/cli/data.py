@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from lamarckctl.store.api import Store
     from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["load_data", "experiment_of", "note_left_out", "shown_conditions"]
+__all__ = ["load_data", "load_figure_data", "experiment_of", "note_left_out", "shown_conditions"]
 
 
 def shown_conditions(texts: list[str] | None) -> list[Condition] | None:
@@ -49,6 +49,51 @@ def load_data(
         exp = experiment_of(store, experiment)
         data = load(store, str(exp.id), include_unfinished=include_unfinished)
     return data if conditions is None else data.showing(conditions)
+
+
+def load_figure_data(
+    ctx: typer.Context,
+    experiment: str | None,
+    include_unfinished: bool,
+    conditions: list[Condition] | None = None,
+) -> tuple[AnalysisData, bool]:
+    """The data of ``plot`` and ``report``: never nothing to draw without saying so.
+
+    While no run of the experiment is done, the runs that have committed generations are
+    drawn up to their last one, as with ``--include-unfinished``, and a note says so; an
+    experiment with no committed generation at all is an error (an empty figure with exit 0
+    would say nothing is wrong).
+
+    Returns:
+        The data, and whether unfinished runs are analysed (asked for, or because none is done).
+
+    Raises:
+        NotFoundError: no run of the experiment has a committed generation yet.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.errors import NotFoundError
+
+    data = load_data(ctx, experiment, include_unfinished, conditions)
+    if not include_unfinished and not any(r.analysed for r in data.runs):
+        started = [r for r in data.runs if r.generations_done >= 0]
+        if started:
+            data = load_data(ctx, str(data.experiment), True, conditions)
+            shown = sum(r.analysed for r in data.runs)
+            last = max(r.generations_done for r in started)
+            err.print(
+                f"note: no run of experiment {data.experiment!r} is done yet: showing its "
+                f"{shown} unfinished run(s) up to their last committed generation (at most "
+                f"{last} of {started[0].generations_planned})",
+                markup=False,
+            )
+            include_unfinished = True
+    if not any(r.analysed for r in data.runs):
+        what = "has no runs" if not data.runs else "has no committed generation yet"
+        raise NotFoundError(
+            f"experiment {data.experiment!r} {what}: nothing to draw; "
+            "`lamarckctl inspect runs --watch` shows when generation 0 is committed"
+        )
+    return data, include_unfinished
 
 
 def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:

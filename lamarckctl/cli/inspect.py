@@ -7,6 +7,8 @@ chosen by the rule every command follows (see ``--experiment``).
 
 from __future__ import annotations
 
+import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any
@@ -18,6 +20,7 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
+    from lamarckctl.cli.console import FitTable
     from lamarckctl.store.api import Store
     from lamarckctl.store.arithmetic import RunArithmetic
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
@@ -86,51 +89,46 @@ def _age(seconds: float | None) -> str:
     return f"{s // 86400}d {s % 86400 // 3600}h"
 
 
-@app.command("runs")
-def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: bool = JSON) -> None:
-    """The runs of an experiment: status, generation, best and mean fitness of P_g.
-
-    For an unfinished run also the generation in progress and how many of its individuals
-    are committed; for a running one its driver's heartbeat age and an ETA at the pace of its
-    latest lifetimes. A running run whose driver is gone shows as dead (`resume` continues it).
-    """
-    from lamarckctl.cli.console import err, print_json
+def _runs_rows(store: Store, exp: ExperimentRecord) -> tuple[list[dict[str, Any]], list[RunRecord]]:
+    """The rows of ``inspect runs`` for one experiment, and its runs whose driver is gone."""
     from lamarckctl.config import config_from_json
     from lamarckctl.driver.watch import DEAD, watch_run
 
-    with _store(ctx) as store:
-        exp, runs = _experiment_runs(store, experiment)
-        config = config_from_json(exp.config)
-        rows: list[dict[str, Any]] = []
-        dead: list[RunRecord] = []
-        for r in runs:
-            stats = store.generation_stats(r.id)
-            last = stats[-1] if stats else None
-            watch = watch_run(store, r, config)
-            if watch.status == DEAD:
-                dead.append(r)
-            rows.append(
-                {
-                    "run": r.id,
-                    "experiment": exp.name,
-                    "experiment_id": exp.id,
-                    "condition": r.condition.label,
-                    "seed": r.seed,
-                    "status": watch.status,
-                    "generation": r.current_generation,
-                    "generations": config.evolution.generations,
-                    "in_progress": None
-                    if watch.generation is None
-                    else {"generation": watch.generation, "done": watch.done, "of": watch.size},
-                    "heartbeat_age_s": watch.heartbeat_age_s,
-                    "eta_s": watch.eta_s,
-                    "best_fitness": None if last is None else last.max_fitness,
-                    "mean_fitness": None if last is None else last.mean_fitness,
-                }
-            )
-    if as_json:
-        print_json(rows)
-        return
+    config = config_from_json(exp.config)
+    rows: list[dict[str, Any]] = []
+    dead: list[RunRecord] = []
+    for r in store.list_runs(exp.id):
+        stats = store.generation_stats(r.id)
+        last = stats[-1] if stats else None
+        watch = watch_run(store, r, config)
+        if watch.status == DEAD:
+            dead.append(r)
+        rows.append(
+            {
+                "run": r.id,
+                "experiment": exp.name,
+                "experiment_id": exp.id,
+                "condition": r.condition.label,
+                "seed": r.seed,
+                "status": watch.status,
+                "generation": r.current_generation,
+                "generations": config.evolution.generations,
+                "in_progress": None
+                if watch.generation is None
+                else {"generation": watch.generation, "done": watch.done, "of": watch.size},
+                "heartbeat_age_s": watch.heartbeat_age_s,
+                "eta_s": watch.eta_s,
+                "best_fitness": None if last is None else last.max_fitness,
+                "mean_fitness": None if last is None else last.mean_fitness,
+            }
+        )
+    return rows, dead
+
+
+def _runs_table(rows: list[dict[str, Any]], title: str | None = None) -> FitTable:
+    from lamarckctl.cli.console import table
+    from lamarckctl.driver.watch import DEAD
+
     running = {"running", DEAD}
     # Where no run is unfinished (or none running), the columns about progress say nothing.
     live = {
@@ -151,30 +149,116 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
         "eta": lambda r: _age(r["eta_s"]),
     }
     shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
-    _table(
+    t = table(
         ["run", "experiment", "condition", "seed", "status", "generation", *shown, "best", "mean"],
-        [
-            [
-                str(r["run"]),
-                r["experiment"],
-                r["condition"],
-                str(r["seed"]),
-                r["status"],
-                f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
-                *(cells[c](r) for c in shown),
-                _num(r["best_fitness"]),
-                _num(r["mean_fitness"]),
-            ]
-            for r in rows
-        ],
         right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "best", "mean"},
+        title=title,
     )
-    for r in dead:
-        err.print(
-            f"run {r.id}: its driver ({r.driver_host} pid {r.driver_pid}) is gone; "
-            "`lamarckctl resume` continues the run",
-            markup=False,
+    for r in rows:
+        t.add_row(
+            str(r["run"]),
+            r["experiment"],
+            r["condition"],
+            str(r["seed"]),
+            r["status"],
+            f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
+            *(cells[c](r) for c in shown),
+            _num(r["best_fitness"]),
+            _num(r["mean_fitness"]),
         )
+    return t
+
+
+def _dead_note(r: RunRecord) -> str:
+    return (
+        f"run {r.id}: its driver ({r.driver_host} pid {r.driver_pid}) is gone; "
+        "`lamarckctl resume` continues the run"
+    )
+
+
+#: The shortest refresh interval of ``inspect runs --watch``, and the longest.
+WATCH_INTERVAL_S = (0.2, 3600.0)
+
+
+@app.command("runs")
+def runs_cmd(
+    ctx: typer.Context,
+    experiment: str | None = EXPERIMENT,
+    as_json: bool = JSON,
+    watch: bool = typer.Option(
+        False,
+        "--watch",
+        "-w",
+        help="Keep the table on screen and refresh it in place until Ctrl-C (exit 130); "
+        "into a pipe, print it again every interval.",
+    ),
+    interval: float = typer.Option(
+        2.0,
+        "--interval",
+        help=f"Seconds between refreshes of --watch ({WATCH_INTERVAL_S[0]:g} to "
+        f"{WATCH_INTERVAL_S[1]:g}).",
+    ),
+) -> None:
+    """The runs of an experiment: status, generation, best and mean fitness of P_g.
+
+    For an unfinished run also the generation in progress and how many of its individuals
+    are committed; for a running one its driver's heartbeat age and an ETA at the pace of its
+    latest lifetimes (the ETA the progress bars of `run` show). A running run whose driver is
+    gone shows as dead (`resume` continues it). --watch refreshes the table in place.
+    """
+    from lamarckctl.cli.console import err, print_json, print_table
+    from lamarckctl.errors import ConfigError
+
+    if not WATCH_INTERVAL_S[0] <= interval <= WATCH_INTERVAL_S[1]:
+        raise ConfigError(
+            f"--interval: must be between {WATCH_INTERVAL_S[0]:g} and {WATCH_INTERVAL_S[1]:g} "
+            f"seconds, got {interval:g}"
+        )
+    if watch and as_json:
+        raise ConfigError("give at most one of --watch and --json")
+    with _store(ctx) as store:
+        exp, _ = _experiment_runs(store, experiment)
+        rows, dead = _runs_rows(store, exp)
+        if watch:
+            _watch_runs(store, exp, interval)
+            return
+    if as_json:
+        print_json(rows)
+        return
+    print_table(_runs_table(rows))
+    for r in dead:
+        err.print(_dead_note(r), markup=False)
+
+
+def _watch_runs(store: Store, exp: ExperimentRecord, interval: float) -> None:
+    """Refresh the runs table every ``interval`` seconds until Ctrl-C (which ends with 130)."""
+    from datetime import datetime
+
+    from rich.console import Console, Group
+    from rich.live import Live
+    from rich.text import Text
+
+    from lamarckctl.cli.console import SHORTENED, out, render_table, table_width
+
+    def frame() -> Group:
+        rows, dead = _runs_rows(store, exp)
+        stamp = datetime.now().strftime("%H:%M:%S")
+        title = f"experiment {exp.name!r} at {stamp}, every {interval:g} s (Ctrl-C stops)"
+        rendered, shortened = render_table(_runs_table(rows, title), table_width())
+        notes = [_dead_note(r) for r in dead] + ([SHORTENED] if shortened else [])
+        return Group(rendered, *(Text(n, style="dim") for n in notes))
+
+    if out.is_terminal:
+        with Live(frame(), console=out, auto_refresh=False, transient=False) as live:
+            while True:
+                time.sleep(interval)
+                live.update(frame(), refresh=True)
+    console = Console(width=table_width() or 10**4, highlight=False)
+    while True:  # into a pipe or file: one table after another
+        console.print(frame())
+        console.print()
+        sys.stdout.flush()
+        time.sleep(interval)
 
 
 @app.command("experiments")

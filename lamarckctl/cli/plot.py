@@ -14,7 +14,7 @@ import typer
 
 from lamarckctl.cli import checks
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.data import load_figure_data, note_left_out, shown_conditions
 from lamarckctl.cli.options import EXPERIMENT, FORCE, SHOWN, UNFINISHED
 from lamarckctl.errors import ConfigError
 
@@ -60,8 +60,12 @@ def dpi_option(default: int) -> Any:
 _DPI = dpi_option(150)
 
 
-def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Path:
+def save_figure(
+    data: AnalysisData, name: str, path: Path, dpi: int = 150, per_seed: bool = False
+) -> Path:
     """Draw figure ``name`` of ``data`` and write it to ``path`` (format from the suffix).
+
+    ``per_seed`` draws the fitness figure with one line per run instead of bands.
 
     Raises:
         ConfigError: the file cannot be written.
@@ -71,14 +75,17 @@ def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Pa
     matplotlib.use("Agg")  # never needs a display
     from matplotlib.figure import Figure
 
-    from lamarckctl.analysis.plots import FIGURES
+    from lamarckctl.analysis.plots import FIGURES, plot_fitness
 
     width, height = _SIZES[name]
     if name == "initial":  # two clusters of one box per condition: wider with more of them
         width = max(width, 0.4 * (2 * len(data.conditions) + 1) + 2.0)
     fig = Figure(figsize=(width, height), layout="constrained")
     ax = fig.add_subplot()
-    FIGURES[name](ax, data)
+    if name == "fitness":
+        plot_fitness(ax, data, per_seed=per_seed)
+    else:
+        FIGURES[name](ax, data)
     try:
         fig.savefig(path, dpi=dpi, metadata={"Title": f"{name}, experiment {data.experiment}"})
     except OSError as exc:
@@ -96,6 +103,7 @@ def _plot(
     include_unfinished: bool,
     force: bool,
     conditions: list[str] | None = None,
+    per_seed: bool = False,
 ) -> None:
     from lamarckctl.cli.console import err, out
 
@@ -103,11 +111,11 @@ def _plot(
     if fmt not in FORMATS:
         raise ConfigError(f"--format {fmt!r} is unknown; use one of {', '.join(FORMATS)}")
     shown = shown_conditions(conditions)
-    data = load_data(ctx, experiment, include_unfinished, shown)
+    data, include_unfinished = load_figure_data(ctx, experiment, include_unfinished, shown)
     note_left_out(data, include_unfinished)
     checks.output_dir(out_dir, "--output", [f"{n}.{fmt}" for n in names], force)
     for name in names:
-        path = save_figure(data, name, out_dir / f"{name}.{fmt}", dpi)
+        path = save_figure(data, name, out_dir / f"{name}.{fmt}", dpi, per_seed)
         out.print(str(path), markup=False)
     err.print(
         f"experiment {data.experiment!r}: {len(names)} figure{'s' if len(names) != 1 else ''} "
@@ -133,8 +141,35 @@ def _command(name: str) -> None:
     app.command(name)(command)
 
 
-for _name in _SIZES:
-    _command(_name)
+_PER_SEED = typer.Option(
+    False,
+    "--per-seed",
+    help="One line per run (labelled with its seed) and the mean, instead of the mean with a "
+    "95% band: clearer for a few seeds, where the band over runs is very wide.",
+)
+
+
+def fitness_cmd(
+    ctx: typer.Context,
+    output: Path = _OUT,
+    fmt: str = _FORMAT,
+    dpi: int = _DPI,
+    experiment: str | None = EXPERIMENT,
+    include_unfinished: bool = UNFINISHED,
+    force: bool = FORCE,
+    conditions: list[str] | None = SHOWN,
+    per_seed: bool = _PER_SEED,
+) -> None:
+    """Mean locomotion fitness per generation per condition, 95% CI bands (or one line per run)."""
+    _plot(ctx, ["fitness"], output, fmt, dpi, experiment, include_unfinished, force, conditions,
+          per_seed)  # fmt: skip
+
+
+for _name in _SIZES:  # in figure order
+    if _name == "fitness":
+        app.command("fitness")(fitness_cmd)
+    else:
+        _command(_name)
 
 
 @app.command("all")
@@ -147,6 +182,8 @@ def all_cmd(
     include_unfinished: bool = UNFINISHED,
     force: bool = FORCE,
     conditions: list[str] | None = SHOWN,
+    per_seed: bool = _PER_SEED,
 ) -> None:
     """Every figure of the paper, one file each."""
-    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished, force, conditions)
+    _plot(ctx, list(_SIZES), output, fmt, dpi, experiment, include_unfinished, force, conditions,
+          per_seed)  # fmt: skip

@@ -12,7 +12,7 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli import checks
-from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.data import load_figure_data, note_left_out, shown_conditions
 from lamarckctl.cli.options import EXPERIMENT, FORCE, SHOWN, UNFINISHED
 from lamarckctl.cli.plot import dpi_option
 from lamarckctl.errors import ConfigError
@@ -34,7 +34,9 @@ def report(
     from lamarckctl.cli.console import err, out
     from lamarckctl.cli.plot import save_figure
 
-    data = load_data(ctx, experiment, include_unfinished, shown_conditions(conditions))
+    data, include_unfinished = load_figure_data(
+        ctx, experiment, include_unfinished, shown_conditions(conditions)
+    )
     note_left_out(data, include_unfinished)
     names = ["index.html", *(f"{name}.png" for name in FIGURE_CAPTIONS)]
     checks.output_dir(output, "--output", names, force)

@@ -28,6 +28,7 @@ from lamarckctl.cli.options import (
 )
 
 if TYPE_CHECKING:
+    from lamarckctl.cli.costs import Rate
     from lamarckctl.config import ExperimentConfig
     from lamarckctl.driver.setup import RunChoice
     from lamarckctl.store.api import Store
@@ -282,7 +283,7 @@ def run(
         if dry_run:
             err.print(f"would create store {path} with the {name} config", markup=False)
             choices = [_new_choice(c, s) for c in conds for s in (wanted_seeds or [1])]
-            _print_choices(choices, cfg, as_json)
+            _print_choices(choices, cfg, as_json, None, workers)
             return
         store, _ = open_store(path, create_with=cfg, name=name)
         err.print(
@@ -301,7 +302,9 @@ def run(
         cfg = config_from_json(exp.config)
         choices = choose_runs(store, exp, conds, wanted_seeds)
         if dry_run:
-            _print_choices(choices, cfg, as_json)
+            from lamarckctl.cli.costs import store_rate
+
+            _print_choices(choices, cfg, as_json, store_rate(store, exp, cfg), workers)
             return
         for ch in choices:
             if ch.action == "done" and ch.run is not None:
@@ -328,9 +331,20 @@ def _new_choice(condition: Any, seed: int) -> RunChoice:
     return RunChoice(condition, seed, None, "new")
 
 
-def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: bool) -> None:
+def _print_choices(
+    choices: list[RunChoice],
+    cfg: ExperimentConfig,
+    as_json: bool,
+    rate: Rate | None,
+    workers: int | None,
+) -> None:
+    """The runs a ``run`` would start or continue, and their cost and time.
+
+    The time is at ``rate``; without one (no lifetime in the store yet), at the physics rate
+    measured now.
+    """
     from lamarckctl.cli.console import print_json, print_table, table
-    from lamarckctl.cli.costs import print_projected_cost, projected_cost
+    from lamarckctl.cli.costs import physics_rate, print_projected_cost, projected_cost
 
     total = cfg.evolution.generations
     rows: list[dict[str, Any]] = []
@@ -348,7 +362,7 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
             }
         )
     todo = [ch.condition.inheritance for ch in choices if ch.action in ("new", "continue")]
-    cost = projected_cost(cfg, todo)
+    cost = projected_cost(cfg, todo, rate or physics_rate(cfg), workers)
     if as_json:
         print_json({"runs": rows, "projected": cost})
         return
@@ -357,7 +371,7 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
         t.add_row(
             r["condition"],
             str(r["seed"]),
-            "new" if r["run"] is None else str(r["run"]),
+            "-" if r["run"] is None else str(r["run"]),  # a new run has no id yet
             r["action"],
             "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
         )

@@ -1,6 +1,7 @@
 """How ``run`` and ``resume`` show progress on stderr: rich bars on a terminal, lines otherwise.
 
-One bar per run (individuals committed of the run's total, with the generation and an ETA) and
+One bar per run (individuals committed of the run's total, with the generation and an ETA: the
+one of :func:`lamarckctl.driver.pace.eta_s`, which ``inspect runs`` shows too) and
 one line for the workers (lifetimes in flight, the latest CMA generation). When stderr is not a
 terminal (a batch job's log file, ``make demo`` in CI) the same events become plain lines: one
 per finished lifetime, per finished generation and per run, and a line on what is running at
@@ -11,6 +12,7 @@ minutes), so a log that stops growing means a driver that stopped.
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -20,13 +22,15 @@ from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
     Progress,
+    ProgressColumn,
+    Task,
     TaskID,
     TextColumn,
     TimeElapsedColumn,
-    TimeRemainingColumn,
 )
 from rich.text import Text
 
+from lamarckctl.driver.pace import PACE_OF, eta_s, viable_share
 from lamarckctl.driver.progress import Progress as DriverProgress
 from lamarckctl.workers.tasks import ProgressEvent
 
@@ -58,6 +62,21 @@ class _Status:
 
     def __rich__(self) -> Text:
         return Text(self.text, style="dim")
+
+
+def eta_text(seconds: float | None) -> str:
+    """An ETA as the bars show it: ``-:--:--`` until two lifetimes set the pace, else H:MM:SS."""
+    if seconds is None:
+        return "-:--:--"
+    s = int(round(seconds))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+class _EtaColumn(ProgressColumn):
+    """The run's ETA (:func:`~lamarckctl.driver.pace.eta_s`), kept in the task's fields."""
+
+    def render(self, task: Task) -> Text:
+        return Text(eta_text(task.fields.get("eta")), style="progress.remaining")
 
 
 def _fmt(value: float | None) -> str:
@@ -92,6 +111,11 @@ class RunView(DriverProgress):
         self._done: dict[int, tuple[int, int]] = {}  # run -> (committed, size) of its generation
         self._submitted: set[tuple[int, int, int]] = set()
         self._cma = ""
+        # Per run: commit times of the latest lifetimes, and individuals committed / learned
+        # while this view watched (the pace and the viable share of the ETA).
+        self._commits: dict[int, deque[float]] = {}
+        self._seen: dict[int, tuple[int, int]] = {}
+        self._committed: dict[int, int] = {}
         self._bars: Progress | None = None
         self._live: Live | None = None
         self._status = _Status()
@@ -105,11 +129,11 @@ class RunView(DriverProgress):
                 MofNCompleteColumn(),
                 TimeElapsedColumn(),
                 TextColumn("eta"),
-                TimeRemainingColumn(),
+                _EtaColumn(),
                 console=self.console,
             )
             for run_id, info in self.runs.items():
-                self._tasks[run_id] = self._bars.add_task(info.label, total=info.total)
+                self._tasks[run_id] = self._bars.add_task(info.label, total=info.total, eta=None)
             self._live = Live(
                 Group(self._bars, self._status), console=self.console, refresh_per_second=4
             )
@@ -157,6 +181,7 @@ class RunView(DriverProgress):
         self._generation[run_id] = generation
         self._done[run_id] = (total - todo, total)
         base = 0 if generation == 0 else info.mu + (generation - 1) * info.lambda_
+        self._committed[run_id] = base + total - todo
         if self._bars is not None and run_id in self._tasks:
             self._bars.update(self._tasks[run_id], completed=base + total - todo)
         self._describe(run_id)
@@ -171,11 +196,26 @@ class RunView(DriverProgress):
         self._submitted.discard((run_id, generation, slot))
         done, size = self._done.get(run_id, (0, 0))
         self._done[run_id] = (done + 1, size)
+        self._committed[run_id] = self._committed.get(run_id, 0) + 1
+        seen, learned = self._seen.get(run_id, (0, 0))
+        lifetime = status != "nonviable"  # a non-viable body has no lifetime
+        self._seen[run_id] = (seen + 1, learned + lifetime)
+        if lifetime:
+            self._commits.setdefault(run_id, deque(maxlen=PACE_OF)).append(self._clock())
         if self._bars is not None and run_id in self._tasks:
             self._bars.advance(self._tasks[run_id])
+            self._bars.update(self._tasks[run_id], eta=self.eta_s(run_id))
         self._workers_line()
         if not self.live and status != "nonviable":  # a non-viable body has no lifetime
             self._line(f"{self._where(run_id)} · slot {slot} {status}, fitness {_fmt(fitness)}")
+
+    def eta_s(self, run_id: int) -> float | None:
+        """The run's ETA from what this view saw (None until two lifetimes set the pace)."""
+        if run_id not in self.runs:
+            return None
+        left = self.runs[run_id].total - self._committed.get(run_id, 0)
+        seen, learned = self._seen.get(run_id, (0, 0))
+        return eta_s(self._commits.get(run_id, ()), left, viable_share(seen, learned))
 
     def _where(self, run_id: int) -> str:
         """``LABEL · gen G/N · D/S done`` for a line about a run."""

@@ -6,20 +6,17 @@ individuals committed per generation, and the commit times of its latest lifetim
 ``running`` run whose driver is gone (the rule ``resume`` uses, :func:`~.liveness.is_abandoned`)
 is shown as ``dead``, not ``running``.
 
-The ETA assumes the run keeps the pace of its latest lifetimes: the median time between their
-commits (which already reflects how many workers the run has, and what it shares them with),
-times the lifetimes left. A lifetime is needed only for a viable body; the viable share of what
-is left is taken to be the share so far.
+The ETA is :func:`~.pace.eta_s`, the one the progress bars of ``run`` and ``resume`` show.
 """
 
 from __future__ import annotations
 
-import statistics
 from dataclasses import dataclass
 from datetime import UTC, datetime
 
 from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.liveness import is_abandoned
+from lamarckctl.driver.pace import PACE_OF, eta_s, viable_share
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import RunRecord, RunStatus
 
@@ -27,8 +24,6 @@ __all__ = ["RunWatch", "watch_run", "DEAD"]
 
 #: How a ``running`` run whose driver is gone is shown.
 DEAD = "dead"
-#: Lifetimes whose commit times set the pace of the ETA.
-_PACE_OF = 30
 
 
 @dataclass(frozen=True)
@@ -66,16 +61,14 @@ def watch_run(
     if run.status is RunStatus.DONE or generation > ev.generations:
         return RunWatch(status, age, None, 0, 0, None)
     size = ev.mu if generation == 0 else ev.lambda_
-    activity = store.run_activity(run.id, recent=_PACE_OF)
+    activity = store.run_activity(run.id, recent=PACE_OF)
     done = activity.per_generation.get(generation, 0)
     eta = None
-    if run.status is RunStatus.RUNNING and not dead and len(activity.recent) >= 2:
-        gaps = [
-            (b - a).total_seconds()
-            for a, b in zip(activity.recent, activity.recent[1:], strict=False)
-        ]
+    if run.status is RunStatus.RUNNING and not dead:
         committed = sum(activity.per_generation.values())
-        viable_share = activity.learned / committed if committed else 1.0
-        left = max(0, config.n_individuals - committed)
-        eta = left * viable_share * statistics.median(gaps)
+        eta = eta_s(
+            [t.timestamp() for t in activity.recent],
+            config.n_individuals - committed,
+            viable_share(committed, activity.learned),
+        )
     return RunWatch(status, age, generation, done, size, eta)
