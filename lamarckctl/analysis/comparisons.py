@@ -53,6 +53,7 @@ from lamarckctl.conditions import (
     parse_condition,
 )
 from lamarckctl.errors import ConfigError
+from lamarckctl.wording import count
 
 __all__ = [
     "METRICS",
@@ -364,9 +365,9 @@ class PairedComparison:
 
     @property
     def pairing_note(self) -> str:
-        """What the pairing left out, e.g. ``1 seed(s) only in a dropped``; empty if nothing."""
+        """What the pairing left out, e.g. ``1 seed only in a dropped``; empty if nothing."""
         parts = [
-            f"{len(seeds)} seed(s) only in {side} dropped"
+            f"{count(len(seeds), 'seed')} only in {side} dropped"
             for side, seeds in (("a", self.only_a), ("b", self.only_b))
             if seeds
         ]

@@ -30,6 +30,7 @@ from lamarckctl.analysis.comparisons import (
 )
 from lamarckctl.analysis.effects import Effect
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.wording import count
 
 __all__ = [
     "SummaryRow",
@@ -188,7 +189,7 @@ def paired_rows(c: PairedComparison, section: str = "paired") -> tuple[SummaryRo
     """The two summary rows of a paired comparison: the paired t-test, then Wilcoxon's."""
     t, w = c.t, c.wilcoxon
     pairing = c.pairing_note
-    zeros = f"{w.n_zero} zero difference(s) dropped" if w.n_zero else ""
+    zeros = f"{count(w.n_zero, 'zero difference')} dropped" if w.n_zero else ""
     normal = "normal approximation (tied differences)" if w.method == "normal" else ""
     t_row = SummaryRow(
         section, "paired-t", c.metric, c.a.label, c.b.label, t.n, t.n,

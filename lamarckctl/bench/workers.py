@@ -29,6 +29,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from lamarckctl.config import EpisodeSettings, LearningSettings
+from lamarckctl.wording import count
 
 __all__ = [
     "FULL",
@@ -183,7 +184,7 @@ def measure(plan: BenchPlan, say: Callable[[str], None] = lambda _line: None) ->
         for r in range(plan.rounds):
             # Alternate the order, so a drift in the machine's load hits every pool alike.
             for backend, n, pool in pools if r % 2 == 0 else pools[::-1]:
-                say(f"round {r + 1}: {backend}, {n} worker(s)")
+                say(f"round {r + 1}: {backend}, {count(n, 'worker')}")
                 wall, results = time_batch(pool, tasks)
                 walls[(backend, n)].append(wall)
                 fit = [res.fitness for res in results]

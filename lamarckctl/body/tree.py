@@ -25,6 +25,7 @@ from lamarckctl.body.modules import (
     ModuleType,
 )
 from lamarckctl.errors import GenotypeError
+from lamarckctl.wording import plural
 
 __all__ = [
     "Node",
@@ -139,7 +140,7 @@ def _node_from_dict(obj: Any, where: str) -> Node:
         raise GenotypeError(f"{where}: expected an object with 'type', got {type(obj).__name__}")
     unknown = set(obj) - {"type", "rotation", "children", "face"}
     if unknown:
-        raise GenotypeError(f"{where}: unknown key(s) {sorted(unknown)}")
+        raise GenotypeError(f"{where}: unknown {plural(len(unknown), 'key')} {sorted(unknown)}")
     try:
         mtype = ModuleType(obj.get("type"))
     except ValueError:

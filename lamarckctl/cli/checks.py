@@ -126,9 +126,11 @@ def output_dir(path: Path, option: str, names: Iterable[str], force: bool) -> Pa
     there = [n for n in names if (path / n).exists()]
     if there and not force:
         more = f" and {len(there) - 1} more" if len(there) > 1 else ""
+        verb = "exists" if len(there) == 1 else "exist"
+        them = "it" if len(there) == 1 else "them"
         raise ConfigError(
-            f"{option} {path}: {there[0]}{more} exist(s); give --force to write over them, "
-            "or choose another directory"
+            f"{option} {path}: {there[0]}{more} {verb} already; give --force to write over "
+            f"{them}, or choose another directory"
         )
     _make_dir(path, option)
     return path

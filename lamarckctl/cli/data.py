@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from lamarckctl.cli.options import db_path
+from lamarckctl.wording import count
 
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
@@ -82,7 +83,7 @@ def load_figure_data(
             last = max(r.generations_done for r in started)
             err.print(
                 f"note: no run of experiment {data.experiment!r} is done yet: showing its "
-                f"{shown} unfinished run(s) up to their last committed generation (at most "
+                f"{count(shown, 'unfinished run')} up to their last committed generation (at most "
                 f"{last} of {started[0].generations_planned})",
                 markup=False,
             )
@@ -121,12 +122,14 @@ def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
         return
     if include_unfinished:
         err.print(
-            f"note: {len(left)} run(s) without a committed generation are left out",
+            f"note: {count(len(left), 'run')} without a committed generation "
+            f"{'is' if len(left) == 1 else 'are'} left out",
             markup=False,
         )
     else:
         err.print(
-            f"note: {len(left)} run(s) not done are left out "
+            f"note: {count(len(left), 'run')} not done {'is' if len(left) == 1 else 'are'} "
+            "left out "
             "(--include-unfinished analyses them at their last generation)",
             markup=False,
         )

@@ -26,6 +26,7 @@ from lamarckctl.cli.options import (
     WORKERS,
     preset_option,
 )
+from lamarckctl.wording import plural
 
 if TYPE_CHECKING:
     from lamarckctl.cli.costs import Rate
@@ -186,8 +187,10 @@ def _drive(
     if stopped is not None:
         left = [str(r["run"]) for r in rows if r["status"] == "interrupted"]
         err.print(
-            f"interrupted by {stopped}: run(s) {', '.join(left) or '-'} can continue with "
-            "`lamarckctl resume`",
+            f"interrupted by {stopped}: {plural(len(left), 'run')} {', '.join(left)} can "
+            "continue with `lamarckctl resume`"
+            if left
+            else f"interrupted by {stopped}: no run is left to continue",
             markup=False,
         )
         raise typer.Exit(128 + stopped.signum)

@@ -28,6 +28,7 @@ from typing import Any
 import dask
 
 from lamarckctl.errors import ConfigError, WorkersError
+from lamarckctl.wording import count
 
 __all__ = ["JobKeeper", "start_slurm_cluster"]
 
@@ -91,7 +92,7 @@ def _wait_submitted(cluster: Any, n_jobs: int, timeout_s: float = 60.0) -> None:
         if len(ids) >= n_jobs and all(ids):
             return
         time.sleep(0.1)
-    raise TimeoutError(f"sbatch did not accept {n_jobs} job(s) within {timeout_s:g} s")
+    raise TimeoutError(f"sbatch did not accept {count(n_jobs, 'job')} within {timeout_s:g} s")
 
 
 class JobKeeper:

@@ -137,7 +137,7 @@ def test_paired_test_pairs_runs_by_seed_not_by_row():
     comp = paired_test(tiny, L, D)
     assert comp.seeds == (3, 5, 7)  # 9 only in L; 1 only in D; 11 has no finite L value
     assert comp.only_a == (9,) and comp.only_b == (1, 11)
-    assert comp.pairing_note == "1 seed(s) only in a dropped, 2 seed(s) only in b dropped"
+    assert comp.pairing_note == "1 seed only in a dropped, 2 seeds only in b dropped"
     a, b = [1.0, 1.3, 1.4], [0.8, 1.0, 1.0]
     ref = sps.ttest_rel(a, b)
     assert comp.t.n == 3 and comp.t.t == pytest.approx(ref.statistic, rel=1e-12)
@@ -156,8 +156,8 @@ def test_paired_test_with_one_shared_seed_is_na_not_a_crash():
     assert comp.wilcoxon.p is None and comp.effect.value is None
     t_row, w_row = paired_rows(comp)
     assert t_row.n_a == t_row.n_b == 1 and t_row.p is None
-    assert t_row.note == "needs at least 2 pairs, got 1; 1 seed(s) only in a dropped, " + (
-        "1 seed(s) only in b dropped"
+    assert t_row.note == "needs at least 2 pairs, got 1; 1 seed only in a dropped, " + (
+        "1 seed only in b dropped"
     )
     assert w_row.statistic is None and fmt_effect(w_row) == "r n/a"
 

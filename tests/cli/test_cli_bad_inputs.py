@@ -220,9 +220,21 @@ CASES: list[tuple[str, list[str], str]] = [
     ("learn-budget-popsize", ["learn", "gecko", "--budget", "8"], "--budget: must be >= popsize"),
     ("learn-sigma-nan", ["learn", "gecko", "--sigma0", "nan"], "--sigma0: must be a finite"),
     # -- output that exists, or a directory that is a file ----------------------------------------
-    ("export-exists", ["export", "-o", "{export-out}"], "experiment.csv exist(s); give --force"),
-    ("plot-exists", ["plot", "fitness", "-o", "{plot-out}"], "fitness.png exist(s); give --force"),
-    ("report-exists", ["report", "-o", "{report-out}"], "index.html exist(s); give --force"),
+    (
+        "export-exists",
+        ["export", "-o", "{export-out}"],
+        "experiment.csv exists already; give --force to write over it",
+    ),
+    (
+        "plot-exists",
+        ["plot", "fitness", "-o", "{plot-out}"],
+        "fitness.png exists already; give --force",
+    ),
+    (
+        "report-exists",
+        ["report", "-o", "{report-out}"],
+        "index.html exists already; give --force to write over it",
+    ),
     (
         "write-config-exists",
         ["init", "--write-config", "{config-out.toml}"],
@@ -379,7 +391,7 @@ def test_the_left_out_note_does_not_suggest_the_flag_that_was_given(
     plain = runner.invoke(app, ["--db", str(db), "stats", "summary"])
     assert "--include-unfinished analyses them" in plain.stderr
     given = runner.invoke(app, ["--db", str(db), "stats", "summary", "--include-unfinished"])
-    assert "1 run(s) without a committed generation are left out" in given.stderr
+    assert "1 run without a committed generation is left out" in given.stderr
     assert "--include-unfinished" not in given.stderr
 
 

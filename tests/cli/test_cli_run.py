@@ -200,7 +200,7 @@ def test_ctrl_c_exits_130_and_leaves_the_run_interrupted(tmp_path, tiny_toml):
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
-    assert "interrupted by Ctrl-C: run(s) 1 can continue with `lamarckctl resume`" in err
+    assert "interrupted by Ctrl-C: run 1 can continue with `lamarckctl resume`" in err
     assert "Traceback" not in err
     assert "interrupted" in out  # the summary table
     with sqlite3.connect(f"file:{db}?mode=ro", uri=True) as con:

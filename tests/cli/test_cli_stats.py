@@ -58,7 +58,7 @@ def test_welch_without_arguments_runs_the_papers_four_comparisons(store_truth):
     assert "lamarck,no-novelty" in rows[0] and "darwin,no-novelty" in rows[0]
     assert "lamarck,novelty" in rows[1] and "darwin,novelty" in rows[1]
     # the interrupted run is left out, and stderr says so
-    assert "1 run(s) not done are left out" in res.stderr
+    assert "1 run not done is left out" in res.stderr
 
 
 def test_unknown_condition_is_exit_2_with_the_valid_ones_listed(store_truth):
@@ -192,7 +192,7 @@ def test_paired_says_which_seeds_have_no_partner(store_truth):
     res = _run(store_truth, "paired", "--include-unfinished", "--a", "lamarck,novelty", "--b",
                "lamarck,no-novelty")  # fmt: skip
     assert res.exit_code == 0, res.output
-    assert res.stderr.count("lamarck,novelty vs lamarck,no-novelty: 1 seed(s) only in a") == 1
+    assert res.stderr.count("lamarck,novelty vs lamarck,no-novelty: 1 seed only in a") == 1
     doc = json.loads(_run(store_truth, "paired", "--include-unfinished", "--json").stdout)
     assert doc["pairs"][2]["only_b"] == [102]  # lamarck,no-novelty vs lamarck,novelty
 
