@@ -9,6 +9,7 @@ figures and writes the files.
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from html import escape
@@ -53,19 +54,27 @@ h1 { font-size: 1.6em; margin-bottom: 0.2em; } h3 { font-size: 1em; font-weight:
 td { white-space: nowrap; } h2 { margin-top: 1.8em; border-bottom: 1px solid
 #ccc; } .meta { color: #666; } table { border-collapse: collapse; margin: 0.6em 0;
 font-size: 0.9em; } th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; } th { background:
-#f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+#f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; white-space:
+normal; } .nw { white-space: nowrap; }
  figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #444; font-size: 0.9em; max-width: 60em; } pre { background: #f7f7f7;
 padding: 0.8em; overflow-x: auto; font-size: 0.85em; } .note { color: #666; font-size: 0.9em; }
 """
 
 
+def _number(cell: str) -> str:
+    """A number cell that may wrap only between a value and its interval, never inside either."""
+    parts = re.split(r" (?=\[)", cell, maxsplit=1)
+    return " ".join(f'<span class="nw">{escape(p)}</span>' for p in parts)
+
+
 def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], numeric: set[int]) -> str:
+    """An HTML table; identifying cells never wrap, number cells only before an interval."""
     head = "".join(f"<th>{escape(h)}</th>" for h in headers)
     body = []
     for row in rows:
         cells = "".join(
-            f'<td class="num">{escape(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
+            f'<td class="num">{_number(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
             for i, c in enumerate(row)
         )
         body.append(f"<tr>{cells}</tr>")

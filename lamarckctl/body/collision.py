@@ -17,12 +17,15 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import fcl
 import numpy as np
 
 from lamarckctl.body.kinematics import BoxPose, Frame, box_poses, boxes_of, child_frame
 from lamarckctl.body.tree import Body, Node, Path
+
+if TYPE_CHECKING:
+    import fcl
 
 __all__ = [
     "PENETRATION_TOL_M",
@@ -46,6 +49,9 @@ class _Placed:
 
 
 def _place(box: BoxPose) -> _Placed:
+    # Imported where used: reading a store (which names the body's modules) needs no fcl.
+    import fcl
+
     geom = fcl.Box(*(2.0 * box.half))
     obj = fcl.CollisionObject(geom, fcl.Transform(box.rot, box.center))
     return _Placed(box.path, box.center, float(np.linalg.norm(box.half)), obj)
@@ -56,6 +62,8 @@ def _depth(a: _Placed, b: _Placed) -> float:
     gap = float(np.linalg.norm(a.center - b.center)) - a.radius - b.radius
     if gap > 0.0:
         return 0.0
+    import fcl
+
     request = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
     result = fcl.CollisionResult()
     if fcl.collide(a.obj, b.obj, request, result) == 0:

@@ -144,3 +144,69 @@ def test_db_current_shows_the_size_and_db_vacuum_reclaims(tmp_path: Path) -> Non
     assert res.exit_code == 0 and "(auto-vacuum incremental)" in res.output
     res = runner.invoke(app, ["db", "vacuum", str(tmp_path / "none.db")])
     assert res.exit_code == 1 and "no store at" in res.output
+
+
+READS = {
+    "SELECT * FROM json_each('[1,2]')": [[0, 1], [1, 2]],
+    "SELECT name FROM pragma_table_info('run') WHERE name = 'seed'": [["seed"]],
+    "SELECT COUNT(*) > 0 FROM json_tree((SELECT genotype FROM individual LIMIT 1))": [[1]],
+    "WITH t(x) AS (SELECT 2) SELECT x * 3 FROM t": [[6]],
+    "WITH RECURSIVE c(x) AS (SELECT 1 UNION ALL SELECT x + 1 FROM c WHERE x < 3) "
+    "SELECT SUM(x) FROM c": [[6]],
+    "SELECT COUNT(*) > 0 FROM pragma_index_list('individual')": [[1]],
+    "SELECT * FROM pragma_user_version": [[0]],
+}
+
+
+@pytest.mark.parametrize("sql", list(READS))
+def test_query_runs_every_read(family_db: Path, sql: str) -> None:
+    # Table-valued and JSON functions, pragma_* functions and CTEs were refused as writes
+    # ("update on sqlite_master") before.
+    before = family_db.read_bytes()
+    res = runner.invoke(app, ["--db", str(family_db), "query", sql, "--json"])
+    assert res.exit_code == 0, res.output
+    rows = [list(r.values()) for r in json.loads(res.stdout)]
+    expected = READS[sql]
+    assert [r[: len(expected[0])] for r in rows] == expected
+    assert family_db.read_bytes() == before
+
+
+def test_query_explains_a_read(family_db: Path) -> None:
+    plan = runner.invoke(app, ["--db", str(family_db), "query", "EXPLAIN QUERY PLAN SELECT * FROM run", "--json"])  # fmt: skip
+    assert plan.exit_code == 0, plan.output
+    assert any("run" in row["detail"] for row in json.loads(plan.stdout))
+    code = runner.invoke(app, ["--db", str(family_db), "query", "EXPLAIN SELECT 1", "--json"])
+    assert code.exit_code == 0 and any(r["opcode"] == "Halt" for r in json.loads(code.stdout))
+
+
+@pytest.mark.parametrize(
+    ("sql", "what"),
+    [
+        ("PRAGMA user_version = 3", "pragma user_version = 3"),
+        ("SELECT * FROM pragma_optimize", "pragma optimize"),
+        ("EXPLAIN DELETE FROM run", "delete on run"),
+        ("WITH x AS (SELECT 1) INSERT INTO experiment (name) SELECT 'e' FROM x", "insert"),
+        ("ATTACH DATABASE ':memory:' AS other", "attach"),
+        ("PRAGMA writable_schema = ON", "pragma writable_schema"),
+    ],
+)
+def test_query_still_refuses_every_write(family_db: Path, sql: str, what: str) -> None:
+    before = family_db.read_bytes()
+    res = runner.invoke(app, ["--db", str(family_db), "query", sql])
+    assert res.exit_code == 2
+    line = _one_error_line(res)
+    assert "queries are read-only" in line and what in line, line
+    assert family_db.read_bytes() == before
+    # SQLite itself refuses this one before the authorizer is asked.
+    res = runner.invoke(app, ["--db", str(family_db), "query", "UPDATE sqlite_master SET sql = ''"])
+    assert res.exit_code == 2 and "sqlite_master may not be modified" in _one_error_line(res)
+
+
+def test_query_suggests_the_table_meant(family_db: Path) -> None:
+    res = runner.invoke(app, ["--db", str(family_db), "query", "SELECT * FROM runs"])
+    assert res.exit_code == 2
+    assert "no such table: runs; did you mean `run`?" in _one_error_line(res)
+    res = runner.invoke(app, ["--db", str(family_db), "query", "SELECT * FROM generation_stat"])
+    assert "did you mean `generation_stats`?" in _one_error_line(res)
+    res = runner.invoke(app, ["--db", str(family_db), "query", "SELECT * FROM zzzz"])
+    assert "did you mean" not in res.stderr and "docs/store.md" in _one_error_line(res)

@@ -28,3 +28,30 @@ def test_options_import_no_command_module():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "['lamarckctl.cli.checks', 'lamarckctl.cli.options']"
+
+
+HEAVY = ("scipy", "cmaes", "mujoco", "matplotlib", "alembic", "fcl", "dask")
+
+
+@pytest.mark.parametrize(
+    "args", [["query", "SELECT 1"], ["inspect", "runs"], ["inspect", "experiments"], ["--help"]]
+)
+def test_read_commands_import_nothing_heavy(tmp_path, args):
+    # A read command starts fast: what only a run, a figure or an upgrade needs stays unloaded.
+    from lamarckctl.store import Store
+
+    path = tmp_path / "s.db"
+    with Store.open(path, create=True) as st:
+        st.create_experiment("e", {})
+    code = (
+        "import sys\n"
+        "import typer\n"
+        "from lamarckctl.cli.main import app\n"
+        f"typer.main.get_command(app).main(args={['--db', str(path), *args]!r}, "
+        "standalone_mode=False)\n"
+        f"heavy = sorted({{m.split('.')[0] for m in sys.modules}} & {set(HEAVY)!r})\n"
+        "print('HEAVY', heavy)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "HEAVY []" in res.stdout, res.stdout

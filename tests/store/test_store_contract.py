@@ -388,6 +388,24 @@ def test_query_binds_parameters_and_refuses_writes(store: Store, run_id: int) ->
     assert store.query("PRAGMA table_info(run)").rows[0][1] == "id"
 
 
+def test_query_runs_table_valued_functions_and_still_refuses_writes(
+    store: Store, run_id: int
+) -> None:
+    store.add_individual(_individual(run_id, fitness=2.0))
+    # Twice: SQLite asks the authorizer about the schema table only at a connection's first use.
+    for _ in range(2):
+        assert store.query("SELECT value FROM json_each('[3, 4]')").rows == ((3,), (4,))
+        cols = store.query("SELECT name FROM pragma_table_info('run') WHERE name = 'seed'")
+        assert cols.rows == (("seed",),)
+    with pytest.raises(StoreError, match="read-only"):
+        store.query("DELETE FROM individual")
+    with pytest.raises(StoreError, match="pragma user_version = 7"):
+        store.query("PRAGMA user_version = 7")
+    assert store.query("SELECT count(*) FROM individual").rows == ((1,),)
+    store.add_individual(_individual(run_id, slot=1))  # query_only was lifted again
+    assert store.query("SELECT count(*) FROM individual").rows == ((2,),)
+
+
 def test_readonly_store_refuses_writes(tmp_path) -> None:
     path = tmp_path / "s.db"
     with Store.open(path, create=True) as st:

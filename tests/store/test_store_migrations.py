@@ -319,3 +319,33 @@ def test_an_experiment_stored_before_the_nonviable_rule_keeps_the_literal_rule(
         assert old.evolution.nonviable == "zero"  # it ran with 0 competing as a number
         new = st.create_experiment("new", config_from_mapping({}, "test").to_dict())
         assert config_from_json(new.config).evolution.nonviable == "last"
+
+
+def test_the_revisions_read_from_the_scripts_are_alembics() -> None:
+    # Opening a store reads the head from the scripts' revision lines, without alembic.
+    from alembic.script import ScriptDirectory
+
+    from lamarckctl.store.schema import alembic_config, head_revision, revisions
+
+    script = ScriptDirectory.from_config(alembic_config())
+    assert head_revision() == script.get_current_head()
+    assert revisions() == [s.revision for s in reversed(list(script.walk_revisions()))]
+
+
+def test_opening_a_store_to_read_it_imports_no_alembic(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    path = tmp_path / "s.db"
+    with Store.open(path, create=True) as st:
+        st.create_experiment("e", {})
+    code = (
+        "import sys\n"
+        "from lamarckctl.store import Store\n"
+        f"with Store.open({str(path)!r}, readonly=True) as s:\n"
+        "    s.list_experiments()\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('alembic', 'cmaes', 'scipy')))"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"
