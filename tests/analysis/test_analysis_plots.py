@@ -36,6 +36,26 @@ def _bands(ax):
     return [c for c in ax.collections if isinstance(c, PolyCollection)]
 
 
+def test_fitness_per_seed_draws_every_run_and_the_mean_without_bands(ax, data):
+    plot_fitness(ax, data, per_seed=True)
+    assert _bands(ax) == []
+    lines = ax.get_lines()
+    runs = sum(len(data.series[c].run_ids) for c in CONDITIONS)
+    assert len(lines) == runs + 4
+    drawn = [np.asarray(line.get_ydata()) for line in lines]
+    for cond in CONDITIONS:
+        for row in data.series[cond].mean_fitness:
+            assert any(np.allclose(row, y, equal_nan=True) for y in drawn)
+    means = [line for line in lines if line.get_label() in {c.title for c in CONDITIONS}]
+    assert len(means) == 4
+    for line, cond in zip(means, CONDITIONS, strict=True):
+        np.testing.assert_allclose(line.get_ydata(), data.series[cond].mean_fitness.mean(axis=0))
+    seeds = {r.run_id: r.seed for r in data.runs}
+    labels = {t.get_text() for t in ax.texts}
+    assert labels == {f"s{seeds.get(r, '?')}" for c in CONDITIONS for r in data.series[c].run_ids}
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [c.title for c in CONDITIONS]
+
+
 def test_fitness_figure_has_one_line_and_band_per_condition(ax, data):
     plot_fitness(ax, data)
     lines = ax.get_lines()

@@ -76,3 +76,42 @@ def test_inspect_best(runner, finished_store):
     assert row["run"] == 1 and row["fitness"] is not None
     res = runner.invoke(app, ["--db", str(finished_store), "inspect", "individual", "999"])
     assert res.exit_code == 2 and "no individual" in res.stderr.lower()
+
+
+def test_the_best_is_the_best_learned_individual_never_a_non_viable_body(runner, store_truth, tmp_path):  # fmt: skip
+    # The case of the issue: every learned body of run 1 scored below 0, and a non-viable body
+    # (fitness 0 recorded, never simulated) was listed as the run's best.
+    import shutil
+    import sqlite3
+
+    path = tmp_path / "s.db"
+    shutil.copy(store_truth.path, path)
+    con = sqlite3.connect(path)
+    con.execute("UPDATE individual SET fitness = -1.0 - abs(fitness) WHERE status = 'ok'")
+    con.commit()
+    best_id, best_fitness = con.execute(
+        "SELECT id, fitness FROM individual WHERE run_id = 1 AND status = 'ok' "
+        "ORDER BY fitness DESC, id LIMIT 1"
+    ).fetchone()
+    zero = con.execute(
+        "SELECT MIN(id) FROM individual WHERE run_id = 1 AND status = 'nonviable'"
+    ).fetchone()[0]
+    con.close()
+    assert zero is not None
+    rows = {r["run"]: r for r in _json(runner, path, "best")}
+    assert rows[1]["individual"] == best_id and rows[1]["fitness"] == best_fitness
+    assert all(r["viable"] and r["status"] == "ok" for r in rows.values())
+    # The SQL recipe #1 of docs/queries.md gives the same answer.
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "queries.md").read_text()
+    recipe = doc.split("## 1.")[1].split("```sql\n")[1].split("```")[0]
+    res = runner.invoke(app, ["--db", str(path), "query", recipe, "--json"])
+    by_run = {r["run"]: r["individual"] for r in json.loads(res.stdout)}
+    assert by_run == {run: r["individual"] for run, r in rows.items()}
+    # --include-nonviable ranks by the recorded number, and says which are not viable.
+    plain = {r["run"]: r for r in _json(runner, path, "best", "--include-nonviable")}
+    assert plain[1]["individual"] == zero and plain[1]["fitness"] == 0.0
+    assert plain[1]["viable"] is False
+    table = runner.invoke(app, ["--db", str(path), "inspect", "best", "--include-nonviable"])
+    assert "viable" in table.stdout.splitlines()[0] and " no " in table.stdout

@@ -44,3 +44,16 @@ def test_output_that_is_a_file_is_exit_2(store_truth, tmp_path):
     f.write_text("x")
     res = _plot(store_truth, "fitness", "-o", str(f))
     assert res.exit_code == 2 and "is a file" in res.stderr
+
+
+def test_plot_fitness_per_seed(store_truth, tmp_path):
+    banded = _plot(store_truth, "fitness", "-o", str(tmp_path / "a"), "--dpi", "40")
+    lines = _plot(store_truth, "fitness", "-o", str(tmp_path / "b"), "--dpi", "40", "--per-seed")
+    assert banded.exit_code == lines.exit_code == 0, lines.output
+    a, b = (
+        (tmp_path / "a" / "fitness.png").read_bytes(),
+        (tmp_path / "b" / "fitness.png").read_bytes(),
+    )
+    assert a[:4] == b[:4] == b"\x89PNG" and a != b
+    res = _plot(store_truth, "difference", "-o", str(tmp_path / "c"), "--per-seed")
+    assert res.exit_code == 2 and "no such option: --per-seed" in res.stderr

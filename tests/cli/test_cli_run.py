@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import hashlib
+import json
 import socket
 
 import pytest
 
 from lamarckctl.cli.main import app
-from lamarckctl.config import load_config
+from lamarckctl.config import config_from_json, load_config
+from lamarckctl.driver.projection import project
 from lamarckctl.store.api import Store
 
 
@@ -87,6 +89,38 @@ def test_dry_run_creates_nothing(runner, tmp_path):
     assert "would create store" in res.stderr
     assert '"action": "new"' in res.stdout
     assert not db.exists()
+
+
+def test_dry_run_says_how_long_at_a_measured_rate(runner, tmp_path, finished_store):
+    # A new store: the physics of a 12-hinge body, measured there and then.
+    db = tmp_path / "dry.db"
+    args = ["run", "--inheritance", "darwin", "--seeds", "1-4", "--preset", "test", "--dry-run"]
+    doc = json.loads(runner.invoke(app, ["--db", str(db), *args, "-j", "2", "--json"]).stdout)
+    time, per_run = doc["projected"]["time"], doc["projected"]["per_run"]
+    assert time["steps_per_core_s"] > 0 and "measured just now" in time["measured"]
+    hours = per_run["physics_steps"] / time["steps_per_core_s"] / 3600
+    assert time["core_hours_per_run"] == pytest.approx(hours)
+    assert time["core_hours"] == pytest.approx(4 * hours) and time["workers"] == 2
+    assert time["hours"] == pytest.approx(2 * hours)
+    # A new run has no id yet: its run column says so, not "new" twice.
+    table = runner.invoke(app, ["--db", str(db), *args])
+    row = next(ln for ln in table.stdout.splitlines() if ln.startswith("darwin,no-novelty"))
+    assert row.split()[:4] == ["darwin,no-novelty", "1", "-", "new"]
+    assert "time: about" in table.stdout and "core time per run" in table.stdout
+    # A store with lifetimes: the pace of its own lifetimes (their wall time, CMA-ES included).
+    res = runner.invoke(
+        app, ["--db", str(finished_store), "run", "--inheritance", "lamarck", "--dry-run", "--json"]
+    )
+    assert res.exit_code == 0, res.output
+    time = json.loads(res.stdout)["projected"]["time"]
+    with Store.open(finished_store, readonly=True) as st:
+        (run,) = st.list_runs()
+        activity = st.run_activity(run.id)
+        cfg = config_from_json(st.get_experiment(run.experiment_id).config)
+    steps = project(cfg).steps_per_lifetime
+    want = steps / activity.mean_wall_s
+    assert time["steps_per_core_s"] == pytest.approx(want)
+    assert f"this experiment's {activity.learned} lifetimes so far" in time["measured"]
 
 
 @pytest.mark.parametrize(
