@@ -1,9 +1,10 @@
 """``lamarckctl query``: one read-only SQL statement on the store, as a table, JSON or CSV.
 
 The store is opened read-only (SQLite ``mode=ro``) and a statement that would write is refused
-before it runs. Values come in through ``--param name=value`` and ``:name`` placeholders, bound by
-the database driver, never pasted into the SQL. The tables and views are described in
-``docs/store.md``; ``docs/queries.md`` has questions answered in SQL.
+before it runs. A store file is read with Python's sqlite3 alone (:mod:`lamarckctl.store.quick`),
+so the command starts fast. Values come in through ``--param name=value`` and ``:name``
+placeholders, bound by the database driver, never pasted into the SQL. The tables and views are
+described in ``docs/store.md``; ``docs/queries.md`` has questions answered in SQL.
 """
 
 from __future__ import annotations
@@ -43,14 +44,20 @@ def query(
     as_csv: bool = typer.Option(False, "--csv", help="Print CSV with a header row."),
 ) -> None:
     """Run one read-only SQL statement on the store and print the rows (a table by default)."""
-    from lamarckctl.store import Store
+    from lamarckctl.store.quick import is_store_file, query_file
     from lamarckctl.store.readonly import parse_param
 
     if as_json and as_csv:
         raise ConfigError("give at most one of --json and --csv")
     params = dict(parse_param(p) for p in param)
-    with Store.open(db_path(ctx), readonly=True) as store:
-        result = store.query(sql, params)
+    path = db_path(ctx)
+    if is_store_file(path):
+        result = query_file(path, sql, params)  # plain sqlite3: starts in milliseconds
+    else:
+        from lamarckctl.store import Store
+
+        with Store.open(path, readonly=True) as store:
+            result = store.query(sql, params)
     rows = [[_cell(v) for v in row] for row in result.rows]
     if as_json:
         if len(set(result.columns)) != len(result.columns):

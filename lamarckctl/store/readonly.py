@@ -14,12 +14,21 @@ from __future__ import annotations
 import re
 import sqlite3
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
+from lamarckctl.bounds import MAX_INTEGER
 from lamarckctl.errors import ConfigError, QueryError, StoreError
-from lamarckctl.store.records import MAX_INTEGER, QueryResult
 
-__all__ = ["run_sqlite_query", "parse_param"]
+__all__ = ["QueryResult", "run_sqlite_query", "parse_param"]
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """The answer of a read-only SQL query: column names and rows of plain Python values."""
+
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...] = field(default_factory=tuple)
 
 _READ_ACTIONS = {
     sqlite3.SQLITE_SELECT,

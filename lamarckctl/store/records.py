@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import datetime
 from enum import StrEnum
 from typing import Any
@@ -22,6 +22,7 @@ from lamarckctl.learn.state import CmaState
 from lamarckctl.origins import Origin, Role
 from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
 from lamarckctl.store.encoding import StateRow
+from lamarckctl.store.readonly import QueryResult
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
@@ -480,11 +481,3 @@ class RunActivity:
     learned: int
     recent: tuple[datetime, ...]
     mean_wall_s: float | None
-
-
-@dataclass(frozen=True)
-class QueryResult:
-    """The answer of a read-only SQL query: column names and rows of plain Python values."""
-
-    columns: tuple[str, ...]
-    rows: tuple[tuple[Any, ...], ...] = field(default_factory=tuple)

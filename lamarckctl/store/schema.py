@@ -28,12 +28,10 @@ Migrations are alembic scripts shipped as the package ``lamarckctl.migrations`` 
 
 from __future__ import annotations
 
-import re
 import sqlite3
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 from urllib.parse import quote
@@ -42,7 +40,22 @@ from sqlalchemy import Connection, Engine, create_engine, event, inspect, make_u
 from sqlalchemy.exc import IntegrityError, StatementError
 from sqlalchemy.pool import NullPool, QueuePool, StaticPool
 
-from lamarckctl.errors import SchemaVersionError, StoreError
+from lamarckctl.errors import StoreError
+from lamarckctl.store.revisions import (
+    VERSION_TABLE,
+    check_revision,
+    head_revision,
+    migrations_dir,
+    revisions,
+)
+from lamarckctl.store.sqlitefile import (
+    BUSY_TIMEOUT_S,
+    changed_since_opened,
+    connect_readonly,
+    describe_sqlite_error,
+    read_at_rest,
+    wal_path,
+)
 
 if TYPE_CHECKING:
     from alembic.config import Config
@@ -65,8 +78,6 @@ __all__ = [
     "wal_path",
 ]
 
-VERSION_TABLE = "lamarckctl_alembic_version"
-BUSY_TIMEOUT_S = 30.0
 #: The write-ahead log is cut back to this size after a checkpoint (SQLite keeps it otherwise).
 WAL_LIMIT_BYTES = 64 * 1024 * 1024
 
@@ -108,24 +119,6 @@ def resolve(url_or_path: str | Path) -> Target:
     return Target(path=Path(s))
 
 
-class _ReadConnection(sqlite3.Connection):
-    """A read-only connection; one made while its store was at rest reads the file as immutable.
-
-    Attributes:
-        path: the store file.
-        stamp: the file's (mtime ns, size) when an immutable connection was made; None for one
-            that reads through the write-ahead log.
-    """
-
-    path: Path
-    stamp: tuple[int, int] | None = None
-
-
-def _stamp(path: Path) -> tuple[int, int]:
-    st = path.stat()
-    return (st.st_mtime_ns, st.st_size)
-
-
 def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engine:
     """An engine for ``target``; for SQLite files, ``create`` allows making a new file."""
     if not target.is_sqlite:
@@ -140,24 +133,11 @@ def make_engine(target: Target, *, readonly: bool, create: bool = False) -> Engi
     elif readonly:
         assert target.path is not None
         path = target.path
-        uri = f"file:{quote(str(path.resolve()))}?mode=ro"
 
         def connect() -> sqlite3.Connection:
             # Decided per connection: a driver may start (or stop) writing while a reader
             # such as a polling `inspect runs` keeps the store open.
-            stamp = _stamp(path) if path.exists() else None
-            at_rest = stamp is not None and read_at_rest(path)
-            con = sqlite3.connect(
-                uri + ("&immutable=1" if at_rest else ""),
-                uri=True,
-                timeout=BUSY_TIMEOUT_S,
-                check_same_thread=False,
-                isolation_level=None,
-                factory=_ReadConnection,
-            )
-            assert isinstance(con, _ReadConnection)
-            con.path, con.stamp = path, (stamp if at_rest else None)
-            return con
+            return connect_readonly(path)
 
         # A fresh connection for every read, so each one decides how to read (cheap in SQLite).
         engine = create_engine("sqlite://", creator=connect, poolclass=NullPool)
@@ -210,38 +190,11 @@ def check_read(conn: Connection, label: str) -> None:
         StoreError: the file changed while the connection read it.
     """
     raw = conn.connection.driver_connection
-    if not isinstance(raw, _ReadConnection) or raw.stamp is None:
-        return
-    try:
-        unchanged = _stamp(raw.path) == raw.stamp
-    except OSError:
-        unchanged = False
-    if not unchanged:
+    if isinstance(raw, sqlite3.Connection) and changed_since_opened(raw):
         raise StoreError(
             f"{label} changed while it was being read (a driver started writing to it); "
             "run the command again"
         )
-
-
-def wal_path(path: Path) -> Path:
-    """The write-ahead log SQLite keeps next to a store file while it is open."""
-    return path.with_name(path.name + "-wal")
-
-
-def read_at_rest(path: Path) -> bool:
-    """Whether a read-only open of ``path`` reads the file as immutable (see the module doc).
-
-    True for a SQLite file in WAL mode (header bytes 18 and 19 are 2) with no ``-wal`` file and
-    no rollback journal beside it: nothing has it open for writing, and every commit is in it.
-    """
-    if wal_path(path).exists() or path.with_name(path.name + "-journal").exists():
-        return False
-    try:
-        with path.open("rb") as f:
-            header = f.read(20)
-    except OSError:
-        return False  # SQLite's own open says what is wrong
-    return header[:16] == b"SQLite format 3\x00" and header[18:20] == b"\x02\x02"
 
 
 def raw_sqlite(conn: Connection) -> sqlite3.Connection:
@@ -252,22 +205,6 @@ def raw_sqlite(conn: Connection) -> sqlite3.Connection:
 
 
 # -- migrations ----------------------------------------------------------------------------------
-def migrations_dir() -> Path:
-    """The directory of the alembic scripts (installed package, or the source tree's)."""
-    try:
-        import lamarckctl.migrations as pkg
-
-        return Path(pkg.__file__).resolve().parent
-    except ImportError:
-        # Running from a source tree that was never installed.
-        here = Path(__file__).resolve().parents[2] / "migrations"
-        if (here / "env.py").is_file():
-            return here
-        raise StoreError(
-            "the store migrations are missing from this installation; reinstall lamarckctl"
-        ) from None
-
-
 def alembic_config(connection: Connection | None = None) -> Config:
     """An alembic Config pointing at the shipped scripts, optionally bound to ``connection``."""
     from alembic.config import Config
@@ -277,49 +214,6 @@ def alembic_config(connection: Connection | None = None) -> Config:
     cfg.attributes["connection"] = connection
     cfg.attributes["version_table"] = VERSION_TABLE
     return cfg
-
-
-_REVISION_LINE = re.compile(
-    r"^(down_revision|revision)\s*(?::[^=]*)?=\s*(None|['\"]([^'\"]+)['\"])\s*$", re.M
-)
-
-
-@lru_cache(maxsize=1)
-def _chain() -> tuple[str, ...]:
-    """The shipped revisions, oldest first, read from the scripts' ``revision`` lines.
-
-    Opening a store only needs the head revision; alembic's own script directory (which imports
-    every script and half a second of alembic) is for upgrading. The scripts form one chain;
-    ``tests/store/test_store_migrations.py`` checks this reading against alembic's.
-    """
-    parent: dict[str, str | None] = {}
-    for script in sorted((migrations_dir() / "versions").glob("*.py")):
-        found = dict(
-            (m.group(1), m.group(3)) for m in _REVISION_LINE.finditer(script.read_text("utf-8"))
-        )
-        if found.get("revision"):
-            parent[found["revision"]] = found.get("down_revision")
-    children = {p: r for r, p in parent.items()}
-    chain: list[str] = []
-    at = children.get(None)
-    while at is not None:
-        chain.append(at)
-        at = children.get(at)
-    if len(chain) != len(parent):
-        raise StoreError(
-            "the store migrations of this installation are not one chain; reinstall lamarckctl"
-        )
-    return tuple(chain)
-
-
-def revisions() -> list[str]:
-    """Every revision this lamarckctl knows, oldest first."""
-    return list(_chain())
-
-
-def head_revision() -> str:
-    """The revision this lamarckctl writes."""
-    return _chain()[-1]
 
 
 def read_revision(conn: Connection, label: str = "the database") -> str | None:
@@ -342,55 +236,13 @@ def read_revision(conn: Connection, label: str = "the database") -> str | None:
     return str(rows[0][0])
 
 
-def check_revision(revision: str | None, label: str) -> None:
-    """Refuse a store that is empty, older or newer than this lamarckctl's head revision.
-
-    Raises:
-        StoreError: an empty database.
-        SchemaVersionError: an older revision (upgrade it) or an unknown one (newer software).
-    """
-    head = head_revision()
-    if revision == head:
-        return
-    if revision is None:
-        raise StoreError(
-            f"{label} is an empty database, not a lamarckctl store; "
-            f"run `lamarckctl db upgrade {label}` to make it one"
-        )
-    if revision in revisions():
-        raise SchemaVersionError(
-            f"store {label} has schema revision {revision}, this lamarckctl needs {head}: "
-            f"run `lamarckctl db upgrade {label}`"
-        )
-    raise SchemaVersionError(
-        f"this store was written by a newer lamarckctl (revision {revision}); "
-        f"upgrade lamarckctl to open {label}"
-    )
-
-
 def describe_error(exc: BaseException, label: str) -> StoreError:
     """A one-line :class:`StoreError` for a database error met while opening ``label``."""
     orig = exc.orig if isinstance(exc, StatementError) and exc.orig is not None else exc
     msg = str(orig).splitlines()[0] if str(orig) else type(orig).__name__
-    low = msg.lower()
-    if "file is not a database" in low or "file is encrypted" in low:
-        return StoreError(f"{label} is not a lamarckctl store (not a SQLite database)")
-    if "malformed" in low or "corrupt" in low:
-        return StoreError(f"{label} is corrupt ({msg}); restore it from a backup")
-    if "unable to open" in low and wal_path(Path(label)).exists():
-        return StoreError(
-            f"cannot read {label}: a driver is writing it, or was killed while it was, and its "
-            f"write-ahead log {wal_path(Path(label)).name} cannot be read here (no -shm file "
-            "beside it, and its directory is read-only); copy the store with its -wal file "
-            "to a writable place and read it there"
-        )
-    if "unable to open" in low:
-        return StoreError(f"cannot open {label} ({msg}); check the path and its permissions")
-    if isinstance(exc, IntegrityError) or "constraint failed" in low:
+    if isinstance(exc, IntegrityError) or "constraint failed" in msg.lower():
         return StoreError(f"{label} refused the write ({msg}); nothing was stored")
-    if "locked" in low or "busy" in low:
-        return StoreError(f"{label} is locked by another process ({msg}); try again")
-    return StoreError(f"cannot use store {label}: {msg}")
+    return describe_sqlite_error(msg, label) or StoreError(f"cannot use store {label}: {msg}")
 
 
 @contextmanager
