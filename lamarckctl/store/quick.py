@@ -3,9 +3,9 @@
 ``lamarckctl query`` runs here rather than through :class:`~lamarckctl.store.api.Store`, whose
 SQLAlchemy and numpy take most of a second to import: a query that polls a running store starts
 in a fraction of one. The store is opened and checked by the same rules as ``Store.open(path,
-readonly=True)`` followed by ``Store.query`` (the same connection of :mod:`.sqlitefile`, the same
-revision check of :mod:`.revisions`, the same guarded statement of :mod:`.readonly`, the same
-messages); ``tests/store/test_store_readonly.py`` holds the two to the same answers.
+readonly=True)`` followed by ``Store.query`` (the same connection of :mod:`.sqlitefile`, the
+same revision check of :mod:`.revision_chain`, the same guarded statement of :mod:`.readonly`,
+the same messages); ``tests/store/test_store_readonly.py`` holds the two to the same answers.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 from lamarckctl.errors import NotFoundError, StoreError
 from lamarckctl.store.readonly import QueryResult, run_sqlite_query
-from lamarckctl.store.revisions import check_revision, read_sqlite_revision
+from lamarckctl.store.revision_chain import check_revision, read_sqlite_revision
 from lamarckctl.store.sqlitefile import (
     BUSY_TIMEOUT_S,
     changed_since_opened,

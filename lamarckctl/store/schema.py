@@ -41,7 +41,7 @@ from sqlalchemy.exc import IntegrityError, StatementError
 from sqlalchemy.pool import NullPool, QueuePool, StaticPool
 
 from lamarckctl.errors import StoreError
-from lamarckctl.store.revisions import (
+from lamarckctl.store.revision_chain import (
     VERSION_TABLE,
     check_revision,
     head_revision,

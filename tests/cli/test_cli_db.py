@@ -172,7 +172,8 @@ def test_query_runs_every_read(family_db: Path, sql: str) -> None:
 
 
 def test_query_explains_a_read(family_db: Path) -> None:
-    plan = runner.invoke(app, ["--db", str(family_db), "query", "EXPLAIN QUERY PLAN SELECT * FROM run", "--json"])  # fmt: skip
+    sql = "EXPLAIN QUERY PLAN SELECT * FROM run"
+    plan = runner.invoke(app, ["--db", str(family_db), "query", sql, "--json"])
     assert plan.exit_code == 0, plan.output
     assert any("run" in row["detail"] for row in json.loads(plan.stdout))
     code = runner.invoke(app, ["--db", str(family_db), "query", "EXPLAIN SELECT 1", "--json"])

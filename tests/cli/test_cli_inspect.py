@@ -78,7 +78,7 @@ def test_inspect_best(runner, finished_store):
     assert res.exit_code == 2 and "no individual" in res.stderr.lower()
 
 
-def test_the_best_is_the_best_learned_individual_never_a_non_viable_body(runner, store_truth, tmp_path):  # fmt: skip
+def test_the_best_is_a_learned_individual_never_a_non_viable_body(runner, store_truth, tmp_path):
     # The case of the issue: every learned body of run 1 scored below 0, and a non-viable body
     # (fitness 0 recorded, never simulated) was listed as the run's best.
     import shutil

@@ -112,7 +112,8 @@ def test_report_on_a_running_experiment_shows_its_unfinished_runs_and_says_so(
 
 def test_plot_on_a_running_experiment_draws_its_unfinished_runs(store_truth, tmp_path):
     path = _unfinished_copy(store_truth, tmp_path, committed=True)
-    res = runner.invoke(app, ["--db", str(path), "plot", "fitness", "-o", str(tmp_path), "--dpi", "40"])  # fmt: skip
+    args = ["--db", str(path), "plot", "fitness", "-o", str(tmp_path), "--dpi", "40"]
+    res = runner.invoke(app, args)
     assert res.exit_code == 0, res.output
     assert "showing its 9 unfinished runs" in res.stderr
     # Without the automatic inclusion no run is analysed and the figure is empty: compare

@@ -97,3 +97,56 @@ def test_a_log_without_its_index_on_a_read_only_directory_is_explained(
         pytest.skip("cannot make a directory read-only here (root without chattr)")
     with pytest.raises(StoreError, match="write-ahead log store.db-wal cannot be read here"):
         Store.open(copy / at_rest.name, readonly=True)
+
+
+# -- the quick path of `lamarckctl query`: the same answers as Store.open + Store.query -----------
+def _both(path: Path, sql: str):
+    """(result or error message) of query_file and of Store.open(readonly) + Store.query."""
+    from lamarckctl.store.quick import query_file
+
+    out = []
+    for way in ("quick", "store"):
+        try:
+            if way == "quick":
+                res = query_file(path, sql)
+            else:
+                with Store.open(path, readonly=True) as st:
+                    res = st.query(sql)
+            out.append((res.columns, res.rows))
+        except StoreError as exc:
+            out.append((type(exc).__name__, str(exc)))
+    return out
+
+
+def test_the_quick_query_answers_as_the_store_does(at_rest: Path, tmp_path: Path):
+    import shutil
+    import sqlite3
+
+    cases = {"at rest": at_rest}
+    old = tmp_path / "old.db"
+    shutil.copy(Path(__file__).resolve().parents[1] / "fixtures" / "store-0002.db", old)
+    cases["older revision"] = old
+    other = tmp_path / "other.db"
+    con = sqlite3.connect(other)
+    con.execute("CREATE TABLE t (x)")
+    con.close()
+    cases["not a store"] = other
+    empty = tmp_path / "empty.db"
+    sqlite3.connect(empty).close()
+    cases["empty"] = empty
+    text = tmp_path / "text.db"
+    text.write_text("not a database at all, but long enough to have a header" * 4)
+    cases["not sqlite"] = text
+    cases["missing"] = tmp_path / "missing.db"
+    cases["directory"] = tmp_path
+    for sql in ("SELECT name FROM experiment", "DELETE FROM run", "SELECT * FROM runs"):
+        for what, path in cases.items():
+            quick, store = _both(path, sql)
+            assert quick == store, (what, sql)
+    assert _both(at_rest, "SELECT name FROM experiment")[0] == (("name",), (("one",),))
+    # A store being written: the quick read goes through the log too, and leaves it alone.
+    with Store.open(at_rest) as writer:
+        writer.query("SELECT 1")
+        writer.create_experiment("two", {"evolution": {"generations": 1}})
+        quick, store = _both(at_rest, "SELECT name FROM experiment ORDER BY id")
+        assert quick == store == (("name",), (("one",), ("two",)))
