@@ -17,6 +17,7 @@ class Page(HTMLParser):
         self.cells: list[str] = []
         self.stack: list[str] = []
         self._capture: str | None = None
+        self._text: list[str] = []
 
     def handle_starttag(self, tag, attrs):
         if tag == "img":
@@ -24,18 +25,20 @@ class Page(HTMLParser):
         if tag not in self.VOID:
             self.stack.append(tag)
         if tag in ("h2", "td"):
-            self._capture = tag
+            self._capture, self._text = tag, []
 
     def handle_endtag(self, tag):
         assert self.stack and self.stack[-1] == tag, f"unbalanced </{tag}> after {self.stack[-3:]}"
         self.stack.pop()
-        self._capture = None
+        # A cell's text is all of it, also what sits in its spans (a value and its interval).
+        if tag == self._capture and self._text:
+            (self.headings if tag == "h2" else self.cells).append("".join(self._text))
+        if tag == self._capture:
+            self._capture = None
 
     def handle_data(self, data):
-        if self._capture == "h2":
-            self.headings.append(data)
-        elif self._capture == "td":
-            self.cells.append(data)
+        if self._capture is not None:
+            self._text.append(data)
 
 
 def parse_page(text: str) -> Page:

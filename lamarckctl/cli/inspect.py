@@ -150,8 +150,10 @@ def _runs_table(rows: list[dict[str, Any]], title: str | None = None) -> FitTabl
     }
     shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
     t = table(
-        ["run", "experiment", "condition", "seed", "status", "generation", *shown, "best", "mean"],
-        right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "best", "mean"},
+        # "max", not "best": the population's statistics (non-viable members count with their
+        # recorded 0); the best individual of a run is `inspect best`'s.
+        ["run", "experiment", "condition", "seed", "status", "generation", *shown, "max", "mean"],
+        right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "max", "mean"},
         title=title,
     )
     for r in rows:
@@ -199,7 +201,7 @@ def runs_cmd(
         f"{WATCH_INTERVAL_S[1]:g}).",
     ),
 ) -> None:
-    """The runs of an experiment: status, generation, best and mean fitness of P_g.
+    """The runs of an experiment: status, generation, max and mean fitness of its last P_g.
 
     For an unfinished run also the generation in progress and how many of its individuals
     are committed; for a running one its driver's heartbeat age and an ETA at the pace of its

@@ -111,8 +111,8 @@ def _print_summary(rows: list[dict[str, Any]], as_json: bool) -> None:
         print_json(rows)
         return
     t = table(
-        ("run", "condition", "seed", "status", "generation", "best", "mean"),
-        right=("run", "seed", "generation", "best", "mean"),
+        ("run", "condition", "seed", "status", "generation", "max", "mean"),
+        right=("run", "seed", "generation", "max", "mean"),
     )
     for r in rows:
         t.add_row(

@@ -246,7 +246,7 @@ class RunView(DriverProgress):
             info = self.runs[run_id]
             self._line(
                 f"{info.label}: generation {generation}/{info.generations} done, "
-                f"best {_fmt(best)}, mean {_fmt(mean)}"
+                f"max {_fmt(best)}, mean {_fmt(mean)}"
             )
 
     def run_finished(self, run_id: int, status: str, message: str | None) -> None:

@@ -50,6 +50,6 @@ def test_report_lists_a_note_the_two_paired_tests_share_once(data):
     text = report_html(moved, summarize(moved), {})
     note = (
         "lamarck,no-novelty vs darwin,no-novelty: needs at least 2 pairs, got 1; "
-        "2 seed(s) only in a dropped, 2 seed(s) only in b dropped"
+        "2 seeds only in a dropped, 2 seeds only in b dropped"
     )
     assert text.count(note) == 1
