@@ -3,9 +3,10 @@
     .venv/bin/python scripts/startup.py STORE N BEFORE_TREE [AFTER_TREE]
 
 runs ``lamarckctl --db STORE query 'SELECT 1'`` and ``lamarckctl --db STORE inspect runs`` N
-times from each tree (its ``lamarckctl`` package put first on ``PYTHONPATH``; AFTER_TREE defaults
-to this checkout), alternating trees so that a burst of load from other processes hits both, and
-prints the best wall time and CPU time (user + system) of each, and their ratios. A tree of an
+times from each tree (in the tree, its ``lamarckctl`` package first on ``PYTHONPATH``;
+AFTER_TREE defaults to this checkout; give STORE as an absolute path), alternating trees so
+that a burst of load from other processes hits both, and prints the best wall time and CPU time
+(user + system) of each, and their ratios. A tree of an
 older commit comes from ``git archive COMMIT | tar -x -C DIR``. ``python -X importtime -m
 lamarckctl ...`` shows where a start spends its time.
 """
@@ -28,7 +29,8 @@ def _once(tree: str, store: str, command: tuple[str, ...]) -> tuple[float, float
     t0 = time.perf_counter()
     res = subprocess.run(
         [sys.executable, "-m", "lamarckctl", "--db", store, *command],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, check=False,
+        env=env, cwd=tree, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        check=False,
     )  # fmt: skip
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
