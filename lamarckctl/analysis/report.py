@@ -184,7 +184,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
         first = 2
         test = mine[0].test
         if test == "welch":
-            headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p",
+            headers = ["a", "b", "mean a", "n(a)", "mean b", "n(b)", "t", "df", "p",
                        "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
@@ -203,7 +203,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
                 for r in mine
             ]  # fmt: skip
         else:
-            headers = ["a", "b", "median a", "n a", "median b", "n b", "U", "r", "r 95% CI", "p"]
+            headers = ["a", "b", "median a", "n(a)", "median b", "n(b)", "U", "r", "r 95% CI", "p"]
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
                  fmt(r.statistic, 6), fmt(r.effect, 3), fmt_ci(r.effect_low, r.effect_high),
