@@ -7,8 +7,6 @@ chosen by the rule every command follows (see ``--experiment``).
 
 from __future__ import annotations
 
-import sys
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Any
@@ -20,7 +18,6 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
-    from lamarckctl.cli.console import FitTable
     from lamarckctl.store.api import Store
     from lamarckctl.store.arithmetic import RunArithmetic
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
@@ -75,119 +72,12 @@ def _experiment_runs(
     return exp, store.list_runs(exp.id)
 
 
-def _age(seconds: float | None) -> str:
-    """A duration the way people say it: 8s, 4m, 2h 10m, 3d 4h."""
-    if seconds is None:
-        return "-"
-    s = int(round(seconds))
-    if s < 60:
-        return f"{s}s"
-    if s < 3600:
-        return f"{s // 60}m"
-    if s < 86400:
-        return f"{s // 3600}h {s % 3600 // 60}m"
-    return f"{s // 86400}d {s % 86400 // 3600}h"
-
-
-def _runs_rows(store: Store, exp: ExperimentRecord) -> tuple[list[dict[str, Any]], list[RunRecord]]:
-    """The rows of ``inspect runs`` for one experiment, and its runs whose driver is gone."""
-    from lamarckctl.config import config_from_json
-    from lamarckctl.driver.watch import DEAD, watch_run
-
-    config = config_from_json(exp.config)
-    rows: list[dict[str, Any]] = []
-    dead: list[RunRecord] = []
-    for r in store.list_runs(exp.id):
-        stats = store.generation_stats(r.id)
-        last = stats[-1] if stats else None
-        watch = watch_run(store, r, config)
-        if watch.status == DEAD:
-            dead.append(r)
-        rows.append(
-            {
-                "run": r.id,
-                "experiment": exp.name,
-                "experiment_id": exp.id,
-                "condition": r.condition.label,
-                "seed": r.seed,
-                "status": watch.status,
-                "generation": r.current_generation,
-                "generations": config.evolution.generations,
-                "in_progress": None
-                if watch.generation is None
-                else {"generation": watch.generation, "done": watch.done, "of": watch.size},
-                "heartbeat_age_s": watch.heartbeat_age_s,
-                "eta_s": watch.eta_s,
-                "best_fitness": None if last is None else last.max_fitness,
-                "mean_fitness": None if last is None else last.mean_fitness,
-            }
-        )
-    return rows, dead
-
-
-def _runs_table(rows: list[dict[str, Any]], title: str | None = None) -> FitTable:
-    from lamarckctl.cli.console import table
-    from lamarckctl.driver.watch import DEAD
-
-    running = {"running", DEAD}
-    # Where no run is unfinished (or none running), the columns about progress say nothing.
-    live = {
-        "in progress": any(r["in_progress"] is not None for r in rows),
-        "heartbeat": any(r["status"] in running for r in rows),
-        "eta": any(r["eta_s"] is not None for r in rows),
-    }
-    cells = {
-        "in progress": lambda r: (
-            "-"
-            if r["in_progress"] is None
-            else f"g{r['in_progress']['generation']} "
-            f"{r['in_progress']['done']}/{r['in_progress']['of']}"
-        ),
-        "heartbeat": lambda r: (
-            f"{_age(r['heartbeat_age_s'])} ago" if r["status"] in running else "-"
-        ),
-        "eta": lambda r: _age(r["eta_s"]),
-    }
-    shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
-    t = table(
-        # "max", not "best": the population's statistics (non-viable members count with their
-        # recorded 0); the best individual of a run is `inspect best`'s.
-        ["run", "experiment", "condition", "seed", "status", "generation", *shown, "max", "mean"],
-        right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "max", "mean"},
-        title=title,
-    )
-    for r in rows:
-        t.add_row(
-            str(r["run"]),
-            r["experiment"],
-            r["condition"],
-            str(r["seed"]),
-            r["status"],
-            f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
-            *(cells[c](r) for c in shown),
-            _num(r["best_fitness"]),
-            _num(r["mean_fitness"]),
-        )
-    return t
-
-
-def _dead_note(r: RunRecord) -> str:
-    return (
-        f"run {r.id}: its driver ({r.driver_host} pid {r.driver_pid}) is gone; "
-        "`lamarckctl resume` continues the run"
-    )
-
-
-#: The shortest refresh interval of ``inspect runs --watch``, and the longest.
-WATCH_INTERVAL_S = (0.2, 3600.0)
-
-
 @app.command("runs")
 def runs_cmd(
     ctx: typer.Context,
     experiment: str | None = EXPERIMENT,
     as_json: bool = JSON,
-    watch: bool = typer.Option(
+    watching: bool = typer.Option(
         False,
         "--watch",
         "-w",
@@ -197,8 +87,7 @@ def runs_cmd(
     interval: float = typer.Option(
         2.0,
         "--interval",
-        help=f"Seconds between refreshes of --watch ({WATCH_INTERVAL_S[0]:g} to "
-        f"{WATCH_INTERVAL_S[1]:g}).",
+        help="Seconds between refreshes of --watch (0.2 to 3600).",
     ),
 ) -> None:
     """The runs of an experiment: status, generation, max and mean fitness of its last P_g.
@@ -209,6 +98,7 @@ def runs_cmd(
     gone shows as dead (`resume` continues it). --watch refreshes the table in place.
     """
     from lamarckctl.cli.console import err, print_json, print_table
+    from lamarckctl.cli.runsview import WATCH_INTERVAL_S, dead_note, runs_rows, runs_table, watch
     from lamarckctl.errors import ConfigError
 
     if not WATCH_INTERVAL_S[0] <= interval <= WATCH_INTERVAL_S[1]:
@@ -216,51 +106,20 @@ def runs_cmd(
             f"--interval: must be between {WATCH_INTERVAL_S[0]:g} and {WATCH_INTERVAL_S[1]:g} "
             f"seconds, got {interval:g}"
         )
-    if watch and as_json:
+    if watching and as_json:
         raise ConfigError("give at most one of --watch and --json")
     with _store(ctx) as store:
         exp, _ = _experiment_runs(store, experiment)
-        rows, dead = _runs_rows(store, exp)
-        if watch:
-            _watch_runs(store, exp, interval)
+        rows, dead = runs_rows(store, exp)
+        if watching:
+            watch(store, exp, interval)
             return
     if as_json:
         print_json(rows)
         return
-    print_table(_runs_table(rows))
+    print_table(runs_table(rows))
     for r in dead:
-        err.print(_dead_note(r), markup=False)
-
-
-def _watch_runs(store: Store, exp: ExperimentRecord, interval: float) -> None:
-    """Refresh the runs table every ``interval`` seconds until Ctrl-C (which ends with 130)."""
-    from datetime import datetime
-
-    from rich.console import Console, Group
-    from rich.live import Live
-    from rich.text import Text
-
-    from lamarckctl.cli.console import SHORTENED, out, render_table, table_width
-
-    def frame() -> Group:
-        rows, dead = _runs_rows(store, exp)
-        stamp = datetime.now().strftime("%H:%M:%S")
-        title = f"experiment {exp.name!r} at {stamp}, every {interval:g} s (Ctrl-C stops)"
-        rendered, shortened = render_table(_runs_table(rows, title), table_width())
-        notes = [_dead_note(r) for r in dead] + ([SHORTENED] if shortened else [])
-        return Group(rendered, *(Text(n, style="dim") for n in notes))
-
-    if out.is_terminal:
-        with Live(frame(), console=out, auto_refresh=False, transient=False) as live:
-            while True:
-                time.sleep(interval)
-                live.update(frame(), refresh=True)
-    console = Console(width=table_width() or 10**4, highlight=False)
-    while True:  # into a pipe or file: one table after another
-        console.print(frame())
-        console.print()
-        sys.stdout.flush()
-        time.sleep(interval)
+        err.print(dead_note(r), markup=False)
 
 
 @app.command("experiments")

@@ -162,7 +162,7 @@ def test_the_progress_bars_eta_is_inspect_runs_eta(runner, halfway):
 
 # -- inspect runs --watch -----------------------------------------------------------------------
 def test_watch_refreshes_until_ctrl_c(runner, halfway, monkeypatch):
-    import lamarckctl.cli.inspect as inspect_cli
+    import lamarckctl.cli.runsview as runsview
 
     path, run_id = halfway
     sleeps: list[float] = []
@@ -175,7 +175,7 @@ def test_watch_refreshes_until_ctrl_c(runner, halfway, monkeypatch):
             return
         raise KeyboardInterrupt  # Ctrl-C
 
-    monkeypatch.setattr(inspect_cli.time, "sleep", sleep)
+    monkeypatch.setattr(runsview.time, "sleep", sleep)
     res = runner.invoke(app, ["--db", str(path), "inspect", "runs", "--watch", "--interval", "0.5"])
     assert res.exit_code == 130 and "interrupted" in res.stderr
     assert sleeps == [0.5, 0.5]
