@@ -72,107 +72,54 @@ def _experiment_runs(
     return exp, store.list_runs(exp.id)
 
 
-def _age(seconds: float | None) -> str:
-    """A duration the way people say it: 8s, 4m, 2h 10m, 3d 4h."""
-    if seconds is None:
-        return "-"
-    s = int(round(seconds))
-    if s < 60:
-        return f"{s}s"
-    if s < 3600:
-        return f"{s // 60}m"
-    if s < 86400:
-        return f"{s // 3600}h {s % 3600 // 60}m"
-    return f"{s // 86400}d {s % 86400 // 3600}h"
-
-
 @app.command("runs")
-def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: bool = JSON) -> None:
-    """The runs of an experiment: status, generation, best and mean fitness of P_g.
+def runs_cmd(
+    ctx: typer.Context,
+    experiment: str | None = EXPERIMENT,
+    as_json: bool = JSON,
+    watching: bool = typer.Option(
+        False,
+        "--watch",
+        "-w",
+        help="Keep the table on screen and refresh it in place until Ctrl-C (exit 130); "
+        "into a pipe, print it again every interval.",
+    ),
+    interval: float = typer.Option(
+        2.0,
+        "--interval",
+        help="Seconds between refreshes of --watch (0.2 to 3600).",
+    ),
+) -> None:
+    """The runs of an experiment: status, generation, max and mean fitness of its last P_g.
 
     For an unfinished run also the generation in progress and how many of its individuals
     are committed; for a running one its driver's heartbeat age and an ETA at the pace of its
-    latest lifetimes. A running run whose driver is gone shows as dead (`resume` continues it).
+    latest lifetimes (the ETA the progress bars of `run` show). A running run whose driver is
+    gone shows as dead (`resume` continues it). --watch refreshes the table in place.
     """
-    from lamarckctl.cli.console import err, print_json
-    from lamarckctl.config import config_from_json
-    from lamarckctl.driver.watch import DEAD, watch_run
+    from lamarckctl.cli.console import err, print_json, print_table
+    from lamarckctl.cli.runsview import WATCH_INTERVAL_S, dead_note, runs_rows, runs_table, watch
+    from lamarckctl.errors import ConfigError
 
+    if not WATCH_INTERVAL_S[0] <= interval <= WATCH_INTERVAL_S[1]:
+        raise ConfigError(
+            f"--interval: must be between {WATCH_INTERVAL_S[0]:g} and {WATCH_INTERVAL_S[1]:g} "
+            f"seconds, got {interval:g}"
+        )
+    if watching and as_json:
+        raise ConfigError("give at most one of --watch and --json")
     with _store(ctx) as store:
-        exp, runs = _experiment_runs(store, experiment)
-        config = config_from_json(exp.config)
-        rows: list[dict[str, Any]] = []
-        dead: list[RunRecord] = []
-        for r in runs:
-            stats = store.generation_stats(r.id)
-            last = stats[-1] if stats else None
-            watch = watch_run(store, r, config)
-            if watch.status == DEAD:
-                dead.append(r)
-            rows.append(
-                {
-                    "run": r.id,
-                    "experiment": exp.name,
-                    "experiment_id": exp.id,
-                    "condition": r.condition.label,
-                    "seed": r.seed,
-                    "status": watch.status,
-                    "generation": r.current_generation,
-                    "generations": config.evolution.generations,
-                    "in_progress": None
-                    if watch.generation is None
-                    else {"generation": watch.generation, "done": watch.done, "of": watch.size},
-                    "heartbeat_age_s": watch.heartbeat_age_s,
-                    "eta_s": watch.eta_s,
-                    "best_fitness": None if last is None else last.max_fitness,
-                    "mean_fitness": None if last is None else last.mean_fitness,
-                }
-            )
+        exp, _ = _experiment_runs(store, experiment)
+        rows, dead = runs_rows(store, exp)
+        if watching:
+            watch(store, exp, interval)
+            return
     if as_json:
         print_json(rows)
         return
-    running = {"running", DEAD}
-    _table(
-        [
-            "run",
-            "experiment",
-            "condition",
-            "seed",
-            "status",
-            "generation",
-            "in progress",
-            "heartbeat",
-            "eta",
-            "best",
-            "mean",
-        ],  # fmt: skip
-        [
-            [
-                str(r["run"]),
-                r["experiment"],
-                r["condition"],
-                str(r["seed"]),
-                r["status"],
-                f"{'-' if r['generation'] is None else r['generation']}/{r['generations']}",
-                "-"
-                if r["in_progress"] is None
-                else f"g{r['in_progress']['generation']} "
-                f"{r['in_progress']['done']}/{r['in_progress']['of']}",
-                f"{_age(r['heartbeat_age_s'])} ago" if r["status"] in running else "-",
-                _age(r["eta_s"]),
-                _num(r["best_fitness"]),
-                _num(r["mean_fitness"]),
-            ]
-            for r in rows
-        ],
-        right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "best", "mean"},
-    )
+    print_table(runs_table(rows))
     for r in dead:
-        err.print(
-            f"run {r.id}: its driver ({r.driver_host} pid {r.driver_pid}) is gone; "
-            "`lamarckctl resume` continues the run",
-            markup=False,
-        )
+        err.print(dead_note(r), markup=False)
 
 
 @app.command("experiments")
@@ -538,10 +485,21 @@ def best_cmd(
     run_id: int | None = typer.Option(
         None, "--run", help="Only this run.", callback=checks.store_id, show_default=False
     ),
+    include_nonviable: bool = typer.Option(
+        False,
+        "--include-nonviable",
+        help="Rank every individual by its recorded fitness, non-viable bodies (fitness 0, "
+        "never simulated) included, and show which are viable.",
+    ),
     as_json: bool = JSON,
 ) -> None:
-    """The best individual (highest locomotion fitness) of each run."""
-    from lamarckctl.cli.console import print_json
+    """The best individual of each run: the viable, learned one of highest locomotion fitness.
+
+    A non-viable body (fewer than 4 hinges) is recorded with fitness 0 but never simulated, so
+    it is not a best, even where every learned body scored below 0; --include-nonviable ranks
+    it by that 0 and marks it. A run with no learned individual yet is said on stderr.
+    """
+    from lamarckctl.cli.console import err, print_json
 
     with _store(ctx) as store:
         if run_id is not None:
@@ -550,9 +508,11 @@ def best_cmd(
         else:
             exp, runs = _experiment_runs(store, experiment)
         rows: list[dict[str, Any]] = []
+        none: list[int] = []
         for r in runs:
-            best = store.best_individual(r.id)
+            best = store.best_individual(r.id, include_nonviable=include_nonviable)
             if best is None:
+                none.append(r.id)
                 continue
             rows.append(
                 {
@@ -563,38 +523,36 @@ def best_cmd(
                     "individual": best.id,
                     "generation": best.generation,
                     "hinges": best.n_hinges,
+                    "viable": best.viable,
+                    "status": best.status.value,
                     "fitness": best.fitness,
                     "initial_fitness": best.initial_fitness,
                 }
             )
     if as_json:
         print_json(rows)
-        return
-    _table(
-        [
-            "run",
-            "experiment",
-            "condition",
-            "seed",
-            "individual",
-            "generation",
-            "hinges",
-            "fitness",
-            "initial",
-        ],  # fmt: skip
-        [
+    else:
+        flag = ["viable"] if include_nonviable else []
+        _table(
+            ["run", "experiment", "condition", "seed", "individual", "generation", "hinges",
+             *flag, "fitness", "initial"],
             [
-                str(r["run"]),
-                r["experiment"],
-                r["condition"],
-                str(r["seed"]),
-                str(r["individual"]),
-                str(r["generation"]),
-                str(r["hinges"]),
-                _num(r["fitness"]),
-                _num(r["initial_fitness"]),
-            ]
-            for r in rows
-        ],
-        right={"run", "seed", "individual", "generation", "hinges", "fitness", "initial"},
-    )
+                [
+                    str(r["run"]),
+                    r["experiment"],
+                    r["condition"],
+                    str(r["seed"]),
+                    str(r["individual"]),
+                    str(r["generation"]),
+                    str(r["hinges"]),
+                    *(["yes" if r["viable"] else "no"] if flag else []),
+                    _num(r["fitness"]),
+                    _num(r["initial_fitness"]),
+                ]
+                for r in rows
+            ],
+            right={"run", "seed", "individual", "generation", "hinges", "fitness", "initial"},
+        )  # fmt: skip
+    for run in none:
+        what = "individual with a fitness" if include_nonviable else "learned individual"
+        err.print(f"run {run}: no {what} yet", markup=False)
