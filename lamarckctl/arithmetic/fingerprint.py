@@ -23,7 +23,6 @@ import os
 import platform
 from dataclasses import dataclass
 from functools import lru_cache
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -159,6 +158,8 @@ def _cpu() -> dict[str, str]:
 
 
 def _version(dist: str) -> str | None:
+    from importlib import metadata  # here: every command imports this package at start
+
     try:
         return metadata.version(dist)
     except metadata.PackageNotFoundError:
