@@ -23,6 +23,8 @@ import tomllib
 from pathlib import Path
 from typing import Any, Literal, TypeVar
 
+from dataclasses import dataclass
+
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from lamarckctl.bounds import (
@@ -49,6 +51,8 @@ __all__ = [
     "load_config",
     "config_to_toml",
     "config_from_json",
+    "StoredConfig",
+    "read_stored_config",
     "merge",
     "settings_from_options",
 ]
@@ -523,6 +527,52 @@ def config_from_json(data: dict[str, Any]) -> ExperimentConfig:
         raise ConfigError(
             f"stored config: {_describe(exc.errors()[0])}"  # type: ignore[arg-type]
         ) from None
+
+
+@dataclass(frozen=True)
+class StoredConfig:
+    """A stored config as it reads, and what today's rules say against it.
+
+    Attributes:
+        config: the config; when ``problem`` is set, the sections today's rules accept are
+            validated and the others hold their stored values unchecked (missing keys take
+            today's defaults), so it can be read and shown but not run.
+        problem: the first key today's validation refuses, as a config error says it
+            (``evolution.tournament_size: must be <= mu (2), got 3``); None for a valid config.
+    """
+
+    config: ExperimentConfig
+    problem: str | None = None
+
+
+def read_stored_config(data: dict[str, Any]) -> StoredConfig:
+    """Read a config stored with an experiment, even one that today's rules refuse.
+
+    A store is a record: what an experiment ran with is read back as it was written, whatever
+    the rules for new configs now say. Reads (``inspect``, ``stats``, ``report``) use this and
+    name the problem; only running (``run``, ``resume``) needs :func:`config_from_json`.
+    """
+    try:
+        return StoredConfig(ExperimentConfig.model_validate(data))
+    except ValidationError as exc:
+        errors = exc.errors()
+        problem = _describe(errors[0])  # type: ignore[arg-type]
+        if len(errors) > 1:
+            problem += f" (and {len(errors) - 1} more)"
+    sections: dict[str, Any] = {}
+    for name, field in ExperimentConfig.model_fields.items():
+        model = field.annotation
+        assert isinstance(model, type) and issubclass(model, _Section)
+        raw = data.get(name) if isinstance(data, dict) else None
+        raw = raw if isinstance(raw, dict) else {}
+        try:
+            sections[name] = model.model_validate(raw)
+        except ValidationError:
+            # Unchecked, key by key: the stored value where there is one, else the default.
+            names = {f.alias or key: key for key, f in model.model_fields.items()}
+            known = {names[k]: v for k, v in raw.items() if k in names}
+            sections[name] = model.model_construct(**known)
+    return StoredConfig(ExperimentConfig.model_construct(**sections), problem)
 
 
 def _toml_value(value: Any) -> str:

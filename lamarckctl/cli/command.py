@@ -137,12 +137,55 @@ def _usage_pieces(self: Any, ctx: typer.Context) -> list[str]:
     return pieces
 
 
+#: What to do instead of repeating an option, where there is something to say.
+_REPEAT_HINTS = {
+    "--experiment": "a command uses one experiment; `inspect runs --all` lists the runs of every "
+    "one, and stats compares two with EXP:CONDITION operands "
+    "(`stats welch --a A:lamarck,no-novelty --b B:lamarck,no-novelty`)",
+}
+
+
+def refuse_repeats(command: Any, ctx: typer.Context, args: Sequence[str]) -> None:
+    """Refuse an option that takes one value given more than once (click keeps the last).
+
+    Repeatable options and plain flags are left alone; a flag pair (``--novelty/--no-novelty``)
+    given twice is refused too, since the two may contradict.
+
+    Raises:
+        ConfigError: ``-e/--experiment given 2 times; ...``.
+    """
+    if ctx.resilient_parsing:
+        return
+    try:
+        _, _, order = command.make_parser(ctx).parse_args(args=list(args))
+    except Exception:  # noqa: BLE001 - the parse that follows reports its own errors
+        return
+    counts: dict[int, int] = {}
+    for param in order:
+        counts[id(param)] = counts.get(id(param), 0) + 1
+    for param in dict.fromkeys(order):
+        n = counts[id(param)]
+        if n < 2 or not isinstance(param, TyperOption) or param.multiple or param.count:
+            continue
+        if param.is_flag and not param.secondary_opts:
+            continue
+        names = "/".join([*sorted(param.opts, key=len), *param.secondary_opts])
+        if param.is_flag:
+            raise ConfigError(f"{names} given {n} times; give one of them, once")
+        hint = _REPEAT_HINTS.get(max(param.opts, key=len), "it takes one value")
+        raise ConfigError(f"{names} given {n} times; {hint}; give it once")
+
+
 class LamarckCommand(TyperCommand):
     """A command with conventional metavars and usage line."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         _prepare(self.params)
+
+    def parse_args(self, ctx: typer.Context, args: list[str]) -> list[str]:  # type: ignore[override]
+        refuse_repeats(self, ctx, args)
+        return super().parse_args(ctx, args)
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
         return _usage_pieces(self, ctx)
@@ -184,6 +227,10 @@ class LamarckGroup(TyperGroup):
 
     def collect_usage_pieces(self, ctx: typer.Context) -> list[str]:  # type: ignore[override]
         return [*_usage_pieces(self, ctx), self.subcommand_metavar or "COMMAND [ARGS]..."]
+
+    def parse_args(self, ctx: typer.Context, args: list[str]) -> list[str]:  # type: ignore[override]
+        refuse_repeats(self, ctx, args)
+        return super().parse_args(ctx, args)
 
     def format_options(self, ctx: typer.Context, formatter: Any) -> None:  # type: ignore[override]
         _format_params(self, ctx, formatter)

@@ -11,10 +11,19 @@ from lamarckctl.cli.options import db_path
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
     from lamarckctl.conditions import Condition
+    from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
+    from lamarckctl.store.choice import ExperimentChoice
     from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["load_data", "experiment_of", "note_left_out", "shown_conditions"]
+__all__ = [
+    "load_data",
+    "experiment_of",
+    "note_left_out",
+    "shown_conditions",
+    "read_config",
+    "no_runs",
+]
 
 
 def shown_conditions(texts: list[str] | None) -> list[Condition] | None:
@@ -46,20 +55,82 @@ def load_data(
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
-        exp = experiment_of(store, experiment)
+        exp = experiment_of(store, experiment, require_runs=True)
+        read_config(ctx, exp)
         data = load(store, str(exp.id), include_unfinished=include_unfinished)
     return data if conditions is None else data.showing(conditions)
 
 
-def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:
-    """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is."""
+def experiment_of(
+    store: Store, experiment: str | None, require_runs: bool = False
+) -> ExperimentRecord:
+    """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is.
+
+    Args:
+        store: the open store.
+        experiment: ``--experiment`` (None: the default).
+        require_runs: the command shows runs, so an experiment without any is an error rather
+            than an empty answer.
+
+    Raises:
+        NotFoundError: no such experiment; or, with ``require_runs``, it has no runs.
+    """
     from lamarckctl.cli.console import err
     from lamarckctl.store.choice import choose_experiment
 
     chosen = choose_experiment(store, experiment)
+    if require_runs and chosen.runs == 0:
+        raise no_runs(chosen)
     if chosen.note:
         err.print(chosen.note, markup=False)
     return chosen.experiment
+
+
+def no_runs(chosen: ExperimentChoice) -> Exception:
+    """The error for an experiment without runs: how to start one, and which one has runs."""
+    from lamarckctl.errors import NotFoundError
+    from lamarckctl.store.choice import quoted
+
+    exp = chosen.experiment
+    how = "named" if chosen.named else chosen.how
+    message = (
+        f"experiment {exp.name!r} (id {exp.id}, {how}) has no runs; start one with "
+        f"`lamarckctl run -e {quoted(exp.name)} --inheritance darwin` (or --conditions all)"
+    )
+    with_runs = [(e, n) for e, n in chosen.others if n > 0]
+    if with_runs:
+        other, n = with_runs[0]
+        message += (
+            f", or choose {other.name!r} (id {other.id}), which has {n}, with "
+            f"--experiment {quoted(other.name)}"
+        )
+    return NotFoundError(message)
+
+
+def read_config(ctx: typer.Context, exp: ExperimentRecord) -> ExperimentConfig:
+    """An experiment's stored config as it reads, even one today's rules refuse.
+
+    Such a config is named once per command on stderr, with what it means: it is read as
+    stored, and only ``run``/``resume`` refuse it.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.config import read_stored_config
+
+    stored = read_stored_config(exp.config)
+    if stored.problem is not None:
+        root = ctx.find_root()
+        if root.obj is None:
+            root.obj = {}
+        said: set[int] = root.obj.setdefault("config_problems", set())
+        if exp.id not in said:
+            said.add(exp.id)
+            err.print(
+                f"note: experiment {exp.name!r} (id {exp.id}) has a stored config that today's "
+                f"rules refuse ({stored.problem}); it is read as stored, but `run` and `resume` "
+                "refuse it",
+                markup=False,
+            )
+    return stored.config
 
 
 def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:

@@ -1,9 +1,10 @@
-"""``lamarckctl db``: upgrade a store's schema, show its revision and size, check it, vacuum it.
+"""``lamarckctl db``: upgrade a store's schema, show its revision and size, check it, vacuum it,
+back it up.
 
 Each command takes the store as an optional PATH argument; without it, the global ``--db``
-option (or ``LAMARCKCTL_DB``) names it. Only ``upgrade`` and ``vacuum`` write, and ``upgrade
---dry-run`` shows what it would do. A store from a newer lamarckctl, or a file that is not a
-store, is never changed.
+option (or ``LAMARCKCTL_DB``) names it (``backup`` takes its destination instead). Only
+``upgrade`` and ``vacuum`` write to the store, and ``upgrade --dry-run`` shows what it would do.
+A store from a newer lamarckctl, or a file that is not a store, is never changed.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import db_path
 
 app = LamarckTyper(
-    help="Upgrade, show and check the store's schema revision; give free space back.",
+    help="Upgrade, show and check the store's schema revision; give free space back; back it up.",
     no_args_is_help=True,
 )
 
@@ -175,3 +176,44 @@ def check(
         out.print(f"{store}: ok", markup=False)
     if problems:
         raise typer.Exit(1)
+
+
+@app.command("backup")
+def backup(
+    ctx: typer.Context,
+    destination: Path = typer.Argument(..., metavar="DEST", help="The file to write the copy to."),
+    force: bool = typer.Option(False, "--force", help="Write over DEST if it exists."),
+    as_json: bool = typer.Option(False, "--json", help=_JSON_HELP),
+) -> None:
+    """Copy the store (the global --db) to DEST, safely while runs are writing to it.
+
+    Uses SQLite's online backup: the copy is the store as of one moment, every transaction
+    whole, and drivers writing meanwhile are not held up. Do this rather than copying the file
+    (a copy taken mid-write, or without its -wal file, can be torn or miss the latest commits).
+    """
+    from lamarckctl.cli import checks
+    from lamarckctl.cli.console import out, print_json
+    from lamarckctl.store.backup import backup_store
+
+    from lamarckctl.errors import NotFoundError
+
+    source = db_path(ctx)
+    if not source.is_file():
+        raise NotFoundError(f"no store at {source}; give the store to copy with --db PATH")
+    checks.output_file(destination, "DEST", force)
+    result = backup_store(source, destination, overwrite=force)
+    if as_json:
+        print_json(
+            {
+                "store": result.source,
+                "backup": result.destination,
+                "revision": result.revision,
+                "bytes": result.bytes,
+            }
+        )
+        return
+    out.print(
+        f"{result.source}: backed up to {result.destination} ({_mb(result.bytes)}, revision "
+        f"{result.revision})",
+        markup=False,
+    )

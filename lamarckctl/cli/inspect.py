@@ -18,11 +18,12 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import EXPERIMENT, JSON
 
 if TYPE_CHECKING:
+    from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
     from lamarckctl.store.arithmetic import RunArithmetic
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
 
-__all__ = ["app", "MAX_LINEAGE_DEPTH"]
+__all__ = ["app", "MAX_LINEAGE_DEPTH", "open_readonly"]
 
 #: The most generations of ancestors ``inspect lineage`` walks (its tree is built recursively).
 MAX_LINEAGE_DEPTH = 200
@@ -34,7 +35,8 @@ app = LamarckTyper(
 
 
 @contextmanager
-def _store(ctx: typer.Context) -> Iterator[Store]:
+def open_readonly(ctx: typer.Context) -> Iterator[Store]:
+    """The store of ``--db``, open read-only; a missing one is an error saying how to make one."""
     from lamarckctl.cli.options import db_path
     from lamarckctl.errors import NotFoundError
     from lamarckctl.store.api import Store
@@ -47,6 +49,9 @@ def _store(ctx: typer.Context) -> Iterator[Store]:
         )
     with Store.open(path, readonly=True) as store:
         yield store
+
+
+_store = open_readonly
 
 
 def _num(value: float | None, digits: int = 4) -> str:
@@ -65,10 +70,11 @@ def _table(columns: list[str], rows: list[list[str]], right: set[str] | None = N
 def _experiment_runs(
     store: Store, experiment: str | None
 ) -> tuple[ExperimentRecord, list[RunRecord]]:
-    """The experiment ``--experiment`` means (the one rule, said on stderr) and its runs."""
+    """The experiment ``--experiment`` means (the one rule, said on stderr) and its runs; an
+    experiment without runs is an error."""
     from lamarckctl.cli.data import experiment_of
 
-    exp = experiment_of(store, experiment)
+    exp = experiment_of(store, experiment, require_runs=True)
     return exp, store.list_runs(exp.id)
 
 
@@ -87,51 +93,78 @@ def _age(seconds: float | None) -> str:
 
 
 @app.command("runs")
-def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: bool = JSON) -> None:
+def runs_cmd(
+    ctx: typer.Context,
+    experiment: str | None = EXPERIMENT,
+    every: bool = typer.Option(False, "--all", help="The runs of every experiment."),
+    as_json: bool = JSON,
+) -> None:
     """The runs of an experiment: status, generation, best and mean fitness of P_g.
 
     For an unfinished run also the generation in progress and how many of its individuals
     are committed; for a running one its driver's heartbeat age and an ETA at the pace of its
     latest lifetimes. A running run whose driver is gone shows as dead (`resume` continues it).
+    Tags show when a run has any. An experiment without runs is an error that says how to
+    start one.
     """
     from lamarckctl.cli.console import err, print_json
-    from lamarckctl.config import config_from_json
+    from lamarckctl.cli.data import experiment_of, read_config
+    from lamarckctl.driver.driver import planned_config
     from lamarckctl.driver.watch import DEAD, watch_run
+    from lamarckctl.errors import ConfigError, NotFoundError
 
+    if every and experiment is not None:
+        raise ConfigError("use either --experiment or --all, not both")
     with _store(ctx) as store:
-        exp, runs = _experiment_runs(store, experiment)
-        config = config_from_json(exp.config)
+        if every:
+            experiments = store.list_experiments()
+            selected = [(e, store.list_runs(e.id)) for e in experiments]
+            if not any(runs for _, runs in selected):
+                where = "no experiment" if not experiments else "no runs"
+                raise NotFoundError(
+                    f"{store.label} has {where}; start a run with "
+                    "`lamarckctl run --inheritance darwin --preset test`"
+                )
+        else:
+            exp = experiment_of(store, experiment, require_runs=True)
+            selected = [(exp, store.list_runs(exp.id))]
         rows: list[dict[str, Any]] = []
         dead: list[RunRecord] = []
-        for r in runs:
-            stats = store.generation_stats(r.id)
-            last = stats[-1] if stats else None
-            watch = watch_run(store, r, config)
-            if watch.status == DEAD:
-                dead.append(r)
-            rows.append(
-                {
-                    "run": r.id,
-                    "experiment": exp.name,
-                    "experiment_id": exp.id,
-                    "condition": r.condition.label,
-                    "seed": r.seed,
-                    "status": watch.status,
-                    "generation": r.current_generation,
-                    "generations": config.evolution.generations,
-                    "in_progress": None
-                    if watch.generation is None
-                    else {"generation": watch.generation, "done": watch.done, "of": watch.size},
-                    "heartbeat_age_s": watch.heartbeat_age_s,
-                    "eta_s": watch.eta_s,
-                    "best_fitness": None if last is None else last.max_fitness,
-                    "mean_fitness": None if last is None else last.mean_fitness,
-                }
-            )
+        for exp, runs in selected:
+            config = read_config(ctx, exp)
+            for r in runs:
+                stats = store.generation_stats(r.id)
+                last = stats[-1] if stats else None
+                watch = watch_run(store, r, planned_config(config, r))
+                if watch.status == DEAD:
+                    dead.append(r)
+                rows.append(
+                    {
+                        "run": r.id,
+                        "experiment": exp.name,
+                        "experiment_id": exp.id,
+                        "condition": r.condition.label,
+                        "seed": r.seed,
+                        "status": watch.status,
+                        "generation": r.current_generation,
+                        "generations": r.planned_generations(config.evolution.generations),
+                        "extended": r.generations is not None,
+                        "in_progress": None
+                        if watch.generation is None
+                        else {"generation": watch.generation, "done": watch.done, "of": watch.size},
+                        "heartbeat_age_s": watch.heartbeat_age_s,
+                        "eta_s": watch.eta_s,
+                        "best_fitness": None if last is None else last.max_fitness,
+                        "mean_fitness": None if last is None else last.mean_fitness,
+                        "tags": list(r.tags),
+                        "note": r.note,
+                    }
+                )
     if as_json:
         print_json(rows)
         return
     running = {"running", DEAD}
+    tagged = any(r["tags"] for r in rows)
     _table(
         [
             "run",
@@ -145,6 +178,7 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
             "eta",
             "best",
             "mean",
+            *(["tags"] if tagged else []),
         ],  # fmt: skip
         [
             [
@@ -162,6 +196,7 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
                 _age(r["eta_s"]),
                 _num(r["best_fitness"]),
                 _num(r["mean_fitness"]),
+                *([", ".join(r["tags"]) or "-"] if tagged else []),
             ]
             for r in rows
         ],
@@ -177,29 +212,46 @@ def runs_cmd(ctx: typer.Context, experiment: str | None = EXPERIMENT, as_json: b
 
 @app.command("experiments")
 def experiments_cmd(ctx: typer.Context, as_json: bool = JSON) -> None:
-    """The experiments of the store: name, id, preset and scale, runs by status, created."""
-    from lamarckctl.cli.console import print_json
+    """The experiments of the store: name, id, preset and scale, runs by status, created.
+
+    The default of --experiment (the newest) is marked with *; tags and notes show when an
+    experiment has any.
+    """
+    from lamarckctl.cli.console import err, print_json
+    from lamarckctl.cli.data import read_config
+    from lamarckctl.errors import NotFoundError
 
     with _store(ctx) as store:
         counts = store.run_counts()
         experiments = store.list_experiments()
-    rows: list[dict[str, Any]] = [
-        {
-            "id": e.id,
-            "name": e.name,
-            "preset": _preset_of(e.config),
-            "scale": _scale(e.config),
-            "runs": dict(sorted(counts.get(e.id, {}).items())),
-            "created": e.created_at.strftime("%Y-%m-%d %H:%M UTC"),
-            "default": i == len(experiments) - 1,
-        }
-        for i, e in enumerate(experiments)
-    ]
+    if not experiments:
+        raise NotFoundError(
+            f"{store.label} has no experiment; add one with `lamarckctl init --preset test`"
+        )
+    rows: list[dict[str, Any]] = []
+    for i, e in enumerate(experiments):
+        config = read_config(ctx, e)
+        rows.append(
+            {
+                "id": e.id,
+                "name": e.name,
+                "preset": _preset_of(config),
+                "scale": _scale(config),
+                "runs": dict(sorted(counts.get(e.id, {}).items())),
+                "created": e.created_at.strftime("%Y-%m-%d %H:%M UTC"),
+                "default": i == len(experiments) - 1,
+                "tags": list(e.tags),
+                "note": e.note,
+            }
+        )
     if as_json:
         print_json(rows)
         return
+    tagged = any(r["tags"] for r in rows)
+    noted = any(r["note"] for r in rows)
     _table(
-        ["id", "name", "preset", "scale", "runs", "created"],
+        ["id", "name", "preset", "scale", "runs", "created",
+         *(["tags"] if tagged else []), *(["note"] if noted else [])],  # fmt: skip
         [
             [
                 str(r["id"]) + (" *" if r["default"] else ""),
@@ -208,38 +260,30 @@ def experiments_cmd(ctx: typer.Context, as_json: bool = JSON) -> None:
                 r["scale"],
                 ", ".join(f"{n} {st}" for st, n in r["runs"].items()) or "none",
                 r["created"],
+                *([", ".join(r["tags"]) or "-"] if tagged else []),
+                *([r["note"] or "-"] if noted else []),
             ]
             for r in rows
         ],
         right={"id"},
     )
-    if len(rows) > 1:
-        from lamarckctl.cli.console import err
-
-        err.print(
-            "* the default of --experiment (the newest); choose another by name or id",
-            markup=False,
-        )
+    err.print("* the default of --experiment (the newest); choose another by name or id", markup=False)
 
 
-def _preset_of(config: dict[str, Any]) -> str:
+def _preset_of(cfg: ExperimentConfig) -> str:
     """The preset whose config this is (workers aside), or ``custom``."""
-    from lamarckctl.config import config_from_json, load_config
+    from lamarckctl.config import load_config
     from lamarckctl.driver.setup import same_science
     from lamarckctl.presets import PRESET_HELP
 
-    cfg = config_from_json(config)
     for name in PRESET_HELP:
         if same_science(cfg, load_config(None, name)):
             return name
     return "custom"
 
 
-def _scale(config: dict[str, Any]) -> str:
+def _scale(cfg: ExperimentConfig) -> str:
     """μ+λ, generations, and a lifetime's budget and episode length, in one short phrase."""
-    from lamarckctl.config import config_from_json
-
-    cfg = config_from_json(config)
     ev, ep = cfg.evolution, cfg.episode
     return (
         f"{ev.mu}+{ev.lambda_}, {ev.generations} gen, {cfg.learning.budget} episodes of "
@@ -301,17 +345,24 @@ def run_cmd(
                 "seed": run.seed,
                 "status": run.status.value,
                 "arithmetic": arithmetic,
+                "tags": list(run.tags),
+                "note": run.note,
+                "extended_to": run.generations,
                 "generations": rows,
             }
         )
         return
+    tags = f", tags {', '.join(run.tags)}" if run.tags else ""
+    extended = f", extended to {run.generations} generations" if run.generations else ""
     err.print(
         f"run {run.id} of experiment {exp.name!r}: {run.condition.label}, seed {run.seed}, "
-        f"{run.status.value}",
+        f"{run.status.value}{extended}{tags}",
         markup=False,
     )
     for line in _arithmetic_lines(arith):
         err.print(line, markup=False)
+    if run.note:
+        err.print(f"note: {run.note}", markup=False)
     _table(
         ["generation", "size", "mean", "max", "novelty", "parent dist", "best id"],
         [

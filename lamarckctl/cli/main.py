@@ -51,6 +51,7 @@ def _register() -> None:
     from lamarckctl.cli import body as body_cli
     from lamarckctl.cli import config as config_cli
     from lamarckctl.cli import db as db_cli
+    from lamarckctl.cli import experiment as experiment_cli
     from lamarckctl.cli import export as export_cli
     from lamarckctl.cli import init as init_cli
     from lamarckctl.cli import inspect as inspect_cli
@@ -61,14 +62,20 @@ def _register() -> None:
     from lamarckctl.cli import render as render_cli
     from lamarckctl.cli import report as report_cli
     from lamarckctl.cli import run as run_cli
+    from lamarckctl.cli import runs as runs_cli
     from lamarckctl.cli import stats as stats_cli
 
     app.add_typer(body_cli.app, name="body")
     app.add_typer(bench_cli.app, name="bench")
     app.add_typer(config_cli.app, name="config")
     app.add_typer(db_cli.app, name="db")
+    app.add_typer(experiment_cli.app, name="experiment")
     app.command("init")(init_cli.init)
-    app.command("run")(run_cli.run)
+    # `run` starts runs, and its subcommands act on runs that exist (`run rm 3`).
+    run_app = LamarckTyper(no_args_is_help=False, subcommand_metavar="[COMMAND [ARGS]...]")
+    run_app.callback(invoke_without_command=True)(run_cli.run)
+    runs_cli.register(run_app)
+    app.add_typer(run_app, name="run")
     app.command("resume")(run_cli.resume)
     app.command("learn")(learn_cli.learn)
     app.command("fingerprint")(machine_cli.fingerprint)

@@ -82,8 +82,10 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
     for r in runs:
         r = store.get_run(r.id)
         if r.experiment_id not in planned:
-            cfg = store.get_experiment(r.experiment_id).config
-            planned[r.experiment_id] = int(cfg["evolution"]["generations"])
+            from lamarckctl.config import read_stored_config
+
+            cfg = read_stored_config(store.get_experiment(r.experiment_id).config).config
+            planned[r.experiment_id] = cfg.evolution.generations
         stats = store.generation_stats(r.id)
         last = stats[-1] if stats else None
         rows.append(
@@ -93,7 +95,7 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
                 "seed": r.seed,
                 "status": r.status.value,
                 "generation": r.current_generation,
-                "generations": planned[r.experiment_id],
+                "generations": r.planned_generations(planned[r.experiment_id]),
                 "best_fitness": None if last is None else last.max_fitness,
                 "mean_fitness": None if last is None else last.mean_fitness,
                 "message": r.message,
@@ -139,8 +141,9 @@ def _drive(
     """Run ``runs`` on shared workers, show progress, print the summary, exit accordingly."""
     from lamarckctl.cli.console import err
     from lamarckctl.cli.runview import RunInfo, RunView
-    from lamarckctl.config import config_from_json
     from lamarckctl.driver import Driver
+    from lamarckctl.driver.driver import planned_config
+    from lamarckctl.driver.setup import runnable_config
     from lamarckctl.driver.interrupts import Interrupts, Stopped
     from lamarckctl.workers import make_workers
 
@@ -148,10 +151,8 @@ def _drive(
     infos = {}
     for r in runs:
         if r.experiment_id not in configs:
-            configs[r.experiment_id] = config_from_json(
-                store.get_experiment(r.experiment_id).config
-            )
-        ev = configs[r.experiment_id].evolution
+            configs[r.experiment_id] = runnable_config(store.get_experiment(r.experiment_id))
+        ev = planned_config(configs[r.experiment_id], r).evolution
         label = f"run {r.id} {r.condition.label} seed {r.seed}"
         infos[r.id] = RunInfo(label, ev.mu, ev.lambda_, ev.generations)
     view = RunView(err, infos)
@@ -245,8 +246,11 @@ def run(
 
     Without a store, one is created with the chosen preset (default paper). Without a seed,
     each condition gets its next unused one. A run that stopped continues; a done run is
-    reported and left alone.
+    reported and left alone. The subcommands act on runs that exist: remove them, tag
+    them, keep a note, or run them on to more generations.
     """
+    if ctx.invoked_subcommand is not None:
+        return  # `run rm|tag|note|extend`: the subcommand does the work
     from lamarckctl.cli.console import err
     from lamarckctl.cli.options import db_path
     from lamarckctl.config import load_config
@@ -285,9 +289,9 @@ def run(
         if chosen.note:
             err.print(chosen.note, markup=False)
         exp = chosen.experiment
-        from lamarckctl.config import config_from_json
+        from lamarckctl.driver.setup import runnable_config
 
-        cfg = config_from_json(exp.config)
+        cfg = runnable_config(exp)
         choices = choose_runs(store, exp, conds, wanted_seeds)
         if dry_run:
             _print_choices(choices, cfg, as_json)
@@ -386,8 +390,7 @@ def resume(
     """
     from lamarckctl.cli.console import err
     from lamarckctl.cli.options import db_path
-    from lamarckctl.config import config_from_json
-    from lamarckctl.driver.setup import open_store, resumable_runs
+    from lamarckctl.driver.setup import open_store, resumable_runs, runnable_config
     from lamarckctl.errors import ConfigError
     from lamarckctl.store.records import RunStatus
 
@@ -411,5 +414,7 @@ def resume(
         if dry_run:
             _print_summary(_summary_rows(store, runs), as_json)
             return
-        cfg = config_from_json(store.get_experiment(runs[0].experiment_id).config)
+        configs = {r.experiment_id: runnable_config(store.get_experiment(r.experiment_id))
+                   for r in runs}  # fmt: skip
+        cfg = configs[runs[0].experiment_id]
         _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any, TypeVar
 
-from lamarckctl.config import ExperimentConfig, config_from_json
+from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.interrupts import Interrupts, Stopped, signal_name
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.driver.run_loop import RunLoop
@@ -31,7 +31,14 @@ from lamarckctl.store.records import RunRecord, RunStatus
 from lamarckctl.workers.base import Workers
 from lamarckctl.workers.tasks import LifetimeResult
 
-__all__ = ["Driver", "RunOutcome", "holder_is_gone", "HEARTBEAT_S", "STALE_AFTER_S"]
+__all__ = [
+    "Driver",
+    "RunOutcome",
+    "holder_is_gone",
+    "planned_config",
+    "HEARTBEAT_S",
+    "STALE_AFTER_S",
+]
 
 T = TypeVar("T")
 
@@ -77,6 +84,16 @@ def holder_is_gone(run: RunRecord, host: str | None = None) -> bool:
     return False
 
 
+def planned_config(config: ExperimentConfig, run: RunRecord) -> ExperimentConfig:
+    """The config ``run`` is driven with: its experiment's, with the run's own generations when
+    it was extended (``run.generations``). Nothing else differs, so every generation before the
+    extension is planned, drawn and selected exactly as it was (docs/running.md)."""
+    if run.generations is None or run.generations == config.evolution.generations:
+        return config
+    evolution = config.evolution.model_copy(update={"generations": run.generations})
+    return config.model_copy(update={"evolution": evolution})
+
+
 class Driver:
     """Runs a set of runs to the end (or until interrupted) on the given workers.
 
@@ -111,10 +128,11 @@ class Driver:
         self._pid = os.getpid()
 
     def _config(self, run: RunRecord, cache: dict[int, ExperimentConfig]) -> ExperimentConfig:
+        from lamarckctl.driver.setup import runnable_config
+
         if run.experiment_id not in cache:
-            exp = self.store.get_experiment(run.experiment_id)
-            cache[run.experiment_id] = config_from_json(exp.config)
-        return cache[run.experiment_id]
+            cache[run.experiment_id] = runnable_config(self.store.get_experiment(run.experiment_id))
+        return planned_config(cache[run.experiment_id], run)
 
     def _claim(self, run_id: int) -> RunRecord:
         run = self.store.get_run(run_id)

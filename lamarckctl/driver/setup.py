@@ -16,7 +16,7 @@ from typing import Literal
 
 from lamarckctl.bounds import MAX_INTEGER, MAX_SEEDS
 from lamarckctl.conditions import Condition
-from lamarckctl.config import ExperimentConfig, config_from_json
+from lamarckctl.config import ExperimentConfig, read_stored_config
 from lamarckctl.driver.driver import STALE_AFTER_S, holder_is_gone
 from lamarckctl.errors import ConfigError, NotFoundError
 from lamarckctl.store.api import Store
@@ -32,6 +32,7 @@ __all__ = [
     "resumable_runs",
     "is_abandoned",
     "parse_seeds",
+    "runnable_config",
 ]
 
 Action = Literal["new", "continue", "done", "busy"]
@@ -98,6 +99,28 @@ def open_store(
         raise
 
 
+def runnable_config(experiment: ExperimentRecord) -> ExperimentConfig:
+    """The config runs of ``experiment`` are driven with: its stored config, if today's rules
+    accept it.
+
+    Reading a store never depends on today's rules (:func:`~lamarckctl.config.read_stored_config`);
+    running does, since the driver would compute with values it refuses for a new experiment.
+
+    Raises:
+        ConfigError: the stored config breaks today's rules, naming the key and what to do.
+    """
+    stored = read_stored_config(experiment.config)
+    if stored.problem is None:
+        return stored.config
+    made = experiment.versions.get("lamarckctl")
+    raise ConfigError(
+        f"experiment {experiment.name!r} has a stored config this lamarckctl refuses to run "
+        f"({stored.problem}); its runs can be read but not run or resumed: start a new "
+        "experiment with a valid config (`lamarckctl init --config FILE --name NAME`)"
+        + (f", or run this one with lamarckctl {made}, which made it" if made else "")
+    )
+
+
 def same_science(a: ExperimentConfig, b: ExperimentConfig) -> bool:
     """Equal configs, ignoring the ``workers`` section (it never changes results)."""
     return a.model_dump(exclude={"workers"}) == b.model_dump(exclude={"workers"})
@@ -120,7 +143,8 @@ def pick_experiment(
     """
     if key is not None:
         choice = choose_experiment(store, key)
-        if want is not None and not same_science(config_from_json(choice.experiment.config), want):
+        stored = read_stored_config(choice.experiment.config).config
+        if want is not None and not same_science(stored, want):
             raise ConfigError(
                 f"experiment {choice.experiment.name!r} has a different config than the one "
                 "asked for; drop --preset/--config to use its own"
@@ -129,7 +153,9 @@ def pick_experiment(
     if want is None:
         return choose_experiment(store)
     experiments = store.list_experiments()
-    matching = [e for e in experiments if same_science(config_from_json(e.config), want)]
+    matching = [
+        e for e in experiments if same_science(read_stored_config(e.config).config, want)
+    ]
     if experiments and not matching:
         raise ConfigError(
             "no experiment in the store has the config asked for (--preset/--config); "

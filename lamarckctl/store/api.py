@@ -23,6 +23,7 @@ from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
 from lamarckctl.store.generations import GenerationsMixin
 from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
+from lamarckctl.store.curation import CurationMixin, experiment_tags, run_tags
 from lamarckctl.store.models import Base, Experiment, Individual, Run
 from lamarckctl.store.records import (
     MAX_INTEGER,
@@ -83,7 +84,7 @@ def check_experiment_name(name: str) -> None:
         )
 
 
-class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
+class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
     """An experiment store. Make one with :meth:`Store.open`; close it (or use ``with``).
 
     A Store may be used from several threads of one process (a driver's heartbeat thread, say)
@@ -194,7 +195,7 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
             )
             s.add(row)
             s.flush()
-            return _experiment(row)
+            return _experiment(row, ())
 
     def get_experiment(self, key: int | str) -> ExperimentRecord:
         """The experiment with id ``key`` (int) or name ``key`` (str).
@@ -213,7 +214,7 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
                     f"no experiment {key!r} in {self.label}; "
                     "`lamarckctl inspect experiments` lists them"
                 )
-            return _experiment(row)
+            return _experiment(row, experiment_tags(s, [row.id]).get(row.id, ()))
 
     def find_experiment(self, key: str) -> ExperimentRecord:
         """The experiment a user named with ``key``: an id when it is all digits, else a name.
@@ -237,7 +238,9 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
     def list_experiments(self) -> list[ExperimentRecord]:
         """Every experiment, oldest first."""
         with self._read() as s:
-            return [_experiment(r) for r in s.scalars(select(Experiment).order_by(Experiment.id))]
+            rows = list(s.scalars(select(Experiment).order_by(Experiment.id)))
+            tags = experiment_tags(s, [r.id for r in rows])
+            return [_experiment(r, tags.get(r.id, ())) for r in rows]
 
     # -- runs ----------------------------------------------------------------------------------
     def create_run(
@@ -280,12 +283,12 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
             )
             s.add(row)
             s.flush()
-            return _run(row)
+            return _run(row, ())
 
     def get_run(self, run_id: int) -> RunRecord:
         """The run with this id. Raises StoreError if there is none."""
         with self._read() as s:
-            return _run(self._run_row(s, run_id))
+            return _run(self._run_row(s, run_id), run_tags(s, [run_id]).get(run_id, ()))
 
     def list_runs(
         self, experiment_id: int | None = None, status: RunStatus | str | None = None
@@ -297,7 +300,9 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
         if status is not None:
             stmt = stmt.where(Run.status == _status(status).value)
         with self._read() as s:
-            return [_run(r) for r in s.scalars(stmt)]
+            rows = list(s.scalars(stmt))
+            tags = run_tags(s, [r.id for r in rows])
+            return [_run(r, tags.get(r.id, ())) for r in rows]
 
     def run_counts(self) -> dict[int, dict[str, int]]:
         """Runs per experiment and status: ``{experiment id: {status: count}}`` (no zeros)."""
@@ -385,7 +390,7 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
                 row.finished_at = self._now_db()
             self._claims.pop(run_id, None)
             s.flush()
-            return _run(row)
+            return _run(row, run_tags(s, [run_id]).get(run_id, ()))
 
     # -- the driver's claim on a run -----------------------------------------------------------
     def claim_run(
@@ -420,7 +425,7 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
             row.message = None
             s.flush()
             self._claims[run_id] = (host, int(pid))
-            return _run(row)
+            return _run(row, run_tags(s, [run_id]).get(run_id, ()))
 
     def heartbeat(self, run_id: int) -> None:
         """Tell the store this driver is alive.
@@ -451,7 +456,7 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
                 row.finished_at = self._now_db()
             s.flush()
             self._claims.pop(run_id, None)
-            return _run(row)
+            return _run(row, run_tags(s, [run_id]).get(run_id, ()))
 
     def count_rows(self) -> dict[str, int]:
         """Row counts of the main tables (for ``lamarckctl db current`` and tests)."""
@@ -465,6 +470,8 @@ class Store(IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
             "cma_state",
             "learning_curve",
             "best_params",
+            "experiment_tag",
+            "run_tag",
         )
         with self._read() as s:
             return {
@@ -491,7 +498,7 @@ def _status(value: RunStatus | str) -> RunStatus:
         raise ConfigError(f"run status must be one of {names}, got {value!r}") from None
 
 
-def _experiment(row: Experiment) -> ExperimentRecord:
+def _experiment(row: Experiment, tags: tuple[str, ...]) -> ExperimentRecord:
     created = from_db_time(row.created_at)
     assert created is not None
     return ExperimentRecord(
@@ -500,10 +507,12 @@ def _experiment(row: Experiment) -> ExperimentRecord:
         config=dict(row.config),
         created_at=created,
         versions={k: getattr(row, f"{k}_version") for k in VERSION_KEYS},
+        note=row.note,
+        tags=tags,
     )
 
 
-def _run(row: Run) -> RunRecord:
+def _run(row: Run, tags: tuple[str, ...]) -> RunRecord:
     created = from_db_time(row.created_at)
     assert created is not None
     return RunRecord(
@@ -521,4 +530,7 @@ def _run(row: Run) -> RunRecord:
         driver_pid=row.driver_pid,
         heartbeat_at=from_db_time(row.heartbeat_at),
         message=row.message,
+        note=row.note,
+        tags=tags,
+        generations=row.generations,
     )

@@ -17,7 +17,7 @@ from lamarckctl.errors import StoreError
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["DEFAULT_RULE", "ExperimentChoice", "choose_experiment"]
+__all__ = ["DEFAULT_RULE", "ExperimentChoice", "choose_experiment", "quoted"]
 
 #: The default, as the help texts state it.
 DEFAULT_RULE = "the newest experiment"
@@ -53,7 +53,7 @@ class ExperimentChoice:
             other, n = with_runs[0]
             return (
                 f"note: {what}, has no runs; {other.name!r} (id {other.id}) has {n}: choose it "
-                f"with --experiment {_quoted(other.name)} "
+                f"with --experiment {quoted(other.name)} "
                 "(`lamarckctl inspect experiments` lists them all)"
             )
         return (
@@ -62,7 +62,8 @@ class ExperimentChoice:
         )
 
 
-def _quoted(name: str) -> str:
+def quoted(name: str) -> str:
+    """A name as it can be typed after ``--experiment`` in a shell (quoted when it must be)."""
     return name if name.replace("-", "").replace("_", "").isalnum() else repr(name)
 
 

@@ -43,6 +43,9 @@ __all__ = [
     "BestParams",
     "FingerprintRow",
     "Worker",
+    "ExperimentTag",
+    "RunTag",
+    "TAG_LENGTH",
 ]
 
 # Explicit constraint names keep batch migrations on SQLite (table copy) deterministic.
@@ -54,6 +57,9 @@ NAMING = {
     "pk": "pk_%(table_name)s",
 }
 
+
+#: The longest tag of an experiment or a run, in characters (revision 0007).
+TAG_LENGTH = 100
 
 #: ``run.inheritance``: its width and the values it takes (revision 0005 widened both).
 INHERITANCE_LENGTH = 16
@@ -77,6 +83,7 @@ class Experiment(Base):
     cmaes_version: Mapped[str | None] = mapped_column(String(40))
     numpy_version: Mapped[str | None] = mapped_column(String(40))
     python_version: Mapped[str | None] = mapped_column(String(40))
+    note: Mapped[str | None] = mapped_column(Text)
 
 
 class Run(Base):
@@ -106,6 +113,9 @@ class Run(Base):
     # Revision 0006: the run's arithmetic (a fingerprint key; plain column, see the migration).
     fingerprint: Mapped[str | None] = mapped_column(String(16))
     arithmetic_mixed: Mapped[bool] = mapped_column(Boolean, server_default=false())
+    note: Mapped[str | None] = mapped_column(Text)
+    # Set when the run was extended past its experiment's evolution.generations (0007).
+    generations: Mapped[int | None] = mapped_column(Integer)
 
 
 class Individual(Base):
@@ -252,3 +262,19 @@ class Worker(Base):
     host: Mapped[str] = mapped_column(String(255))
     kind: Mapped[str] = mapped_column(String(8))
     first_at: Mapped[datetime] = mapped_column(DateTime)
+
+
+class ExperimentTag(Base):
+    __tablename__ = "experiment_tag"
+    __table_args__ = (Index("ix_experiment_tag_tag", "tag"),)
+
+    experiment_id: Mapped[int] = mapped_column(ForeignKey("experiment.id"), primary_key=True)
+    tag: Mapped[str] = mapped_column(String(TAG_LENGTH), primary_key=True)
+
+
+class RunTag(Base):
+    __tablename__ = "run_tag"
+    __table_args__ = (Index("ix_run_tag_tag", "tag"),)
+
+    run_id: Mapped[int] = mapped_column(ForeignKey("run.id"), primary_key=True)
+    tag: Mapped[str] = mapped_column(String(TAG_LENGTH), primary_key=True)

@@ -25,10 +25,16 @@ from lamarckctl.store.encoding import StateRow
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
+#: The longest tag of an experiment or a run, in characters.
+MAX_TAG_LENGTH = 100
+#: The longest note of an experiment or a run, in characters.
+MAX_NOTE_LENGTH = 10_000
 
 __all__ = [
     "MAX_INTEGER",
     "MAX_NAME_LENGTH",
+    "MAX_TAG_LENGTH",
+    "MAX_NOTE_LENGTH",
     "DESCRIPTOR_COLUMNS",
     "VERSION_KEYS",
     "Inheritance",
@@ -154,6 +160,8 @@ class ExperimentRecord:
         config: the resolved config as a JSON object.
         created_at: UTC creation time.
         versions: ``{key: version}`` for :data:`VERSION_KEYS` (missing keys are None).
+        note: the researcher's note on it (None: none).
+        tags: its tags, sorted.
     """
 
     id: int
@@ -161,6 +169,8 @@ class ExperimentRecord:
     config: dict[str, Any]
     created_at: datetime
     versions: dict[str, str | None]
+    note: str | None = None
+    tags: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -178,6 +188,10 @@ class RunRecord:
         created_at, started_at, finished_at: UTC times (None until they happen).
         driver_host, driver_pid, heartbeat_at: the driver that holds (or last held) the run.
         message: why the run failed or was interrupted, if it did.
+        note: the researcher's note on it (None: none).
+        tags: its tags, sorted.
+        generations: the generations it is planned for when it was extended past its
+            experiment's ``evolution.generations``; None: the experiment's.
     """
 
     id: int
@@ -194,11 +208,19 @@ class RunRecord:
     driver_pid: int | None
     heartbeat_at: datetime | None
     message: str | None
+    note: str | None = None
+    tags: tuple[str, ...] = ()
+    generations: int | None = None
 
     @property
     def condition(self) -> Condition:
         """The run's condition (its ``label`` is the CLI spelling, e.g. ``lamarck,novelty``)."""
         return Condition(self.inheritance.value, self.novelty)
+
+    def planned_generations(self, experiment_generations: int) -> int:
+        """The generations the run is planned for: its own when extended, else its
+        experiment's (``evolution.generations``, given)."""
+        return experiment_generations if self.generations is None else self.generations
 
 
 @dataclass(frozen=True)
