@@ -193,9 +193,8 @@ def backup(
     """
     from lamarckctl.cli import checks
     from lamarckctl.cli.console import out, print_json
-    from lamarckctl.store.backup import backup_store
-
     from lamarckctl.errors import NotFoundError
+    from lamarckctl.store.backup import backup_store
 
     source = db_path(ctx)
     if not source.is_file():

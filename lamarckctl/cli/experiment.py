@@ -58,6 +58,10 @@ def config_differences(a: dict[str, Any], b: dict[str, Any]) -> list[tuple[str, 
     ]
 
 
+def _plain(value: Any) -> Any:
+    return None if value is _ABSENT else value
+
+
 def _shown(value: Any) -> str:
     return "(absent)" if value is _ABSENT else json.dumps(value)
 
@@ -87,15 +91,13 @@ def diff(
             {
                 "a": exp_a.name,
                 "b": exp_b.name,
-                "differences": [
-                    {"key": k, "a": None if va is _ABSENT else va, "b": None if vb is _ABSENT else vb}
-                    for k, va, vb in rows
-                ],
+                "differences": [{"key": k, "a": _plain(va), "b": _plain(vb)} for k, va, vb in rows],
             }
         )
         return
     if not rows:
-        out.print(f"experiments {exp_a.name!r} and {exp_b.name!r} have the same config", markup=False)
+        same = f"experiments {exp_a.name!r} and {exp_b.name!r} have the same config"
+        out.print(same, markup=False)
         return
     t = table(["key", exp_a.name, exp_b.name])
     for key, va, vb in rows:

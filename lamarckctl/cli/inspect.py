@@ -250,8 +250,16 @@ def experiments_cmd(ctx: typer.Context, as_json: bool = JSON) -> None:
     tagged = any(r["tags"] for r in rows)
     noted = any(r["note"] for r in rows)
     _table(
-        ["id", "name", "preset", "scale", "runs", "created",
-         *(["tags"] if tagged else []), *(["note"] if noted else [])],  # fmt: skip
+        [
+            "id",
+            "name",
+            "preset",
+            "scale",
+            "runs",
+            "created",
+            *(["tags"] if tagged else []),
+            *(["note"] if noted else []),
+        ],  # fmt: skip
         [
             [
                 str(r["id"]) + (" *" if r["default"] else ""),
@@ -267,7 +275,9 @@ def experiments_cmd(ctx: typer.Context, as_json: bool = JSON) -> None:
         ],
         right={"id"},
     )
-    err.print("* the default of --experiment (the newest); choose another by name or id", markup=False)
+    err.print(
+        "* the default of --experiment (the newest); choose another by name or id", markup=False
+    )
 
 
 def _preset_of(cfg: ExperimentConfig) -> str:

@@ -143,8 +143,8 @@ def _drive(
     from lamarckctl.cli.runview import RunInfo, RunView
     from lamarckctl.driver import Driver
     from lamarckctl.driver.driver import planned_config
-    from lamarckctl.driver.setup import runnable_config
     from lamarckctl.driver.interrupts import Interrupts, Stopped
+    from lamarckctl.driver.setup import runnable_config
     from lamarckctl.workers import make_workers
 
     configs: dict[int, ExperimentConfig] = {}

@@ -123,9 +123,7 @@ def tag(
     from lamarckctl.cli.console import out
 
     with _writable(ctx) as store:
-        now = (
-            store.tag_run(run_id, remove=tags) if remove else store.tag_run(run_id, add=tags)
-        )
+        now = store.tag_run(run_id, remove=tags) if remove else store.tag_run(run_id, add=tags)
     out.print(f"run {run_id}: tags {', '.join(now) or 'none'}", markup=False)
 
 

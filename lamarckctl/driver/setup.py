@@ -153,9 +153,7 @@ def pick_experiment(
     if want is None:
         return choose_experiment(store)
     experiments = store.list_experiments()
-    matching = [
-        e for e in experiments if same_science(read_stored_config(e.config).config, want)
-    ]
+    matching = [e for e in experiments if same_science(read_stored_config(e.config).config, want)]
     if experiments and not matching:
         raise ConfigError(
             "no experiment in the store has the config asked for (--preset/--config); "

@@ -20,10 +20,10 @@ from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError, RunStateError, StoreError
 from lamarckctl.store.arithmetic import ArithmeticMixin
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
+from lamarckctl.store.curation import CurationMixin, experiment_tags, run_tags
 from lamarckctl.store.generations import GenerationsMixin
 from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
-from lamarckctl.store.curation import CurationMixin, experiment_tags, run_tags
 from lamarckctl.store.models import Base, Experiment, Individual, Run
 from lamarckctl.store.records import (
     MAX_INTEGER,

@@ -200,9 +200,7 @@ class CurationMixin(StoreBase):
             NotFoundError: no such run.
         """
         if generations > MAX_GENERATIONS:
-            raise ConfigError(
-                f"--generations: must be <= {MAX_GENERATIONS}, got {generations}"
-            )
+            raise ConfigError(f"--generations: must be <= {MAX_GENERATIONS}, got {generations}")
         with self._write() as s:
             row = self._run_row(s, run_id)
             planned = experiment_generations if row.generations is None else row.generations
@@ -223,9 +221,9 @@ class CurationMixin(StoreBase):
                 row.message = f"extended to {generations} generations"
 
     # -- removal ---------------------------------------------------------------------------------
-    def owned_rows(self, run_ids: Sequence[int] = (), experiment_id: int | None = None) -> dict[
-        str, int
-    ]:
+    def owned_rows(
+        self, run_ids: Sequence[int] = (), experiment_id: int | None = None
+    ) -> dict[str, int]:
         """How many rows of each table removing the runs (or the experiment) would delete.
 
         Tables with nothing to delete are left out.
@@ -273,14 +271,17 @@ class CurationMixin(StoreBase):
         owned = _owned(root, where)
         out: dict[str, int] = {}
         with self._write() as s:
-            runs_where = dict(owned)[Run.__table__] if root is not Run.__table__ else where
+            run_table: Any = Run.__table__
+            runs_where = dict(owned)[run_table] if root is not run_table else where
             now_db = self._now_db() if now is None else to_db_time(now)
             for row in s.scalars(select(Run).where(runs_where)):
                 if row.status != RunStatus.RUNNING.value or row.id in known_gone:
                     continue
-                age = None if row.heartbeat_at is None else (
-                    now_db - row.heartbeat_at
-                ).total_seconds()
+                age = (
+                    None
+                    if row.heartbeat_at is None
+                    else (now_db - row.heartbeat_at).total_seconds()
+                )
                 if age is not None and age < stale_after_s:
                     raise RunStateError(
                         f"run {row.id} is held by a live driver ({row.driver_host} pid "
@@ -288,7 +289,7 @@ class CurationMixin(StoreBase):
                         "(Ctrl-C or SIGTERM) before removing it; nothing was removed"
                     )
             for table, cond in reversed(owned):  # children before their parents
-                result = s.execute(delete(table).where(cond))
+                result: Any = s.execute(delete(table).where(cond))
                 if result.rowcount:
                     out[table.name] = int(result.rowcount)
             for run_id in self._claims.keys() & set(run_ids):
