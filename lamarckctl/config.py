@@ -52,6 +52,8 @@ __all__ = [
     "config_from_json",
     "StoredConfig",
     "read_stored_config",
+    "config_differences",
+    "ABSENT",
     "merge",
     "settings_from_options",
 ]
@@ -572,6 +574,38 @@ def read_stored_config(data: dict[str, Any]) -> StoredConfig:
             known = {names[k]: v for k, v in raw.items() if k in names}
             sections[name] = model.model_construct(**known)
     return StoredConfig(ExperimentConfig.model_construct(**sections), problem)
+
+
+def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+#: The value :func:`config_differences` gives a key that one config lacks altogether.
+ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT"})()
+
+
+def config_differences(a: dict[str, Any], b: dict[str, Any]) -> list[tuple[str, Any, Any]]:
+    """The keys (``section.key``) in which two stored configs differ, with both values, sorted.
+
+    Both are compared as they read (:func:`read_stored_config`: a key a stored config lacks
+    takes today's default, as the driver reads it), so an old experiment and a new one with
+    the same values do not differ by their format. A key one side lacks altogether (a section
+    of a config today's rules refuse) has the value :data:`ABSENT`.
+    """
+    fa = _flat(read_stored_config(a).config.to_dict())
+    fb = _flat(read_stored_config(b).config.to_dict())
+    return [
+        (k, fa.get(k, ABSENT), fb.get(k, ABSENT))
+        for k in sorted(fa.keys() | fb.keys())
+        if fa.get(k, ABSENT) != fb.get(k, ABSENT)
+    ]
 
 
 def _toml_value(value: Any) -> str:

@@ -29,12 +29,20 @@ class StoreTruth:
     viable_id: int | None = None  # an individual with a real body and best parameters
 
 
-def build_store(path: Path, runs: int = 2, generations: int = 2, seed: int = 1) -> StoreTruth:
+def build_store(
+    path: Path,
+    runs: int = 2,
+    generations: int = 2,
+    seed: int = 1,
+    name: str = "synthetic",
+    budget: int | None = None,
+) -> StoreTruth:
     """Write a small but complete experiment: every condition, ``runs`` done runs each, plus one
     interrupted run of lamarck,novelty stopped after generation 1, with made-up fitness.
 
     The experiment's config is the ``test`` preset (mu = lambda = 6, 300 active steps) with
-    ``generations`` generations; bodies are the reference bodies with random parameters."""
+    ``generations`` generations (and ``learning.budget`` when given); bodies are the reference
+    bodies with random parameters. A store that exists gets the experiment ``name`` added."""
     from lamarckctl.body import EXAMPLE_NAMES, example
     from lamarckctl.brain.layout import n_params as count_params
     from lamarckctl.store.api import Store
@@ -42,13 +50,16 @@ def build_store(path: Path, runs: int = 2, generations: int = 2, seed: int = 1) 
 
     rng = np.random.default_rng(seed)
     bodies = [example(n) for n in EXAMPLE_NAMES]
-    truth = StoreTruth(path=path, experiment="synthetic")
+    truth = StoreTruth(path=path, experiment=name)
     from lamarckctl.config import config_from_mapping
 
-    config = config_from_mapping({"evolution": {"generations": generations}}, "test").to_dict()
+    keys: dict = {"evolution": {"generations": generations}}
+    if budget is not None:
+        keys["learning"] = {"budget": budget}
+    config = config_from_mapping(keys, "test").to_dict()
     mu, lam = config["evolution"]["mu"], config["evolution"]["lambda"]
     store = Store.open(path, create=True)
-    exp = store.create_experiment("synthetic", config)
+    exp = store.create_experiment(name, config)
 
     def individual(run_id, gen, slot, parents, nonviable=False):
         body = bodies[int(rng.integers(len(bodies)))]

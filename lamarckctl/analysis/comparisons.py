@@ -14,6 +14,9 @@
   signed-rank test compare the per-seed differences.
 - The modes beyond the paper (:func:`mode_pairs`): each mode condition shown against ``lamarck``
   with the same objective, and a mode's pure condition against its novelty one.
+- Across experiments: :func:`welch_test`, :func:`paired_test` and :func:`mann_whitney_test`
+  take the second group from another experiment's data when given ``other`` (a condition of
+  experiment A against one of experiment B); the similarity split is then pooled over both.
 
 Every comparison carries its effect sizes with 95 % confidence intervals (:mod:`.effects`).
 
@@ -173,10 +176,17 @@ def final_values(data: AnalysisData, condition: Condition, metric: str) -> np.nd
 
 
 def welch_test(
-    data: AnalysisData, a: Condition, b: Condition, metric: str = "final-mean-fitness"
+    data: AnalysisData,
+    a: Condition,
+    b: Condition,
+    metric: str = "final-mean-fitness",
+    other: AnalysisData | None = None,
 ) -> WelchComparison:
-    """Welch's two-sided t-test of ``metric`` between the runs of ``a`` and of ``b``."""
-    xa, xb = final_values(data, a, metric), final_values(data, b, metric)
+    """Welch's two-sided t-test of ``metric`` between the runs of ``a`` and of ``b``.
+
+    ``b``'s runs come from ``other`` when it is given (another experiment), else from ``data``.
+    """
+    xa, xb = final_values(data, a, metric), final_values(other or data, b, metric)
     return WelchComparison(a, b, metric, welch(xa, xb), mean_difference(xa, xb), hedges_g(xa, xb))
 
 
@@ -213,17 +223,20 @@ class MannWhitneyComparison:
     effect: Effect
 
 
-def similarity_median(data: AnalysisData) -> float | None:
+def similarity_median(data: AnalysisData, *more: AnalysisData) -> float | None:
     """The median donor–offspring descriptor distance of the analysed offspring (pooled).
 
     Pooled over the paper's four conditions, as the paper did; over every condition when those
-    have no offspring (an experiment of the modes beyond the paper alone).
+    have no offspring (an experiment of the modes beyond the paper alone). With ``more`` data
+    (other experiments), pooled over all of them.
     """
-    off = data.offspring
-    if len(off) == 0:
+    paper_index = [ALL_CONDITIONS.index(c) for c in CONDITIONS]
+    offspring = [d.offspring for d in (data, *more)]
+    distance = np.concatenate([o.distance for o in offspring])
+    if distance.size == 0:
         return None
-    paper = np.isin(off.condition, [ALL_CONDITIONS.index(c) for c in CONDITIONS])
-    return median_split(off.distance[paper] if paper.any() else off.distance)[0]
+    paper = np.concatenate([np.isin(o.condition, paper_index) for o in offspring])
+    return median_split(distance[paper] if paper.any() else distance)[0]
 
 
 def _group_mask(data: AnalysisData, group: Group, median: float | None) -> np.ndarray:
@@ -240,12 +253,18 @@ def initial_fitness(data: AnalysisData, group: Group) -> np.ndarray:
     return data.offspring.initial_fitness[_group_mask(data, group, similarity_median(data))]
 
 
-def mann_whitney_test(data: AnalysisData, a: Group, b: Group) -> MannWhitneyComparison:
-    """Two-sided Mann–Whitney U on the initial fitness of groups ``a`` and ``b``."""
-    median = similarity_median(data)
-    off = data.offspring
-    xa = off.initial_fitness[_group_mask(data, a, median)]
-    xb = off.initial_fitness[_group_mask(data, b, median)]
+def mann_whitney_test(
+    data: AnalysisData, a: Group, b: Group, other: AnalysisData | None = None
+) -> MannWhitneyComparison:
+    """Two-sided Mann–Whitney U on the initial fitness of groups ``a`` and ``b``.
+
+    ``b``'s offspring come from ``other`` when it is given (another experiment), and the
+    similarity split is the median of both experiments' offspring pooled.
+    """
+    median = similarity_median(data) if other is None else similarity_median(data, other)
+    data_b = other or data
+    xa = data.offspring.initial_fitness[_group_mask(data, a, median)]
+    xb = data_b.offspring.initial_fitness[_group_mask(data_b, b, median)]
     result = mann_whitney(xa, xb)
     return MannWhitneyComparison(a, b, median, result, _rank_effect(result))
 
@@ -395,14 +414,20 @@ def seed_values(data: AnalysisData, condition: Condition, metric: str) -> dict[i
 
 
 def paired_test(
-    data: AnalysisData, a: Condition, b: Condition, metric: str = "final-mean-fitness"
+    data: AnalysisData,
+    a: Condition,
+    b: Condition,
+    metric: str = "final-mean-fitness",
+    other: AnalysisData | None = None,
 ) -> PairedComparison:
     """The paired t-test and Wilcoxon signed-rank test of ``metric`` between ``a`` and ``b``.
 
     Runs are paired by seed: only seeds with an analysed run (with a finite value) in both
-    conditions enter; the others are counted in ``only_a`` / ``only_b``.
+    conditions enter; the others are counted in ``only_a`` / ``only_b``. ``b``'s runs come from
+    ``other`` when it is given (another experiment; a seed there draws the same initial bodies
+    only where the two experiments' body settings agree).
     """
-    va, vb = seed_values(data, a, metric), seed_values(data, b, metric)
+    va, vb = seed_values(data, a, metric), seed_values(other or data, b, metric)
     seeds = tuple(sorted(va.keys() & vb.keys()))
     only_a = tuple(sorted(va.keys() - vb.keys()))
     only_b = tuple(sorted(vb.keys() - va.keys()))

@@ -60,9 +60,12 @@ ORDER BY c.id
 
 
 def _planned_generations(config: dict[str, Any]) -> int:
-    evolution = config.get("evolution", {})
-    value = evolution.get("generations") if isinstance(evolution, dict) else None
-    return int(value) if isinstance(value, int) else 0
+    # As the driver reads it (a key the stored config lacks takes its default), and whether or
+    # not today's rules accept the rest of the config: reading a store never depends on them.
+    from lamarckctl.config import read_stored_config
+
+    value = read_stored_config(config).config.evolution.generations
+    return value if isinstance(value, int) and value >= 0 else 0
 
 
 def _series(store: Store, runs: list[RunRecord], n_columns: int) -> RunSeries:
@@ -123,7 +126,7 @@ def load(
             seed=r.seed,
             status=r.status.value,
             generations_done=-1 if r.current_generation is None else r.current_generation,
-            generations_planned=planned,
+            generations_planned=r.planned_generations(planned),
             analysed=analysed(r),
         )
         for r in runs

@@ -5,6 +5,8 @@
 - :func:`plot_similarity` — mean donor–offspring descriptor distance per generation (Fig. 3).
 - :func:`plot_initial` — initial fitness by similarity group, Mann–Whitney p annotated (Fig. 4).
 - :func:`plot_capped` — initial fitness of the capped pure conditions vs novelty (Fig. 5).
+- :func:`plot_experiments` — Fig. 1's curves of several experiments on one Axes (not in the
+  paper): each condition in its colour, each experiment in its own line style.
 
 Every figure shows the conditions of ``data.conditions`` (by default the paper's four, then every
 other condition with analysed runs; ``AnalysisData.showing`` picks others), each in its own
@@ -48,6 +50,7 @@ __all__ = [
     "plot_similarity",
     "plot_initial",
     "plot_capped",
+    "plot_experiments",
 ]
 
 #: Inheritance → (colour without novelty, colour with novelty).
@@ -268,3 +271,34 @@ FIGURES: dict[str, Callable[[Axes, AnalysisData], None]] = {
     "initial": plot_initial,
     "capped": plot_capped,
 }
+
+
+_LINE_STYLES = ("-", "--", ":", "-.")
+
+
+def plot_experiments(
+    ax: Axes, experiments: Sequence[AnalysisData], stat: str = "mean", level: float = 0.95
+) -> None:
+    """Mean locomotion fitness per generation of every condition with analysed runs in more
+    than one of ``experiments``: the condition's colour, the experiment's line style (the
+    first solid), with confidence bands over runs."""
+    shared = [c for c in ALL_CONDITIONS if sum(d.series[c].n_runs > 0 for d in experiments) > 1]
+    if not shared:
+        _nothing(ax, "no condition has analysed runs in two of the experiments")
+        return
+    bands: dict[tuple[str, Condition], MeanBand] = {}
+    for i, data in enumerate(experiments):
+        style = _LINE_STYLES[i % len(_LINE_STYLES)]
+        mine = fitness_bands(data.showing(shared), stat, level)
+        for cond, band in mine.items():
+            if data.series[cond].n_runs == 0:
+                continue
+            bands[(data.experiment, cond)] = band
+            ax.plot(data.generations, band.mean, color=COLORS[cond], linestyle=style,
+                    label=f"{data.experiment}: {cond.title}", linewidth=1.8)  # fmt: skip
+            ax.fill_between(data.generations, band.low, band.high, color=COLORS[cond],
+                            alpha=_BAND_ALPHA / 2, linewidth=0)  # fmt: skip
+    _generation_axis(ax)
+    ax.set_ylabel(f"{stat} locomotion fitness of the population")
+    ax.set_title(f"Locomotion fitness per generation, by experiment ({_level_text(bands)})")
+    ax.legend(loc="best", fontsize="small")

@@ -1,9 +1,9 @@
 """The experiment report: one self-contained HTML page (figures are files next to it).
 
 :func:`report_html` turns tidy data, the summary rows and the figure file names into the page:
-runs and their statuses, the results table, every figure with its caption, the experiment's
-config and the software versions. It only builds a string; ``lamarckctl report`` draws the
-figures and writes the files.
+runs and their statuses, the results table, every figure with its caption, the comparison with
+other experiments when asked for, the experiment's config and the software versions. It only
+builds a string; ``lamarckctl report`` draws the figures and writes the files.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from lamarckctl.analysis.summary import (
 from lamarckctl.analysis.tidy import AnalysisData
 from lamarckctl.conditions import ALL_CONDITIONS, Condition
 
-__all__ = ["FIGURE_CAPTIONS", "report_html"]
+__all__ = ["FIGURE_CAPTIONS", "COMPARE_CAPTION", "report_html"]
 
 #: Figure name → caption, in the paper's order.
 FIGURE_CAPTIONS: dict[str, str] = {
@@ -203,12 +203,70 @@ def _figures_section(figures: Mapping[str, str]) -> str:
     return "".join(parts)
 
 
+#: The caption of the figure comparing experiments.
+COMPARE_CAPTION = (
+    "Mean locomotion fitness of the population per generation, averaged over runs, with 95% "
+    "confidence bands, for each condition with analysed runs in this experiment and another: "
+    "the condition's colour, the experiment's line style (this one solid)."
+)
+
+
+def _experiments_section(
+    data: AnalysisData,
+    others: Sequence[AnalysisData],
+    rows: Sequence[SummaryRow],
+    figure: str | None,
+) -> str:
+    """This experiment against others: how their configs differ, and each shared condition's
+    final fitness compared (Welch), with the figure of their curves."""
+    from lamarckctl.config import ABSENT, config_differences
+
+    def shown(value: object) -> str:
+        return "(absent)" if value is ABSENT else json.dumps(value)
+
+    parts = ["<h2>Compared with other experiments</h2>"]
+    for other in others:
+        diffs = config_differences(dict(data.config), dict(other.config))
+        parts.append(f"<h3>{escape(data.experiment)} vs {escape(other.experiment)}</h3>")
+        if diffs:
+            body = [[k, shown(a), shown(b)] for k, a, b in diffs]
+            parts.append(_table(["config key", data.experiment, other.experiment], body, set()))
+        else:
+            parts.append("<p class='note'>The two configs are the same.</p>")
+        mine = [r for r in rows if r.b.startswith(f"{other.experiment}:")]
+        if not mine:
+            parts.append("<p class='note'>No condition has analysed runs in both experiments.</p>")
+            continue
+        headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p",
+                   "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
+        body = [
+            [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
+             fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
+             fmt_effect(r, symbol=False)]
+            for r in mine
+        ]  # fmt: skip
+        parts.append(
+            f"<p class='note'>Welch's t-test on {escape(mine[0].measure)} (one value per run), "
+            "each condition against the same condition of the other experiment.</p>"
+            + _table(headers, body, set(range(2, len(headers))))
+        )
+    if figure is not None:
+        parts.append(
+            f'<figure id="fig-experiments"><img src="{escape(figure)}" alt="experiments">'
+            f"<figcaption>{escape(COMPARE_CAPTION)}</figcaption></figure>"
+        )
+    return "".join(parts)
+
+
 def report_html(
     data: AnalysisData,
     rows: Sequence[SummaryRow],
     figures: Mapping[str, str],
     median_distance: float | None = None,
     generated: str = "",
+    others: Sequence[AnalysisData] = (),
+    across: Sequence[SummaryRow] = (),
+    compare_figure: str | None = None,
 ) -> str:
     """The report page.
 
@@ -218,6 +276,10 @@ def report_html(
         figures: figure name → image path relative to the page, in display order.
         median_distance: the similarity split point, for the results note.
         generated: when the report was made (shown as given).
+        others: experiments to compare this one with (a section of their own; none: no section).
+        across: the rows comparing them
+            (:func:`~lamarckctl.analysis.summary.across_experiments`).
+        compare_figure: the image of their curves (:func:`~.plots.plot_experiments`).
 
     Returns:
         A complete HTML document.
@@ -238,6 +300,7 @@ def report_html(
         + _runs_section(data)
         + _results_section(rows, median_distance)
         + _figures_section(figures)
+        + (_experiments_section(data, others, across, compare_figure) if others else "")
         + f"<h2>Experiment config</h2><pre>{config}</pre>"
         + f"<h2>Versions</h2>{versions}"
         + "</body></html>\n"

@@ -6,12 +6,14 @@ beyond the paper, the paired t-test and the Wilcoxon signed-rank test of the fou
 comparisons, pairing runs by seed; and, when the data shows inheritance modes beyond the paper,
 their comparisons (:func:`~lamarckctl.analysis.comparisons.mode_pairs`): Welch, Mann–Whitney on
 initial fitness and the paired tests (sections ``modes-fitness``, ``modes-initial``,
-``modes-paired``). Every row has an effect size with its 95 % interval. A test that cannot be
-computed keeps its row, with its n and "n/a".
+``modes-paired``); :func:`across_experiments` compares each condition across experiments
+(section ``experiments``). Every row has an effect size with its 95 % interval. A test that
+cannot be computed keeps its row, with its n and "n/a".
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -27,13 +29,16 @@ from lamarckctl.analysis.comparisons import (
     paper_paired,
     paper_similarity,
     paper_welch,
+    welch_test,
 )
 from lamarckctl.analysis.effects import Effect
 from lamarckctl.analysis.tidy import AnalysisData
+from lamarckctl.conditions import ALL_CONDITIONS
 
 __all__ = [
     "SummaryRow",
     "summarize",
+    "across_experiments",
     "welch_row",
     "mann_whitney_row",
     "capped_row",
@@ -67,7 +72,8 @@ class SummaryRow:
     Attributes:
         section: ``fitness``, ``similarity``, ``capped`` or ``paired`` (the paper's, and the
             paired tests of its comparisons); ``modes-fitness``, ``modes-initial`` or
-            ``modes-paired`` (the modes beyond the paper).
+            ``modes-paired`` (the modes beyond the paper); ``experiments`` (a condition of one
+            experiment against the same condition of another).
         test: ``welch``, ``mann-whitney``, ``paired-t`` or ``wilcoxon``.
         measure: what is compared, e.g. ``final-mean-fitness`` or ``initial-fitness``.
         a: label of the first group.
@@ -215,6 +221,28 @@ def summarize(data: AnalysisData, metric: str = "final-mean-fitness") -> tuple[S
     rows += [welch_row(c, "modes-fitness") for c in mode_welch(data, metric)]
     rows += [mann_whitney_row(c, "modes-initial") for c in mode_initial(data)]
     rows += [row for c in mode_paired(data, metric) for row in paired_rows(c, "modes-paired")]
+    return tuple(rows)
+
+
+def across_experiments(
+    data: AnalysisData, others: Sequence[AnalysisData], metric: str = "final-mean-fitness"
+) -> tuple[SummaryRow, ...]:
+    """Welch's test of each condition that ``data`` and another experiment both have analysed
+    runs of, ``data``'s runs against the other's (section ``experiments``).
+
+    Groups are labelled ``EXPERIMENT:CONDITION``.
+    """
+    from dataclasses import replace
+
+    rows: list[SummaryRow] = []
+    for other in others:
+        for cond in ALL_CONDITIONS:
+            if data.series[cond].n_runs == 0 or other.series[cond].n_runs == 0:
+                continue
+            row = welch_row(welch_test(data, cond, cond, metric, other), "experiments")
+            rows.append(
+                replace(row, a=f"{data.experiment}:{row.a}", b=f"{other.experiment}:{row.b}")
+            )
     return tuple(rows)
 
 

@@ -133,7 +133,9 @@ def read_config(ctx: typer.Context, exp: ExperimentRecord) -> ExperimentConfig:
     return stored.config
 
 
-def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
+def note_left_out(
+    data: AnalysisData, include_unfinished: bool = False, named: bool = False
+) -> None:
     """Say on stderr how many runs the analyses leave out, and why.
 
     Without ``--include-unfinished`` the runs left out are those not done; with it, only runs
@@ -145,14 +147,15 @@ def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
     left = [r for r in data.runs if not r.analysed]
     if not left:
         return
+    which = f"experiment {data.experiment!r}: " if named else ""
     if include_unfinished:
         err.print(
-            f"note: {len(left)} run(s) without a committed generation are left out",
+            f"note: {which}{len(left)} run(s) without a committed generation are left out",
             markup=False,
         )
     else:
         err.print(
-            f"note: {len(left)} run(s) not done are left out "
+            f"note: {which}{len(left)} run(s) not done are left out "
             "(--include-unfinished analyses them at their last generation)",
             markup=False,
         )

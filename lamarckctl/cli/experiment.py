@@ -14,7 +14,7 @@ import typer
 from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import JSON
 
-__all__ = ["app", "config_differences"]
+__all__ = ["app"]
 
 app = LamarckTyper(
     help="Compare experiments' configs, tag them, keep a note with them, remove one.",
@@ -25,45 +25,16 @@ _NAME_HELP = "Experiment name or id (`inspect experiments` lists them)."
 NAME = typer.Argument(..., metavar="EXPERIMENT", help=_NAME_HELP)
 
 
-def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            out.update(_flat(value, f"{name}."))
-        else:
-            out[name] = value
-    return out
-
-
-_ABSENT = object()
-
-
-def config_differences(a: dict[str, Any], b: dict[str, Any]) -> list[tuple[str, Any, Any]]:
-    """The config keys (``section.key``) whose values differ, with both values, in key order.
-
-    Both configs are compared as they read (a key a stored config lacks takes today's default,
-    as the driver reads it), so an old experiment and a new one with the same values do not
-    differ by their format. A key one side lacks altogether has the value ``_ABSENT``.
-    """
-    from lamarckctl.config import read_stored_config
-
-    fa = _flat(read_stored_config(a).config.to_dict())
-    fb = _flat(read_stored_config(b).config.to_dict())
-    keys = sorted(fa.keys() | fb.keys())
-    return [
-        (k, fa.get(k, _ABSENT), fb.get(k, _ABSENT))
-        for k in keys
-        if fa.get(k, _ABSENT) != fb.get(k, _ABSENT)
-    ]
-
-
 def _plain(value: Any) -> Any:
-    return None if value is _ABSENT else value
+    from lamarckctl.config import ABSENT
+
+    return None if value is ABSENT else value
 
 
 def _shown(value: Any) -> str:
-    return "(absent)" if value is _ABSENT else json.dumps(value)
+    from lamarckctl.config import ABSENT
+
+    return "(absent)" if value is ABSENT else json.dumps(value)
 
 
 @app.command("diff")
@@ -80,6 +51,7 @@ def diff(
     from lamarckctl.cli.console import err, out, print_json, print_table, table
     from lamarckctl.cli.data import read_config
     from lamarckctl.cli.inspect import open_readonly
+    from lamarckctl.config import config_differences
 
     with open_readonly(ctx) as store:
         exp_a, exp_b = store.find_experiment(a), store.find_experiment(b)

@@ -86,6 +86,29 @@ def save_figure(data: AnalysisData, name: str, path: Path, dpi: int = 150) -> Pa
     return path
 
 
+def save_comparison(experiments: list[AnalysisData], path: Path, dpi: int = 150) -> Path:
+    """Draw the curves of several experiments on one figure (:func:`plot_experiments`).
+
+    Raises:
+        ConfigError: the file cannot be written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from lamarckctl.analysis.plots import plot_experiments
+
+    fig = Figure(figsize=(7.5, 4.8), layout="constrained")
+    plot_experiments(fig.add_subplot(), experiments)
+    names = ", ".join(d.experiment for d in experiments)
+    try:
+        fig.savefig(path, dpi=dpi, metadata={"Title": f"experiments, {names}"})
+    except OSError as exc:
+        raise ConfigError(f"cannot write {path}: {exc.strerror or exc}") from None
+    return path
+
+
 def _plot(
     ctx: typer.Context,
     names: list[str],

@@ -26,30 +26,67 @@ def report(
     include_unfinished: bool = UNFINISHED,
     force: bool = FORCE,
     conditions: list[str] | None = SHOWN,
+    compare: list[str] | None = typer.Option(
+        None,
+        "--compare",
+        metavar="EXPERIMENT",
+        help="Also compare with this experiment (name or id; repeatable): how the configs "
+        "differ, each shared condition's final fitness (Welch), and their curves in one figure.",
+        show_default=False,
+    ),
 ) -> None:
-    """Write an HTML report (index.html and figure files) of an experiment."""
+    """Write an HTML report (index.html and figure files) of an experiment.
+
+    With --compare, a section compares it with other experiments of the store.
+    """
     from lamarckctl.analysis.comparisons import similarity_median
     from lamarckctl.analysis.report import FIGURE_CAPTIONS, report_html
-    from lamarckctl.analysis.summary import summarize
+    from lamarckctl.analysis.summary import across_experiments, summarize
     from lamarckctl.cli.console import err, out
-    from lamarckctl.cli.plot import save_figure
+    from lamarckctl.cli.plot import save_comparison, save_figure
 
-    data = load_data(ctx, experiment, include_unfinished, shown_conditions(conditions))
-    note_left_out(data, include_unfinished)
+    shown = shown_conditions(conditions)
+    data = load_data(ctx, experiment, include_unfinished, shown)
+    note_left_out(data, include_unfinished, named=bool(compare))
+    others = []
+    for key in dict.fromkeys(compare or []):
+        other = load_data(ctx, key, include_unfinished, shown)
+        if other.experiment == data.experiment:
+            raise ConfigError(
+                f"--compare {key!r} is the experiment the report is of; compare another one"
+            )
+        note_left_out(other, include_unfinished, named=True)
+        others.append(other)
     names = ["index.html", *(f"{name}.png" for name in FIGURE_CAPTIONS)]
+    if others:
+        names.append("experiments.png")
     checks.output_dir(output, "--output", names, force)
     figures = {}
     for name in FIGURE_CAPTIONS:
         save_figure(data, name, output / f"{name}.png", dpi)
         figures[name] = f"{name}.png"
+    if others:
+        save_comparison([data, *others], output / "experiments.png", dpi)
     generated = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    page = report_html(data, summarize(data), figures, similarity_median(data), generated)
+    page = report_html(
+        data,
+        summarize(data),
+        figures,
+        similarity_median(data),
+        generated,
+        others=others,
+        across=across_experiments(data, others),
+        compare_figure="experiments.png" if others else None,
+    )
     index = output / "index.html"
     try:
         index.write_text(page, encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot write {index}: {exc.strerror or exc}") from None
+    compared = f", compared with {', '.join(repr(o.experiment) for o in others)}" if others else ""
     err.print(
-        f"wrote {index} and {len(figures)} figures of experiment {data.experiment!r}", markup=False
+        f"wrote {index} and {len(figures) + bool(others)} figures of experiment "
+        f"{data.experiment!r}{compared}",
+        markup=False,
     )
     out.print(str(index), markup=False)

@@ -2,7 +2,12 @@
 
 Each command prints a table on stdout (or JSON with ``--json``); notes, such as a test that
 cannot be computed because a group has too few runs, go to stderr. A test that cannot be computed
-is not an error: its row shows its n and "n/a", and the command exits 0.
+is not an error: its row shows its n and "n/a", and the command exits 0. An experiment without
+runs is an error (exit 2).
+
+``welch``, ``paired`` and ``mannwhitney`` compare across experiments when ``--a``/``--b`` name
+one: ``EXPERIMENT:CONDITION`` (``--a test:lamarck,no-novelty --b budget16:lamarck,no-novelty``);
+an operand without one is of ``--experiment``'s experiment.
 """
 
 from __future__ import annotations
@@ -30,7 +35,76 @@ if TYPE_CHECKING:
 app = LamarckTyper(help="The paper's statistical tests.", no_args_is_help=True)
 
 _METRIC_HELP = "Per-run value compared: final-mean-fitness or final-max-fitness."
-_GROUP_HELP = "CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: all offspring)."
+_GROUP_HELP = (
+    "[EXPERIMENT:]CONDITION[:more|:less], e.g. lamarck,no-novelty:more (default: all "
+    "offspring); EXPERIMENT: takes the group from another experiment."
+)
+_A_HELP = (
+    "First condition, e.g. lamarck,no-novelty; EXPERIMENT:CONDITION (test:lamarck,no-novelty) "
+    "takes it from another experiment."
+)
+_B_HELP = "Second condition, e.g. darwin,no-novelty (or EXPERIMENT:CONDITION)."
+
+
+def _operand(text: str, option: str, parse: Callable[[str, str], Any]) -> tuple[str | None, Any]:
+    """``[EXPERIMENT:]CONDITION``: the experiment named (None: ``--experiment``'s) and the rest
+    as ``parse`` reads it. An experiment name may hold colons: the first split whose rest
+    parses is taken.
+
+    Raises:
+        ConfigError: no split of ``text`` names a condition.
+    """
+    try:
+        return None, parse(text, option)
+    except ConfigError as exc:
+        first = exc
+    for i, ch in enumerate(text):
+        if ch == ":" and i > 0:
+            try:
+                return text[:i], parse(text[i + 1 :], option)
+            except ConfigError:
+                continue
+    raise ConfigError(f"{first}; or EXPERIMENT:CONDITION for another experiment's") from None
+
+
+def _load_pair(
+    ctx: typer.Context,
+    experiment: str | None,
+    exp_a: str | None,
+    exp_b: str | None,
+    include_unfinished: bool,
+) -> tuple[AnalysisData, AnalysisData | None]:
+    """The data of ``--a``'s experiment, and of ``--b``'s when it is another experiment."""
+    if exp_a is None and exp_b is None:
+        return load_data(ctx, experiment, include_unfinished), None
+    data_a = load_data(ctx, exp_a or experiment, include_unfinished)
+    data_b = load_data(ctx, exp_b or experiment, include_unfinished)
+    if data_b.experiment == data_a.experiment:
+        return data_a, None
+    return data_a, data_b
+
+
+def _across(rows: list[SummaryRow], a: str, b: str) -> list[SummaryRow]:
+    """Rows whose groups are labelled with their experiments (``test:lamarck,no-novelty``)."""
+    from dataclasses import replace
+
+    return [replace(r, a=f"{a}:{r.a}", b=f"{b}:{r.b}") for r in rows]
+
+
+def _note_pair(data: AnalysisData, other: AnalysisData | None, include_unfinished: bool) -> None:
+    note_left_out(data, include_unfinished, named=other is not None)
+    if other is not None:
+        note_left_out(other, include_unfinished, named=True)
+
+
+def _pair_extra(data: AnalysisData, other: AnalysisData | None, **more: Any) -> dict[str, Any]:
+    extra = _extra(data, **more)
+    if other is not None:  # two experiments: "experiment" is None, "experiments" names them
+        extra["experiment"] = None
+        extra["experiments"] = [data.experiment, other.experiment]
+        extra["runs_analysed"] += sum(r.analysed for r in other.runs)
+    return extra
+
 
 # (header, value of a row) for each table kind; numbers right-aligned.
 Column = tuple[str, Callable[["SummaryRow"], str]]
@@ -118,11 +192,12 @@ def _print_rows(
     columns = _columns(kind)
     headers = [header for header, _ in columns]
     # The title names the experiment: with several in a store, which one was tested matters.
-    t = table(
-        headers,
-        right=[h for h in headers if h not in _LEFT],
-        title=f"{title}; experiment {extra['experiment']!r}",
+    which = (
+        f"experiments {extra['experiments'][0]!r} and {extra['experiments'][1]!r}"
+        if "experiments" in extra
+        else f"experiment {extra['experiment']!r}"
     )
+    t = table(headers, right=[h for h in headers if h not in _LEFT], title=f"{title}; {which}")
     for r in rows:
         t.add_row(*(value(r) for _, value in columns))
     print_table(t)
@@ -156,8 +231,8 @@ def _extra(data: AnalysisData, **more: Any) -> dict[str, Any]:
 def welch_cmd(
     ctx: typer.Context,
     metric: str = typer.Option("final-mean-fitness", "--metric", "-m", help=_METRIC_HELP),
-    a: str | None = typer.Option(None, "--a", help="First condition, e.g. lamarck,no-novelty."),
-    b: str | None = typer.Option(None, "--b", help="Second condition, e.g. darwin,no-novelty."),
+    a: str | None = typer.Option(None, "--a", help=_A_HELP),
+    b: str | None = typer.Option(None, "--b", help=_B_HELP),
     as_json: bool = JSON,
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
@@ -176,19 +251,24 @@ def welch_cmd(
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
     pair = _pair(a, b)
-    cond_a = parse_condition(a, "--a") if pair and a else None
-    cond_b = parse_condition(b, "--b") if pair and b else None
-    _different(cond_a, cond_b, "condition", a)
-    data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data, include_unfinished)
+    exp_a, cond_a = _operand(a, "--a", parse_condition) if pair and a else (None, None)
+    exp_b, cond_b = _operand(b, "--b", parse_condition) if pair and b else (None, None)
+    if exp_a == exp_b:
+        _different(cond_a, cond_b, "condition", a)
+    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
+    if other is None:
+        _different(cond_a, cond_b, "condition", a)
+    _note_pair(data, other, include_unfinished)
     comps: tuple[WelchComparison, ...]
     if cond_a is not None and cond_b is not None:
-        comps = (welch_test(data, cond_a, cond_b, metric),)
+        comps = (welch_test(data, cond_a, cond_b, metric, other),)
     else:
         comps = paper_welch(data, metric) + mode_welch(data, metric)
     rows = [welch_row(c) for c in comps]
+    if other is not None:
+        rows = _across(rows, data.experiment, other.experiment)
     title = f"Welch's t-test, two-sided, on {metric} (one value per run)"
-    _print_rows(rows, "welch", as_json, _extra(data, metric=metric), title)
+    _print_rows(rows, "welch", as_json, _pair_extra(data, other, metric=metric), title)
 
 
 @app.command("mannwhitney")
@@ -218,23 +298,30 @@ def mannwhitney_cmd(
     from lamarckctl.analysis.summary import mann_whitney_row
 
     pair = _pair(a, b)
-    group_a = parse_group(a, "--a") if pair and a else None
-    group_b = parse_group(b, "--b") if pair and b else None
-    _different(group_a, group_b, "group", a)
-    data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data, include_unfinished)
+    exp_a, group_a = _operand(a, "--a", parse_group) if pair and a else (None, None)
+    exp_b, group_b = _operand(b, "--b", parse_group) if pair and b else (None, None)
+    if exp_a == exp_b:
+        _different(group_a, group_b, "group", a)
+    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
+    if other is None:
+        _different(group_a, group_b, "group", a)
+    _note_pair(data, other, include_unfinished)
     comps: tuple[MannWhitneyComparison, ...]
     if group_a is not None and group_b is not None:
-        comps = (mann_whitney_test(data, group_a, group_b),)
+        comps = (mann_whitney_test(data, group_a, group_b, other),)
     else:
         comps = paper_similarity(data) + mode_initial(data)
     median = comps[0].median_distance if comps else None
     rows = [mann_whitney_row(c) for c in comps]
+    if other is not None:
+        rows = _across(rows, data.experiment, other.experiment)
     title = (
         "Mann–Whitney U, two-sided, on initial fitness "
-        f"(similarity split at median distance {_num(median)})"
+        f"(similarity split at median distance {_num(median)}"
+        f"{', pooled over both experiments' if other is not None else ''})"
     )
-    _print_rows(rows, "mann-whitney", as_json, _extra(data, median_distance=median), title)
+    extra = _pair_extra(data, other, median_distance=median)
+    _print_rows(rows, "mann-whitney", as_json, extra, title)
 
 
 @app.command("capped")
@@ -301,8 +388,8 @@ def summary_cmd(
 def paired_cmd(
     ctx: typer.Context,
     metric: str = typer.Option("final-mean-fitness", "--metric", "-m", help=_METRIC_HELP),
-    a: str | None = typer.Option(None, "--a", help="First condition, e.g. lamarck,no-novelty."),
-    b: str | None = typer.Option(None, "--b", help="Second condition, e.g. darwin,no-novelty."),
+    a: str | None = typer.Option(None, "--a", help=_A_HELP),
+    b: str | None = typer.Option(None, "--b", help=_B_HELP),
     as_json: bool = JSON,
     experiment: str | None = EXPERIMENT,
     include_unfinished: bool = UNFINISHED,
@@ -321,24 +408,30 @@ def paired_cmd(
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
     pair = _pair(a, b)
-    cond_a = parse_condition(a, "--a") if pair and a else None
-    cond_b = parse_condition(b, "--b") if pair and b else None
-    _different(cond_a, cond_b, "condition", a)
-    data = load_data(ctx, experiment, include_unfinished)
-    note_left_out(data)
+    exp_a, cond_a = _operand(a, "--a", parse_condition) if pair and a else (None, None)
+    exp_b, cond_b = _operand(b, "--b", parse_condition) if pair and b else (None, None)
+    if exp_a == exp_b:
+        _different(cond_a, cond_b, "condition", a)
+    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
+    if other is None:
+        _different(cond_a, cond_b, "condition", a)
+    _note_pair(data, other, include_unfinished)
     comps: tuple[PairedComparison, ...]
     if cond_a is not None and cond_b is not None:
-        comps = (paired_test(data, cond_a, cond_b, metric),)
+        comps = (paired_test(data, cond_a, cond_b, metric, other),)
     else:
         comps = paper_paired(data, metric) + mode_paired(data, metric)
     rows = [row for c in comps for row in paired_rows(c)]
+    if other is not None:
+        rows = _across(rows, data.experiment, other.experiment)
     pairs = [
         {"a": c.a.label, "b": c.b.label, "seeds": list(c.seeds), "only_a": list(c.only_a),
          "only_b": list(c.only_b)}
         for c in comps
     ]  # fmt: skip
     title = f"Paired tests over seeds, two-sided, on {metric} (one pair of runs per seed)"
-    _print_rows(rows, "paired", as_json, _extra(data, metric=metric, pairs=pairs), title)
+    extra = _pair_extra(data, other, metric=metric, pairs=pairs)
+    _print_rows(rows, "paired", as_json, extra, title)
 
 
 @app.command("power")
