@@ -20,7 +20,12 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras (exact numeric versions)
 
-demo: $(STAMP)  ## run a small real experiment end to end (demo preset)
+# The demo ends by reading its export in pandas: the analysis extra (pandas, pyarrow).
+$(VENV)/.analysis: $(STAMP)
+	$(BIN)/pip install -qq -e '.[dev,analysis]'
+	@touch $(VENV)/.analysis
+
+demo: $(VENV)/.analysis  ## run a small real experiment end to end (demo preset)
 	bash scripts/demo.sh $(DB)
 
 test: $(STAMP)  ## run the default (fast) test suite

@@ -6,7 +6,7 @@
 # All four conditions (Darwinian/Lamarckian × with/without novelty), two seeds each, so that
 # Welch's test has two runs per group; then the runs table, fitness at generation 0 against the
 # last generation per condition, the paper's four comparisons, its figures and the HTML report
-# (written next to the store).
+# (written next to the store), and its tables as Parquet, read back in pandas.
 set -euo pipefail
 
 DB="${1:-demo/lamarckctl.db}"
@@ -32,9 +32,17 @@ echo
 "$LAMARCKCTL" --db "$DB" stats welch
 "$LAMARCKCTL" --db "$DB" plot all -o "$OUT/figures" --force >/dev/null
 "$LAMARCKCTL" --db "$DB" report -o "$OUT/report" --force >/dev/null
+"$LAMARCKCTL" --db "$DB" export -f parquet -o "$OUT/tables" --force >/dev/null
+PYTHON="$HERE/../.venv/bin/python"
+if [ -x "$PYTHON" ] && "$PYTHON" -c "import pandas, pyarrow" 2>/dev/null; then
+    echo
+    echo "The export in pandas (scripts/frames.py):"
+    "$PYTHON" "$HERE/frames.py" "$OUT/tables/demo"
+fi
 
 echo
 echo "demo finished in ${SECONDS} s"
 echo "  store:   $DB (try: lamarckctl --db $DB inspect best)"
 echo "  figures: $OUT/figures/"
 echo "  report:  $OUT/report/index.html"
+echo "  tables:  $OUT/tables/demo/ (Parquet, for pandas)"

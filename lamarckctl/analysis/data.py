@@ -20,6 +20,7 @@ experiment at paper scale has over 120 000 of them.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,8 @@ __all__ = [
     "Table",
     "TABLE_SQL",
     "DEFAULT_TABLES",
+    "CONDITION_COLUMNS",
+    "is_timestamp",
     "read_tables",
 ]
 
@@ -173,20 +176,35 @@ class Table:
 
 
 _RUNS_OF = "SELECT id FROM run WHERE experiment_id = :experiment"
+#: The condition of a row's run, as columns: joined on ``r`` (run) and ``e`` (experiment).
+_CONDITION = (
+    "e.name AS experiment, r.inheritance || ',' || "
+    "CASE WHEN r.novelty THEN 'novelty' ELSE 'no-novelty' END AS condition, "
+    "r.inheritance AS inheritance, "
+    "CASE WHEN r.novelty THEN 'novelty' ELSE 'locomotion' END AS objective, r.seed AS seed"
+)
+_OF_RUN = "JOIN run AS r ON r.id = {}.run_id JOIN experiment AS e ON e.id = r.experiment_id"
 #: Table name → SELECT of that table's rows belonging to one experiment (binary columns left out).
+#: ``individual``, ``population`` and ``generation_stats`` carry their run's condition too
+#: (:data:`CONDITION_COLUMNS`), so a data frame of one of them can be grouped without a join.
 TABLE_SQL: dict[str, str] = {
     "experiment": "SELECT * FROM experiment WHERE id = :experiment",
     "run": "SELECT * FROM run WHERE experiment_id = :experiment ORDER BY id",
-    "individual": f"SELECT * FROM individual WHERE run_id IN ({_RUNS_OF}) ORDER BY id",
+    "individual": (
+        f"SELECT i.*, {_CONDITION} FROM individual AS i {_OF_RUN.format('i')} "
+        "WHERE r.experiment_id = :experiment ORDER BY i.id"
+    ),
     "parent_link": (
         "SELECT l.* FROM parent_link AS l JOIN individual AS c ON c.id = l.child_id "
         f"WHERE c.run_id IN ({_RUNS_OF}) ORDER BY l.child_id, l.role"
     ),
     "population": (
-        f"SELECT * FROM population WHERE run_id IN ({_RUNS_OF}) ORDER BY run_id, generation, rank"
+        f"SELECT p.*, {_CONDITION} FROM population AS p {_OF_RUN.format('p')} "
+        "WHERE r.experiment_id = :experiment ORDER BY p.run_id, p.generation, p.rank"
     ),
     "generation_stats": (
-        f"SELECT * FROM generation_stats WHERE run_id IN ({_RUNS_OF}) ORDER BY run_id, generation"
+        f"SELECT g.*, {_CONDITION} FROM generation_stats AS g {_OF_RUN.format('g')} "
+        "WHERE r.experiment_id = :experiment ORDER BY g.run_id, g.generation"
     ),
     "archive": (
         f"SELECT * FROM archive WHERE run_id IN ({_RUNS_OF}) "
@@ -197,6 +215,10 @@ TABLE_SQL: dict[str, str] = {
         f"WHERE i.run_id IN ({_RUNS_OF}) ORDER BY p.individual_id, p.generation"
     ),
 }
+#: The condition columns added to ``individual``, ``population`` and ``generation_stats``:
+#: the experiment's name, the condition's label (``lamarck,novelty``), its inheritance, its
+#: objective (``locomotion`` or ``novelty``) and the run's seed.
+CONDITION_COLUMNS: tuple[str, ...] = ("experiment", "condition", "inheritance", "objective", "seed")
 #: What ``lamarckctl export`` writes unless told otherwise (learning curves are large).
 DEFAULT_TABLES: tuple[str, ...] = (
     "experiment", "run", "individual", "parent_link", "population", "generation_stats",
@@ -205,10 +227,25 @@ DEFAULT_TABLES: tuple[str, ...] = (
 _BOOLEAN_COLUMNS = {"run": {"novelty"}, "individual": {"viable"}, "parent_link": {"donor"}}
 
 
+def is_timestamp(column: str) -> bool:
+    """Whether a column holds a time: the store names every one ``..._at`` (UTC)."""
+    return column.endswith("_at")
+
+
+def _timestamp(value: Any) -> Any:
+    """A stored time (naive UTC text, ``2025-01-01 12:00:00.000000``) as an aware datetime."""
+    if value is None or isinstance(value, datetime):
+        return value
+    return datetime.fromisoformat(str(value)).replace(tzinfo=UTC)
+
+
 def read_tables(
     store: Store, experiment: str | None = None, tables: tuple[str, ...] = DEFAULT_TABLES
 ) -> tuple[ExperimentRecord, list[Table]]:
     """Read the rows of ``tables`` that belong to one experiment.
+
+    Values are plain Python: booleans as ``bool``, times (every ``..._at`` column) as aware
+    UTC ``datetime``, the rest as SQLite gives them.
 
     Raises:
         ConfigError: an unknown table name.
@@ -221,11 +258,19 @@ def read_tables(
     out = []
     for name in tables:
         result = store.query(TABLE_SQL[name], {"experiment": exp.id})
-        bools = [i for i, c in enumerate(result.columns) if c in _BOOLEAN_COLUMNS.get(name, ())]
+        bools = {i for i, c in enumerate(result.columns) if c in _BOOLEAN_COLUMNS.get(name, ())}
+        times = {i for i, c in enumerate(result.columns) if is_timestamp(c)}
         rows = result.rows
-        if bools:
+        if bools or times:
             rows = tuple(
-                tuple(bool(v) if i in bools and v is not None else v for i, v in enumerate(r))
+                tuple(
+                    (bool(v) if v is not None else v)
+                    if i in bools
+                    else _timestamp(v)
+                    if i in times
+                    else v
+                    for i, v in enumerate(r)
+                )
                 for r in rows
             )
         out.append(Table(name, result.columns, rows))

@@ -1,20 +1,52 @@
 """Writing tables as files for pandas and friends: CSV always, Parquet with pyarrow.
 
 CSV: a header row, then one row per record; an empty field is NULL; floats are written with
-``repr`` (round-trip exact); booleans as ``True``/``False``. Parquet: one file per table, column
-types inferred from the values by pyarrow (the optional extra ``parquet``).
+``repr`` (round-trip exact); booleans as ``True``/``False``; times (every ``..._at`` column) as
+ISO 8601 in UTC with the offset, ``2025-01-06T12:00:00.123456+00:00`` (pandas:
+``parse_dates=[...]`` gives ``datetime64[ns, UTC]``). Parquet: one file per table, times typed
+``timestamp[us, tz=UTC]``, the other column types inferred from the values by pyarrow (the
+optional extra ``analysis``, or ``parquet``).
+
+An experiment's files go into a folder of their own (:func:`experiment_folder`), so the exports
+of several experiments into one directory never write over each other.
 """
 
 from __future__ import annotations
 
 import csv
 from collections.abc import Sequence
+from datetime import datetime
 from pathlib import Path
+from typing import Any
 
-from lamarckctl.analysis.data import Table
+from lamarckctl.analysis.data import Table, is_timestamp
 from lamarckctl.errors import ConfigError
 
-__all__ = ["FORMATS", "write_csv", "write_parquet", "write_tables"]
+__all__ = ["FORMATS", "experiment_folder", "write_csv", "write_parquet", "write_tables"]
+
+_SAFE = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-")
+
+
+def experiment_folder(name: str, experiment_id: int) -> str:
+    """The folder an experiment's export goes into: its name where that is a safe file name
+    (letters, digits, ``. _ -``, not starting with a dot), else the name made safe with its id
+    (``my_study-3`` for ``my study``). Two experiments never share a folder: names are unique,
+    and a name made safe carries its id."""
+    if name and name[0] != "." and set(name) <= _SAFE:
+        return name
+    safe = "".join(ch if ch in _SAFE else "_" for ch in name).lstrip(".") or "experiment"
+    return f"{safe}-{experiment_id}"
+
+
+def _csv_value(v: Any) -> Any:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, datetime):
+        return v.isoformat()
+    return v
+
 
 FORMATS: tuple[str, ...] = ("csv", "parquet")
 
@@ -25,8 +57,7 @@ def write_csv(table: Table, path: Path) -> Path:
         writer = csv.writer(f)
         writer.writerow(table.columns)
         for row in table.rows:
-            writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v
-                             for v in row])  # fmt: skip
+            writer.writerow([_csv_value(v) for v in row])
     return path
 
 
@@ -41,9 +72,13 @@ def write_parquet(table: Table, path: Path) -> Path:
         import pyarrow.parquet as pq
     except ImportError:
         raise ConfigError(
-            "Parquet needs pyarrow: pip install 'lamarckctl[parquet]', or use --format csv"
+            "Parquet needs pyarrow: pip install 'lamarckctl[analysis]', or use --format csv"
         ) from None
-    columns = {c: [r[i] for r in table.rows] for i, c in enumerate(table.columns)}
+    when = pa.timestamp("us", tz="UTC")
+    columns = {
+        c: pa.array([r[i] for r in table.rows], type=when if is_timestamp(c) else None)
+        for i, c in enumerate(table.columns)
+    }
     pq.write_table(pa.table(columns), path)
     return path
 

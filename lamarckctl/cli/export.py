@@ -1,4 +1,8 @@
-"""``lamarckctl export``: an experiment's main tables as CSV or Parquet files."""
+"""``lamarckctl export``: an experiment's main tables as CSV or Parquet files.
+
+Each experiment's files go into a folder of its own under ``--output`` (named after it), so
+exports of several experiments into one directory never collide.
+"""
 
 from __future__ import annotations
 
@@ -13,8 +17,15 @@ from lamarckctl.cli.options import EXPERIMENT, FORCE
 
 def export(
     ctx: typer.Context,
-    fmt: str = typer.Option("csv", "--format", "-f", help="csv, or parquet (needs pyarrow)."),
-    output: Path = typer.Option(Path("export"), "--output", "-o", help="Directory to write into."),
+    fmt: str = typer.Option(
+        "csv", "--format", "-f", help="csv, or parquet (needs pyarrow: the analysis extra)."
+    ),
+    output: Path = typer.Option(
+        Path("export"),
+        "--output",
+        "-o",
+        help="Directory to write into; each experiment's files go into OUTPUT/EXPERIMENT/.",
+    ),
     tables: str | None = typer.Option(
         None,
         "--tables",
@@ -22,14 +33,21 @@ def export(
         "population, generation_stats; also archive, learning_curve).",
     ),
     experiment: str | None = EXPERIMENT,
+    every: bool = typer.Option(False, "--all", help="Export every experiment of the store."),
     force: bool = FORCE,
 ) -> None:
-    """Write an experiment's main tables as CSV or Parquet files, one per table."""
+    """Write an experiment's main tables as CSV or Parquet files, one per table.
+
+    The files go into OUTPUT/EXPERIMENT/ (the experiment's name; made safe for a file name,
+    with its id, where it must be). individual, population and generation_stats carry their
+    run's condition as columns: experiment, condition, inheritance, objective, seed. Times
+    (the ..._at columns) are UTC: ISO 8601 text in CSV, timestamps in Parquet.
+    """
     from lamarckctl.analysis.data import DEFAULT_TABLES, TABLE_SQL, read_tables
-    from lamarckctl.analysis.export import FORMATS, write_tables
+    from lamarckctl.analysis.export import FORMATS, experiment_folder, write_tables
     from lamarckctl.cli.console import err, out
     from lamarckctl.cli.options import db_path
-    from lamarckctl.errors import ConfigError
+    from lamarckctl.errors import ConfigError, NotFoundError
     from lamarckctl.store.api import Store
 
     fmt = fmt.lower()
@@ -43,10 +61,21 @@ def export(
         raise ConfigError(
             f"--tables: {unknown[0]!r} is not a table; use some of {', '.join(TABLE_SQL)}"
         )
+    if every and experiment is not None:
+        raise ConfigError("use either --experiment or --all, not both")
     with Store.open(db_path(ctx), readonly=True) as store:
-        exp, data = read_tables(store, str(experiment_of(store, experiment).id), names)
-    checks.output_dir(output, "--output", [f"{t.name}.{fmt}" for t in data], force)
-    for path, table in zip(write_tables(data, output, fmt), data, strict=True):
-        err.print(f"{table.name}: {len(table.rows)} rows", markup=False)
-        out.print(str(path), markup=False)
-    err.print(f"exported experiment {exp.name!r} (id {exp.id})", markup=False)
+        if every:
+            keys = [str(e.id) for e in store.list_experiments()]
+            if not keys:
+                raise NotFoundError(f"{store.label} has no experiment to export")
+        else:
+            keys = [str(experiment_of(store, experiment).id)]
+        exports = [read_tables(store, key, names) for key in keys]
+    folders = [output / experiment_folder(exp.name, exp.id) for exp, _ in exports]
+    for folder, (_, data) in zip(folders, exports, strict=True):  # all checked before writing
+        checks.output_dir(folder, "--output", [f"{t.name}.{fmt}" for t in data], force)
+    for folder, (exp, data) in zip(folders, exports, strict=True):
+        for path, table in zip(write_tables(data, folder, fmt), data, strict=True):
+            err.print(f"{exp.name}/{table.name}: {len(table.rows)} rows", markup=False)
+            out.print(str(path), markup=False)
+        err.print(f"exported experiment {exp.name!r} (id {exp.id}) into {folder}", markup=False)
