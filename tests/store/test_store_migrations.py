@@ -151,9 +151,11 @@ def test_every_earlier_revision_upgrades_to_head_with_data_intact(
         if revision < "0005":
             del c["inheritance"]
         assert c == json.loads(old_row[2])
-    # Tables added since (0006: fingerprint, worker) start empty: the old runs' arithmetic is
-    # unknown.
-    assert all(after[t] == [] for t in after if t not in before)
+    # Tables added since start empty (0006: fingerprint, worker, the old runs' arithmetic being
+    # unknown; 0007: the tags).
+    new = {t for t in after if t not in before}
+    assert {"experiment_tag", "run_tag"} <= new
+    assert all(after[t] == [] for t in new)
     strip = {t: rows for t, rows in after.items() if t != "experiment" and t in before}
     assert strip == {t: rows for t, rows in before.items() if t != "experiment"}
     assert [r[:2] + r[3:] for r in after["experiment"]] == [
@@ -319,3 +321,29 @@ def test_an_experiment_stored_before_the_nonviable_rule_keeps_the_literal_rule(
         assert old.evolution.nonviable == "zero"  # it ran with 0 competing as a number
         new = st.create_experiment("new", config_from_mapping({}, "test").to_dict())
         assert config_from_json(new.config).evolution.nonviable == "last"
+
+
+@pytest.mark.parametrize("revision", revisions()[:-1])
+def test_an_upgraded_store_has_no_notes_tags_or_extensions_and_takes_them(
+    revision: str, tmp_path: Path
+) -> None:
+    path = tmp_path / "old.db"
+    shutil.copy(FIXTURES / f"store-{revision}.db", path)
+    upgrade_store(path)
+    with Store.open(path) as st:
+        exp = st.get_experiment("fixture")
+        runs = st.list_runs(exp.id)
+        assert (exp.note, exp.tags) == (None, ())
+        assert [(r.note, r.tags, r.generations) for r in runs] == [(None, (), None)] * len(runs)
+        st.set_experiment_note(exp.id, "kept before 0007")
+        assert st.tag_experiment(exp.id, add=["old", "fixture"]) == ("fixture", "old")
+        assert st.tag_run(1, add=["first"]) == ("first",)
+        st.set_run_note(1, "interrupted on node1")
+        st.extend_run(1, 9, experiment_generations=2)
+    with Store.open(path, readonly=True) as st:
+        exp = st.get_experiment("fixture")
+        run = st.get_run(1)
+        assert (exp.note, exp.tags) == ("kept before 0007", ("fixture", "old"))
+        assert (run.note, run.tags, run.generations) == ("interrupted on node1", ("first",), 9)
+        assert run.current_generation == 1 and run.seed == 3  # nothing else moved
+        assert st.query("SELECT tag FROM run_tag WHERE run_id = 1").rows == (("first",),)
