@@ -55,9 +55,7 @@ def _first(snap: dict, generations: int) -> dict:
     return out
 
 
-def test_the_first_generations_of_an_extended_run_are_those_of_the_shorter_run(
-    reference, extended
-):
+def test_the_first_generations_of_an_extended_run_are_those_of_the_shorter_run(reference, extended):
     after = snapshot(extended)
     assert {k: (d["status"], d["generation"]) for k, d in after.items()} == {
         k: ("done", G + K) for k in reference
