@@ -63,6 +63,8 @@ def export(
         )
     if every and experiment is not None:
         raise ConfigError("use either --experiment or --all, not both")
+    if output.exists() and not output.is_dir():
+        raise ConfigError(f"--output {output}: is a file; give a directory")
     with Store.open(db_path(ctx), readonly=True) as store:
         if every:
             keys = [str(e.id) for e in store.list_experiments()]

@@ -75,12 +75,13 @@ def files(tmp_path_factory, tiny_toml) -> dict[str, Path]:
 
     (d / "gecko.json").write_text(example("gecko").to_json(), encoding="utf-8")
     for sub, names in {
-        "export-out": ["experiment.csv"],
+        "export-out": ["tiny/experiment.csv"],  # an experiment's export has its own folder
         "plot-out": ["fitness.png"],
         "report-out": ["index.html"],
     }.items():
         (d / sub).mkdir()
         for n in names:
+            (d / sub / n).parent.mkdir(exist_ok=True)
             (d / sub / n).write_text("old\n")
     return {p.name: p for p in d.iterdir()}
 
@@ -336,7 +337,7 @@ def test_export_with_force_writes_over_and_without_creates_new_directories(
     db = ["--db", str(finished_store)]
     out = tmp_path / "a" / "b"
     assert runner.invoke(app, [*db, "export", "-o", str(out)]).exit_code == 0
-    assert (out / "run.csv").exists()
+    assert (out / "tiny" / "run.csv").exists()
     assert runner.invoke(app, [*db, "export", "-o", str(out)]).exit_code == 2
     assert runner.invoke(app, [*db, "export", "-o", str(out), "--force"]).exit_code == 0
 

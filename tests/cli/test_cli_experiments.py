@@ -41,11 +41,12 @@ def test_inspect_experiments_lists_each_with_its_preset_runs_and_the_default(run
 
 
 def test_inspect_runs_uses_the_newest_experiment_and_says_an_empty_one_was_picked(runner, two):
-    res = _invoke(runner, two, "inspect", "runs", "--json")
-    assert json.loads(res.stdout) == []
+    res = runner.invoke(app, ["--db", str(two), "inspect", "runs", "--json"])
+    assert res.exit_code == 2 and res.stdout == ""  # not an empty list: an error that says why
     assert res.stderr.startswith(
-        "note: experiment 'quick' (id 2), the newest of 2, has no runs; 'tiny' (id 1) has 1: "
-        "choose it with --experiment tiny"
+        "error: experiment 'quick' (id 2, the newest) has no runs; start one with "
+        "`lamarckctl run -e quick --inheritance darwin` (or --conditions all), or choose 'tiny' "
+        "(id 1), which has 1, with --experiment tiny"
     )
     named = _invoke(runner, two, "inspect", "runs", "--experiment", "tiny", "--json")
     assert [(r["experiment"], r["run"]) for r in json.loads(named.stdout)] == [("tiny", 1)]
@@ -58,8 +59,10 @@ def test_inspect_runs_uses_the_newest_experiment_and_says_an_empty_one_was_picke
     ids=" ".join,
 )
 def test_every_command_says_which_experiment_it_used(runner, two, command):
-    res = _invoke(runner, two, *command)
-    assert "experiment 'quick' (id 2), the newest of 2, has no runs" in res.stderr
+    res = runner.invoke(app, ["--db", str(two), *command])
+    # Reading an experiment without runs is an error; running one (run) starts its first.
+    assert res.exit_code == (0 if command[0] == "run" else 2), res.output
+    assert "experiment 'quick' (id 2" in res.stderr and "has no runs" in res.stderr
     assert "--experiment tiny" in res.stderr
 
 
@@ -81,12 +84,11 @@ def test_with_one_experiment_there_is_nothing_to_say(runner, finished_store):
 
 def _experiment_options(group, prefix: str = ""):
     for name, cmd in group.commands.items():
-        if hasattr(cmd, "commands"):  # a group (typer carries its own click)
-            yield from _experiment_options(cmd, f"{prefix}{name} ")
-            continue
-        for param in cmd.params:
+        for param in cmd.params:  # a group's own options too (`run` starts runs)
             if "--experiment" in getattr(param, "opts", ()):
                 yield f"{prefix}{name}", param
+        if hasattr(cmd, "commands"):  # a group (typer carries its own click)
+            yield from _experiment_options(cmd, f"{prefix}{name} ")
 
 
 def test_every_experiment_option_states_the_same_rule():

@@ -184,7 +184,8 @@ def test_a_mode_end_to_end_at_the_test_preset(runner, tmp_path) -> None:
     assert "lamarck-best,novelty" in res.stdout
     exported = tmp_path / "export"
     _ok(runner.invoke(app, [*base, "export", "-o", str(exported)]))
-    runs_csv = next(p for p in exported.iterdir() if p.name.startswith("run"))
+    (folder,) = exported.iterdir()  # the experiment's own folder
+    runs_csv = folder / "run.csv"
     assert "lamarck-best" in runs_csv.read_text()
     # A bad --conditions is refused before anything is drawn.
     res = runner.invoke(app, [*base, "plot", "fitness", "-o", str(figs), "--conditions", "x"])

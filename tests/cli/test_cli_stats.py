@@ -67,7 +67,8 @@ def test_unknown_condition_is_exit_2_with_the_valid_ones_listed(store_truth):
     assert res.stderr.strip() == (
         "error: --a 'lamarck,novel' is not a condition; use one of: darwin,no-novelty, "
         "darwin,novelty, lamarck,no-novelty, lamarck,novelty, or INHERITANCE,NOVELTY with an "
-        "inheritance of lamarck-mean, lamarck-best, lamarck-gated, lamarck-scaled"
+        "inheritance of lamarck-mean, lamarck-best, lamarck-gated, lamarck-scaled; or "
+        "EXPERIMENT:CONDITION for another experiment's"
     )
 
 
