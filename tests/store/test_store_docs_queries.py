@@ -19,6 +19,8 @@ def family_store() -> tuple[Store, dict[str, int]]:
     st = Store.open(":memory:")
     fam = build_family(st)
     run = fam.run_ids[0]
+    st.tag_run(run, add=["pilot"])  # recipe 16 selects by tag
+    st.set_run_note(run, "the lamarck run")
     yield st, {"run": run, "individual": fam.ids[run]["H"]}
     st.close()
 
@@ -51,6 +53,10 @@ def test_documented_answers_on_the_family(family_store: tuple[Store, dict[str, i
     # 5: of the 3 crossover children per run, F and J had parent A as donor, H parent B.
     share = st.query(by_heading["5"], params).rows
     assert {(r[0], r[2], r[3]) for r in share} == {("darwin", 2, 1), ("lamarck", 2, 1)}
+    # 16: the tagged run, with its note and its experiment's planned generations (none given
+    # in the family's config: NULL).
+    tagged = st.query(by_heading["16"], params).rows
+    assert [(r[1], r[2], r[8]) for r in tagged] == [(params["run"], "lamarck", "the lamarck run")]
     # 11: A and I, and B and J, share a body.
     clones = st.query(by_heading["11"], params).rows
     assert [r[1] for r in clones] == [2, 2]
