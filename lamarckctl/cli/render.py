@@ -42,14 +42,15 @@ def _load(
 ) -> tuple[Body, np.ndarray | None, EpisodeSettings]:
     """The individual's body, best parameters and its experiment's episode settings."""
     from lamarckctl.body import Body
+    from lamarckctl.cli.data import read_config
     from lamarckctl.cli.options import db_path
-    from lamarckctl.config import config_from_json
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
         ind = store.get_individual(individual_id)
         run = store.get_run(ind.run_id)
-        config = config_from_json(store.get_experiment(run.experiment_id).config)
+        # A read: an experiment whose config today's rules refuse still shows its bodies.
+        config = read_config(ctx, store.get_experiment(run.experiment_id))
         params = store.best_params(individual_id)
     return Body.from_json(ind.genotype), params, config.episode
 

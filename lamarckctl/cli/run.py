@@ -325,11 +325,13 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
     from lamarckctl.cli.console import print_json, print_table, table
     from lamarckctl.cli.costs import print_projected_cost, projected_cost
 
-    total = cfg.evolution.generations
     rows: list[dict[str, Any]] = []
     for ch in choices:
         last = None if ch.run is None else ch.run.current_generation
         start = 0 if last is None else last + 1
+        total = cfg.evolution.generations
+        if ch.run is not None:
+            total = ch.run.planned_generations(total)  # an extended run's own plan
         rows.append(
             {
                 "condition": ch.condition.label,
@@ -352,7 +354,9 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
             str(r["seed"]),
             "new" if r["run"] is None else str(r["run"]),
             r["action"],
-            "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
+            "-"
+            if r["from_generation"] is None
+            else f"{r['from_generation']} of 0..{r['generations']}",
         )
     print_table(t)
     print_projected_cost(cost)
