@@ -165,6 +165,12 @@ def extend(
     workers: int | None = WORKERS,
     backend: str | None = BACKEND,
     cluster: str | None = CLUSTER,
+    allow_mixed_arithmetic: bool = typer.Option(
+        False,
+        "--allow-mixed-arithmetic",
+        help="Go on with another floating-point arithmetic than the runs were computed with "
+        "(as `resume --allow-mixed-arithmetic`); the store records the mix.",
+    ),
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
@@ -210,7 +216,8 @@ def extend(
         for r in runs:
             store.extend_run(r.id, generations, configs[r.experiment_id].evolution.generations)
         runs = [store.get_run(i) for i in ids]
-        _drive(store, runs, configs[runs[0].experiment_id], workers, backend, as_json, cluster)
+        cfg = configs[runs[0].experiment_id]
+        _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)
 
 
 def register(group: typer.Typer) -> None:

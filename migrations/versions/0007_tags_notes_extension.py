@@ -1,7 +1,7 @@
 """Tags and notes on experiments and runs, and the generations of a run that was extended.
 
 Revision ID: 0007
-Revises: 0005
+Revises: 0006
 Create Date: 2026-12-21
 
 - ``experiment.note`` and ``run.note``: free text a researcher keeps with an experiment or a run
@@ -26,7 +26,7 @@ import sqlalchemy as sa
 from alembic import op
 
 revision = "0007"
-down_revision = "0005"
+down_revision = "0006"
 branch_labels = None
 depends_on = None
 

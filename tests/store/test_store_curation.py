@@ -321,3 +321,20 @@ def test_a_backup_while_a_driver_writes_holds_whole_transactions_only(synthetic,
             con.close()
     with Store.open(copies[-1], readonly=True) as st:
         assert len(st.list_runs()) == 9
+
+
+def test_removal_covers_tables_of_other_revisions_through_their_foreign_keys(tmp_path):
+    """The arithmetic of revision 0006 (``worker`` rows of a run) goes with its run; the
+    fingerprint, shared by runs, stays."""
+    from lamarckctl.store import upgrade_store
+
+    path = tmp_path / "old.db"
+    shutil.copy(Path(__file__).resolve().parents[1] / "fixtures" / "store-0006.db", path)
+    upgrade_store(path)
+    with Store.open(path) as st:
+        assert st.owned_rows(run_ids=[1])["worker"] == 2
+        removed = st.remove([1])
+        assert removed["worker"] == 2 and removed["individual"] == 4
+        assert st.query("SELECT COUNT(*) FROM worker").rows == ((0,),)
+        assert st.query("SELECT COUNT(*) FROM fingerprint").rows == ((1,),)
+        assert [r.id for r in st.list_runs()] == [2, 3]
