@@ -22,7 +22,7 @@ venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras (exact nu
 
 # The demo ends by reading its export in pandas: the analysis extra (pandas, pyarrow).
 $(VENV)/.analysis: $(STAMP)
-	$(BIN)/pip install -qq -e '.[dev,analysis]'
+	$(BIN)/pip install -qq -e '.[dev,reproducible,analysis]'
 	@touch $(VENV)/.analysis
 
 demo: $(VENV)/.analysis  ## run a small real experiment end to end (demo preset)
