@@ -9,8 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
+# lamarckctl first, numpy only inside build_store: tests/conftest.py imports this module, and
+# lamarckctl must fix the floating-point kernels before numpy loads (lamarckctl.arithmetic), or
+# the test process would compute with other kernels than the workers it spawns.
 from lamarckctl.conditions import CONDITIONS
 
 
@@ -43,6 +44,8 @@ def build_store(
     The experiment's config is the ``test`` preset (mu = lambda = 6, 300 active steps) with
     ``generations`` generations (and ``learning.budget`` when given); bodies are the reference
     bodies with random parameters. A store that exists gets the experiment ``name`` added."""
+    import numpy as np
+
     from lamarckctl.body import EXAMPLE_NAMES, example
     from lamarckctl.brain.layout import n_params as count_params
     from lamarckctl.store.api import Store
