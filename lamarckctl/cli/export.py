@@ -77,7 +77,10 @@ def export(
     for folder, (_, data) in zip(folders, exports, strict=True):  # all checked before writing
         checks.output_dir(folder, "--output", [f"{t.name}.{fmt}" for t in data], force)
     for folder, (exp, data) in zip(folders, exports, strict=True):
-        for path, table in zip(write_tables(data, folder, fmt), data, strict=True):
-            err.print(f"{exp.name}/{table.name}: {len(table.rows)} rows", markup=False)
+        for path in write_tables(data, folder, fmt):
             out.print(str(path), markup=False)
-        err.print(f"exported experiment {exp.name!r} (id {exp.id}) into {folder}", markup=False)
+        rows = ", ".join(f"{t.name} {len(t.rows)}" for t in data)
+        err.print(
+            f"exported experiment {exp.name!r} (id {exp.id}) into {folder}: rows {rows}",
+            markup=False,
+        )
