@@ -9,6 +9,7 @@ builds a string; ``lamarckctl report`` draws the figures and writes the files.
 from __future__ import annotations
 
 import json
+import re
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from html import escape
@@ -53,19 +54,27 @@ h1 { font-size: 1.6em; margin-bottom: 0.2em; } h3 { font-size: 1em; font-weight:
 td { white-space: nowrap; } h2 { margin-top: 1.8em; border-bottom: 1px solid
 #ccc; } .meta { color: #666; } table { border-collapse: collapse; margin: 0.6em 0;
 font-size: 0.9em; } th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; } th { background:
-#f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+#f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; white-space:
+normal; } .nw { white-space: nowrap; }
  figure { margin: 1.2em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #444; font-size: 0.9em; max-width: 60em; } pre { background: #f7f7f7;
 padding: 0.8em; overflow-x: auto; font-size: 0.85em; } .note { color: #666; font-size: 0.9em; }
 """
 
 
+def _number(cell: str) -> str:
+    """A number cell that may wrap only between a value and its interval, never inside either."""
+    parts = re.split(r" (?=\[)", cell, maxsplit=1)
+    return " ".join(f'<span class="nw">{escape(p)}</span>' for p in parts)
+
+
 def _table(headers: Sequence[str], rows: Sequence[Sequence[str]], numeric: set[int]) -> str:
+    """An HTML table; identifying cells never wrap, number cells only before an interval."""
     head = "".join(f"<th>{escape(h)}</th>" for h in headers)
     body = []
     for row in rows:
         cells = "".join(
-            f'<td class="num">{escape(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
+            f'<td class="num">{_number(c)}</td>' if i in numeric else f"<td>{escape(c)}</td>"
             for i, c in enumerate(row)
         )
         body.append(f"<tr>{cells}</tr>")
@@ -90,7 +99,16 @@ def _runs_section(data: AnalysisData) -> str:
     rows.append(total)
     summary = _table(["condition", *_STATUSES, "analysed"], rows, set(range(1, 7)))
     detail = _table(
-        ["run", "condition", "seed", "status", "generation", "analysed"],
+        [
+            "run",
+            "condition",
+            "seed",
+            "status",
+            "generation",
+            "analysed",
+            "best individual",
+            "best fitness",
+        ],
         [
             [
                 str(r.run_id),
@@ -100,14 +118,26 @@ def _runs_section(data: AnalysisData) -> str:
                 f"{r.generations_done if r.generations_done >= 0 else '–'} / "
                 f"{r.generations_planned}",
                 "yes" if r.analysed else "no",
+                "–" if r.best_individual is None else str(r.best_individual),
+                "–" if r.best_fitness is None else f"{r.best_fitness:.4g}",
             ]
             for r in data.runs
         ],  # fmt: skip
-        {0, 2},
+        {0, 2, 6, 7},
+    )
+    partial = [r for r in data.runs if r.analysed and r.status != "done"]
+    warning = (
+        f"<p class='note'><strong>{len(partial)} of the analysed runs are not done</strong>: "
+        "they are analysed up to their last committed generation, so figures and tests may "
+        "change as they go on.</p>"
+        if partial
+        else ""
     )
     return (
-        f"<h2>Runs</h2>{summary}<p class='note'>Analyses use the runs marked analysed: by default "
-        "only runs that are done, each at its final generation.</p>"
+        f"<h2>Runs</h2>{summary}{warning}<p class='note'>Analyses use the runs marked analysed: "
+        "by default only runs that are done, each at its final generation. A run's best "
+        "individual is its viable, learned one of highest locomotion fitness (a non-viable "
+        "body's recorded 0 is not a fitness it reached).</p>"
         f"<details><summary>Every run ({len(data.runs)})</summary>{detail}</details>"
     )
 
@@ -154,7 +184,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
         first = 2
         test = mine[0].test
         if test == "welch":
-            headers = ["a", "b", "mean a", "n a", "mean b", "n b", "t", "df", "p",
+            headers = ["a", "b", "mean a", "n(a)", "mean b", "n(b)", "t", "df", "p",
                        "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
@@ -173,7 +203,7 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
                 for r in mine
             ]  # fmt: skip
         else:
-            headers = ["a", "b", "median a", "n a", "median b", "n b", "U", "r", "r 95% CI", "p"]
+            headers = ["a", "b", "median a", "n(a)", "median b", "n(b)", "U", "r", "r 95% CI", "p"]
             body = [
                 [r.a, r.b, fmt(r.center_a), str(r.n_a), fmt(r.center_b), str(r.n_b),
                  fmt(r.statistic, 6), fmt(r.effect, 3), fmt_ci(r.effect_low, r.effect_high),

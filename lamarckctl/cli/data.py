@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from lamarckctl.cli.options import db_path
+from lamarckctl.wording import count
 
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
@@ -18,6 +19,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "load_data",
+    "load_figure_data",
     "experiment_of",
     "note_left_out",
     "shown_conditions",
@@ -59,6 +61,51 @@ def load_data(
         read_config(ctx, exp)
         data = load(store, str(exp.id), include_unfinished=include_unfinished)
     return data if conditions is None else data.showing(conditions)
+
+
+def load_figure_data(
+    ctx: typer.Context,
+    experiment: str | None,
+    include_unfinished: bool,
+    conditions: list[Condition] | None = None,
+) -> tuple[AnalysisData, bool]:
+    """The data of ``plot`` and ``report``: never nothing to draw without saying so.
+
+    While no run of the experiment is done, the runs that have committed generations are
+    drawn up to their last one, as with ``--include-unfinished``, and a note says so; an
+    experiment with no committed generation at all is an error (an empty figure with exit 0
+    would say nothing is wrong).
+
+    Returns:
+        The data, and whether unfinished runs are analysed (asked for, or because none is done).
+
+    Raises:
+        NotFoundError: no run of the experiment has a committed generation yet.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.errors import NotFoundError
+
+    data = load_data(ctx, experiment, include_unfinished, conditions)
+    if not include_unfinished and not any(r.analysed for r in data.runs):
+        started = [r for r in data.runs if r.generations_done >= 0]
+        if started:
+            data = load_data(ctx, str(data.experiment), True, conditions)
+            shown = sum(r.analysed for r in data.runs)
+            last = max(r.generations_done for r in started)
+            err.print(
+                f"note: no run of experiment {data.experiment!r} is done yet: showing its "
+                f"{count(shown, 'unfinished run')} up to their last committed generation (at most "
+                f"{last} of {started[0].generations_planned})",
+                markup=False,
+            )
+            include_unfinished = True
+    if not any(r.analysed for r in data.runs):
+        what = "has no runs" if not data.runs else "has no committed generation yet"
+        raise NotFoundError(
+            f"experiment {data.experiment!r} {what}: nothing to draw; "
+            "`lamarckctl inspect runs --watch` shows when generation 0 is committed"
+        )
+    return data, include_unfinished
 
 
 def experiment_of(
@@ -150,12 +197,14 @@ def note_left_out(
     which = f"experiment {data.experiment!r}: " if named else ""
     if include_unfinished:
         err.print(
-            f"note: {which}{len(left)} run(s) without a committed generation are left out",
+            f"note: {which}{count(len(left), 'run')} without a committed generation "
+            f"{'is' if len(left) == 1 else 'are'} left out",
             markup=False,
         )
     else:
         err.print(
-            f"note: {which}{len(left)} run(s) not done are left out "
+            f"note: {which}{count(len(left), 'run')} not done {'is' if len(left) == 1 else 'are'} "
+            "left out "
             "(--include-unfinished analyses them at their last generation)",
             markup=False,
         )

@@ -141,7 +141,7 @@ def rm(
     """
     from lamarckctl.cli.console import out, print_json
     from lamarckctl.cli.runs import confirm, held_gone, in_order, removal_lines
-    from lamarckctl.driver.driver import STALE_AFTER_S
+    from lamarckctl.driver.liveness import STALE_AFTER_S
 
     with _writable(ctx) as store:
         exp = store.find_experiment(name)

@@ -12,7 +12,7 @@ from pathlib import Path
 import typer
 
 from lamarckctl.cli import checks
-from lamarckctl.cli.data import load_data, note_left_out, shown_conditions
+from lamarckctl.cli.data import load_figure_data, note_left_out, shown_conditions
 from lamarckctl.cli.options import EXPERIMENT, FORCE, SHOWN, UNFINISHED
 from lamarckctl.cli.plot import dpi_option
 from lamarckctl.errors import ConfigError
@@ -46,11 +46,11 @@ def report(
     from lamarckctl.cli.plot import save_comparison, save_figure
 
     shown = shown_conditions(conditions)
-    data = load_data(ctx, experiment, include_unfinished, shown)
+    data, include_unfinished = load_figure_data(ctx, experiment, include_unfinished, shown)
     note_left_out(data, include_unfinished, named=bool(compare))
     others = []
     for key in dict.fromkeys(compare or []):
-        other = load_data(ctx, key, include_unfinished, shown)
+        other, _ = load_figure_data(ctx, key, include_unfinished, shown)
         if other.experiment == data.experiment:
             raise ConfigError(
                 f"--compare {key!r} is the experiment the report is of; compare another one"

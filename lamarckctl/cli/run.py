@@ -26,8 +26,10 @@ from lamarckctl.cli.options import (
     WORKERS,
     preset_option,
 )
+from lamarckctl.wording import plural
 
 if TYPE_CHECKING:
+    from lamarckctl.cli.costs import Rate
     from lamarckctl.config import ExperimentConfig
     from lamarckctl.driver.setup import RunChoice
     from lamarckctl.store.api import Store
@@ -111,8 +113,8 @@ def _print_summary(rows: list[dict[str, Any]], as_json: bool) -> None:
         print_json(rows)
         return
     t = table(
-        ("run", "condition", "seed", "status", "generation", "best", "mean"),
-        right=("run", "seed", "generation", "best", "mean"),
+        ("run", "condition", "seed", "status", "generation", "max", "mean"),
+        right=("run", "seed", "generation", "max", "mean"),
     )
     for r in rows:
         t.add_row(
@@ -186,8 +188,10 @@ def _drive(
     if stopped is not None:
         left = [str(r["run"]) for r in rows if r["status"] == "interrupted"]
         err.print(
-            f"interrupted by {stopped}: run(s) {', '.join(left) or '-'} can continue with "
-            "`lamarckctl resume`",
+            f"interrupted by {stopped}: {plural(len(left), 'run')} {', '.join(left)} can "
+            "continue with `lamarckctl resume`"
+            if left
+            else f"interrupted by {stopped}: no run is left to continue",
             markup=False,
         )
         raise typer.Exit(128 + stopped.signum)
@@ -196,6 +200,16 @@ def _drive(
         for o in failed:
             err.print(f"error: run {o.run_id} failed: {o.message}", markup=False)
         raise typer.Exit(1)
+
+
+#: Continuing a run on another arithmetic (docs/reproducing.md, "The fingerprint and the store").
+ALLOW_MIXED = typer.Option(
+    False,
+    "--allow-mixed-arithmetic",
+    help="Continue runs computed with another floating-point arithmetic than this machine's "
+    "(`lamarckctl fingerprint`), and accept workers of any; the store records the mix. "
+    "Without it that is refused.",
+)
 
 
 def run(
@@ -239,6 +253,7 @@ def run(
     preset: str | None = preset_option("paper for a new store, else the experiment's config"),
     config: Path | None = CONFIG,
     experiment: str | None = EXPERIMENT,
+    allow_mixed_arithmetic: bool = ALLOW_MIXED,
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:
@@ -275,7 +290,7 @@ def run(
         if dry_run:
             err.print(f"would create store {path} with the {name} config", markup=False)
             choices = [_new_choice(c, s) for c in conds for s in (wanted_seeds or [1])]
-            _print_choices(choices, cfg, as_json)
+            _print_choices(choices, cfg, as_json, None, workers)
             return
         store, _ = open_store(path, create_with=cfg, name=name)
         err.print(
@@ -294,7 +309,9 @@ def run(
         cfg = runnable_config(exp)
         choices = choose_runs(store, exp, conds, wanted_seeds)
         if dry_run:
-            _print_choices(choices, cfg, as_json)
+            from lamarckctl.cli.costs import store_rate
+
+            _print_choices(choices, cfg, as_json, store_rate(store, exp, cfg), workers)
             return
         for ch in choices:
             if ch.action == "done" and ch.run is not None:
@@ -312,7 +329,7 @@ def run(
             else store.create_run(exp.id, ch.condition.inheritance, ch.condition.novelty, ch.seed)
             for ch in todo
         ]
-        _drive(store, runs, cfg, workers, backend, as_json, cluster)
+        _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)
 
 
 def _new_choice(condition: Any, seed: int) -> RunChoice:
@@ -321,9 +338,20 @@ def _new_choice(condition: Any, seed: int) -> RunChoice:
     return RunChoice(condition, seed, None, "new")
 
 
-def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: bool) -> None:
+def _print_choices(
+    choices: list[RunChoice],
+    cfg: ExperimentConfig,
+    as_json: bool,
+    rate: Rate | None,
+    workers: int | None,
+) -> None:
+    """The runs a ``run`` would start or continue, and their cost and time.
+
+    The time is at ``rate``; without one (no lifetime in the store yet), at the physics rate
+    measured now.
+    """
     from lamarckctl.cli.console import print_json, print_table, table
-    from lamarckctl.cli.costs import print_projected_cost, projected_cost
+    from lamarckctl.cli.costs import physics_rate, print_projected_cost, projected_cost
 
     rows: list[dict[str, Any]] = []
     for ch in choices:
@@ -343,7 +371,7 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
             }
         )
     todo = [ch.condition.inheritance for ch in choices if ch.action in ("new", "continue")]
-    cost = projected_cost(cfg, todo)
+    cost = projected_cost(cfg, todo, rate or physics_rate(cfg), workers)
     if as_json:
         print_json({"runs": rows, "projected": cost})
         return
@@ -352,7 +380,7 @@ def _print_choices(choices: list[RunChoice], cfg: ExperimentConfig, as_json: boo
         t.add_row(
             r["condition"],
             str(r["seed"]),
-            "new" if r["run"] is None else str(r["run"]),
+            "-" if r["run"] is None else str(r["run"]),  # a new run has no id yet
             r["action"],
             "-"
             if r["from_generation"] is None
@@ -377,13 +405,7 @@ def resume(
     workers: int | None = WORKERS,
     backend: str | None = BACKEND,
     cluster: str | None = CLUSTER,
-    allow_mixed_arithmetic: bool = typer.Option(
-        False,
-        "--allow-mixed-arithmetic",
-        help="Continue runs computed with another floating-point arithmetic than this "
-        "machine's (`lamarckctl fingerprint`), and accept workers of any; the store records "
-        "the mix. Without it such a resume is refused.",
-    ),
+    allow_mixed_arithmetic: bool = ALLOW_MIXED,
     dry_run: bool = DRY_RUN,
     as_json: bool = JSON,
 ) -> None:

@@ -37,7 +37,7 @@ def _writable(ctx: typer.Context) -> Store:
 def held_gone(store: Store, run_ids: list[int] | None = None, experiment_id: int | None = None):  # type: ignore[no-untyped-def]
     """The runs among those to remove whose driver is known dead on this host (their pid is
     gone): not held, whatever their heartbeat says."""
-    from lamarckctl.driver.driver import holder_is_gone
+    from lamarckctl.driver.liveness import holder_is_gone
 
     runs = (
         store.list_runs(experiment_id)
@@ -90,7 +90,7 @@ def rm(
     driver is refused; stop the driver first. --dry-run shows what would be removed.
     """
     from lamarckctl.cli.console import out, print_json
-    from lamarckctl.driver.driver import STALE_AFTER_S
+    from lamarckctl.driver.liveness import STALE_AFTER_S
 
     ids = sorted(set(run_ids))
     with _writable(ctx) as store:
