@@ -218,6 +218,19 @@ def test_report_compares_experiments(runner, pair, tmp_path):
     assert "is the experiment the report is of" in res.stderr
 
 
+def test_the_compared_report_fits_a_1200_px_page_in_chromium(runner, pair, tmp_path):
+    from htmlpage import chromium, laid_out_widths
+
+    if chromium() is None:
+        pytest.skip("no Chromium on PATH (apt-get install chromium)")
+    path, *_ = pair
+    out = tmp_path / "rep"
+    _run(runner, path, "report", "-e", "test", "--compare", "budget16", "-o", str(out),
+         "--dpi", "40")  # fmt: skip
+    widths = laid_out_widths((out / "index.html").read_text(encoding="utf-8"), out, 1200)
+    assert widths["scroll"] <= widths["client"] == 1200, widths
+
+
 # -- experiment diff, tags and notes -------------------------------------------------------------
 def test_experiment_diff_lists_the_keys_that_differ_with_both_values(runner, two):
     doc = json.loads(_run(runner, two, "experiment", "diff", "tiny", "quick", "--json").stdout)
