@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import re
 import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, TypeVar
 
@@ -49,6 +50,10 @@ __all__ = [
     "load_config",
     "config_to_toml",
     "config_from_json",
+    "StoredConfig",
+    "read_stored_config",
+    "config_differences",
+    "ABSENT",
     "merge",
     "settings_from_options",
 ]
@@ -523,6 +528,84 @@ def config_from_json(data: dict[str, Any]) -> ExperimentConfig:
         raise ConfigError(
             f"stored config: {_describe(exc.errors()[0])}"  # type: ignore[arg-type]
         ) from None
+
+
+@dataclass(frozen=True)
+class StoredConfig:
+    """A stored config as it reads, and what today's rules say against it.
+
+    Attributes:
+        config: the config; when ``problem`` is set, the sections today's rules accept are
+            validated and the others hold their stored values unchecked (missing keys take
+            today's defaults), so it can be read and shown but not run.
+        problem: the first key today's validation refuses, as a config error says it
+            (``evolution.tournament_size: must be <= mu (2), got 3``); None for a valid config.
+    """
+
+    config: ExperimentConfig
+    problem: str | None = None
+
+
+def read_stored_config(data: dict[str, Any]) -> StoredConfig:
+    """Read a config stored with an experiment, even one that today's rules refuse.
+
+    A store is a record: what an experiment ran with is read back as it was written, whatever
+    the rules for new configs now say. Reads (``inspect``, ``stats``, ``report``) use this and
+    name the problem; only running (``run``, ``resume``) needs :func:`config_from_json`.
+    """
+    try:
+        return StoredConfig(ExperimentConfig.model_validate(data))
+    except ValidationError as exc:
+        errors = exc.errors()
+        problem = _describe(errors[0])  # type: ignore[arg-type]
+        if len(errors) > 1:
+            problem += f" (and {len(errors) - 1} more)"
+    sections: dict[str, Any] = {}
+    for name, field in ExperimentConfig.model_fields.items():
+        model = field.annotation
+        assert isinstance(model, type) and issubclass(model, _Section)
+        raw = data.get(name) if isinstance(data, dict) else None
+        raw = raw if isinstance(raw, dict) else {}
+        try:
+            sections[name] = model.model_validate(raw)
+        except ValidationError:
+            # Unchecked, key by key: the stored value where there is one, else the default.
+            names = {f.alias or key: key for key, f in model.model_fields.items()}
+            known = {names[k]: v for k, v in raw.items() if k in names}
+            sections[name] = model.model_construct(**known)
+    return StoredConfig(ExperimentConfig.model_construct(**sections), problem)
+
+
+def _flat(data: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+#: The value :func:`config_differences` gives a key that one config lacks altogether.
+ABSENT: Any = type("Absent", (), {"__repr__": lambda self: "ABSENT"})()
+
+
+def config_differences(a: dict[str, Any], b: dict[str, Any]) -> list[tuple[str, Any, Any]]:
+    """The keys (``section.key``) in which two stored configs differ, with both values, sorted.
+
+    Both are compared as they read (:func:`read_stored_config`: a key a stored config lacks
+    takes today's default, as the driver reads it), so an old experiment and a new one with
+    the same values do not differ by their format. A key one side lacks altogether (a section
+    of a config today's rules refuse) has the value :data:`ABSENT`.
+    """
+    fa = _flat(read_stored_config(a).config.to_dict())
+    fb = _flat(read_stored_config(b).config.to_dict())
+    return [
+        (k, fa.get(k, ABSENT), fb.get(k, ABSENT))
+        for k in sorted(fa.keys() | fb.keys())
+        if fa.get(k, ABSENT) != fb.get(k, ABSENT)
+    ]
 
 
 def _toml_value(value: Any) -> str:

@@ -12,10 +12,20 @@ from lamarckctl.wording import count
 if TYPE_CHECKING:
     from lamarckctl.analysis.tidy import AnalysisData
     from lamarckctl.conditions import Condition
+    from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
+    from lamarckctl.store.choice import ExperimentChoice
     from lamarckctl.store.records import ExperimentRecord
 
-__all__ = ["load_data", "load_figure_data", "experiment_of", "note_left_out", "shown_conditions"]
+__all__ = [
+    "load_data",
+    "load_figure_data",
+    "experiment_of",
+    "note_left_out",
+    "shown_conditions",
+    "read_config",
+    "no_runs",
+]
 
 
 def shown_conditions(texts: list[str] | None) -> list[Condition] | None:
@@ -47,7 +57,8 @@ def load_data(
     from lamarckctl.store.api import Store
 
     with Store.open(db_path(ctx), readonly=True) as store:
-        exp = experiment_of(store, experiment)
+        exp = experiment_of(store, experiment, require_runs=True)
+        read_config(ctx, exp)
         data = load(store, str(exp.id), include_unfinished=include_unfinished)
     return data if conditions is None else data.showing(conditions)
 
@@ -97,18 +108,81 @@ def load_figure_data(
     return data, include_unfinished
 
 
-def experiment_of(store: Store, experiment: str | None) -> ExperimentRecord:
-    """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is."""
+def experiment_of(
+    store: Store, experiment: str | None, require_runs: bool = False
+) -> ExperimentRecord:
+    """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is.
+
+    Args:
+        store: the open store.
+        experiment: ``--experiment`` (None: the default).
+        require_runs: the command shows runs, so an experiment without any is an error rather
+            than an empty answer.
+
+    Raises:
+        NotFoundError: no such experiment; or, with ``require_runs``, it has no runs.
+    """
     from lamarckctl.cli.console import err
     from lamarckctl.store.choice import choose_experiment
 
     chosen = choose_experiment(store, experiment)
+    if require_runs and chosen.runs == 0:
+        raise no_runs(chosen)
     if chosen.note:
         err.print(chosen.note, markup=False)
     return chosen.experiment
 
 
-def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
+def no_runs(chosen: ExperimentChoice) -> Exception:
+    """The error for an experiment without runs: how to start one, and which one has runs."""
+    from lamarckctl.errors import NotFoundError
+    from lamarckctl.store.choice import quoted
+
+    exp = chosen.experiment
+    how = "named" if chosen.named else chosen.how
+    message = (
+        f"experiment {exp.name!r} (id {exp.id}, {how}) has no runs; start one with "
+        f"`lamarckctl run -e {quoted(exp.name)} --inheritance darwin` (or --conditions all)"
+    )
+    with_runs = [(e, n) for e, n in chosen.others if n > 0]
+    if with_runs:
+        other, n = with_runs[0]
+        message += (
+            f", or choose {other.name!r} (id {other.id}), which has {n}, with "
+            f"--experiment {quoted(other.name)}"
+        )
+    return NotFoundError(message)
+
+
+def read_config(ctx: typer.Context, exp: ExperimentRecord) -> ExperimentConfig:
+    """An experiment's stored config as it reads, even one today's rules refuse.
+
+    Such a config is named once per command on stderr, with what it means: it is read as
+    stored, and only ``run``/``resume`` refuse it.
+    """
+    from lamarckctl.cli.console import err
+    from lamarckctl.config import read_stored_config
+
+    stored = read_stored_config(exp.config)
+    if stored.problem is not None:
+        root = ctx.find_root()
+        if root.obj is None:
+            root.obj = {}
+        said: set[int] = root.obj.setdefault("config_problems", set())
+        if exp.id not in said:
+            said.add(exp.id)
+            err.print(
+                f"note: experiment {exp.name!r} (id {exp.id}) has a stored config that today's "
+                f"rules refuse ({stored.problem}); it is read as stored, but `run` and `resume` "
+                "refuse it",
+                markup=False,
+            )
+    return stored.config
+
+
+def note_left_out(
+    data: AnalysisData, include_unfinished: bool = False, named: bool = False
+) -> None:
     """Say on stderr how many runs the analyses leave out, and why.
 
     Without ``--include-unfinished`` the runs left out are those not done; with it, only runs
@@ -120,15 +194,16 @@ def note_left_out(data: AnalysisData, include_unfinished: bool = False) -> None:
     left = [r for r in data.runs if not r.analysed]
     if not left:
         return
+    which = f"experiment {data.experiment!r}: " if named else ""
     if include_unfinished:
         err.print(
-            f"note: {count(len(left), 'run')} without a committed generation "
+            f"note: {which}{count(len(left), 'run')} without a committed generation "
             f"{'is' if len(left) == 1 else 'are'} left out",
             markup=False,
         )
     else:
         err.print(
-            f"note: {count(len(left), 'run')} not done {'is' if len(left) == 1 else 'are'} "
+            f"note: {which}{count(len(left), 'run')} not done {'is' if len(left) == 1 else 'are'} "
             "left out "
             "(--include-unfinished analyses them at their last generation)",
             markup=False,

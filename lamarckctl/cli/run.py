@@ -84,8 +84,10 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
     for r in runs:
         r = store.get_run(r.id)
         if r.experiment_id not in planned:
-            cfg = store.get_experiment(r.experiment_id).config
-            planned[r.experiment_id] = int(cfg["evolution"]["generations"])
+            from lamarckctl.config import read_stored_config
+
+            cfg = read_stored_config(store.get_experiment(r.experiment_id).config).config
+            planned[r.experiment_id] = cfg.evolution.generations
         stats = store.generation_stats(r.id)
         last = stats[-1] if stats else None
         rows.append(
@@ -95,7 +97,7 @@ def _summary_rows(store: Store, runs: list[RunRecord]) -> list[dict[str, Any]]:
                 "seed": r.seed,
                 "status": r.status.value,
                 "generation": r.current_generation,
-                "generations": planned[r.experiment_id],
+                "generations": r.planned_generations(planned[r.experiment_id]),
                 "best_fitness": None if last is None else last.max_fitness,
                 "mean_fitness": None if last is None else last.mean_fitness,
                 "message": r.message,
@@ -141,19 +143,18 @@ def _drive(
     """Run ``runs`` on shared workers, show progress, print the summary, exit accordingly."""
     from lamarckctl.cli.console import err
     from lamarckctl.cli.runview import RunInfo, RunView
-    from lamarckctl.config import config_from_json
     from lamarckctl.driver import Driver
+    from lamarckctl.driver.driver import planned_config
     from lamarckctl.driver.interrupts import Interrupts, Stopped
+    from lamarckctl.driver.setup import runnable_config
     from lamarckctl.workers import make_workers
 
     configs: dict[int, ExperimentConfig] = {}
     infos = {}
     for r in runs:
         if r.experiment_id not in configs:
-            configs[r.experiment_id] = config_from_json(
-                store.get_experiment(r.experiment_id).config
-            )
-        ev = configs[r.experiment_id].evolution
+            configs[r.experiment_id] = runnable_config(store.get_experiment(r.experiment_id))
+        ev = planned_config(configs[r.experiment_id], r).evolution
         label = f"run {r.id} {r.condition.label} seed {r.seed}"
         infos[r.id] = RunInfo(label, ev.mu, ev.lambda_, ev.generations)
     view = RunView(err, infos)
@@ -260,8 +261,11 @@ def run(
 
     Without a store, one is created with the chosen preset (default paper). Without a seed,
     each condition gets its next unused one. A run that stopped continues; a done run is
-    reported and left alone.
+    reported and left alone. The subcommands act on runs that exist: remove them, tag
+    them, keep a note, or run them on to more generations.
     """
+    if ctx.invoked_subcommand is not None:
+        return  # `run rm|tag|note|extend`: the subcommand does the work
     from lamarckctl.cli.console import err
     from lamarckctl.cli.options import db_path
     from lamarckctl.config import load_config
@@ -300,9 +304,9 @@ def run(
         if chosen.note:
             err.print(chosen.note, markup=False)
         exp = chosen.experiment
-        from lamarckctl.config import config_from_json
+        from lamarckctl.driver.setup import runnable_config
 
-        cfg = config_from_json(exp.config)
+        cfg = runnable_config(exp)
         choices = choose_runs(store, exp, conds, wanted_seeds)
         if dry_run:
             from lamarckctl.cli.costs import store_rate
@@ -349,11 +353,13 @@ def _print_choices(
     from lamarckctl.cli.console import print_json, print_table, table
     from lamarckctl.cli.costs import physics_rate, print_projected_cost, projected_cost
 
-    total = cfg.evolution.generations
     rows: list[dict[str, Any]] = []
     for ch in choices:
         last = None if ch.run is None else ch.run.current_generation
         start = 0 if last is None else last + 1
+        total = cfg.evolution.generations
+        if ch.run is not None:
+            total = ch.run.planned_generations(total)  # an extended run's own plan
         rows.append(
             {
                 "condition": ch.condition.label,
@@ -376,7 +382,9 @@ def _print_choices(
             str(r["seed"]),
             "-" if r["run"] is None else str(r["run"]),  # a new run has no id yet
             r["action"],
-            "-" if r["from_generation"] is None else f"{r['from_generation']} of 0..{total}",
+            "-"
+            if r["from_generation"] is None
+            else f"{r['from_generation']} of 0..{r['generations']}",
         )
     print_table(t)
     print_projected_cost(cost)
@@ -408,8 +416,7 @@ def resume(
     """
     from lamarckctl.cli.console import err
     from lamarckctl.cli.options import db_path
-    from lamarckctl.config import config_from_json
-    from lamarckctl.driver.setup import open_store, resumable_runs
+    from lamarckctl.driver.setup import open_store, resumable_runs, runnable_config
     from lamarckctl.errors import ConfigError
     from lamarckctl.store.records import RunStatus
 
@@ -433,5 +440,7 @@ def resume(
         if dry_run:
             _print_summary(_summary_rows(store, runs), as_json)
             return
-        cfg = config_from_json(store.get_experiment(runs[0].experiment_id).config)
+        configs = {r.experiment_id: runnable_config(store.get_experiment(r.experiment_id))
+                   for r in runs}  # fmt: skip
+        cfg = configs[runs[0].experiment_id]
         _drive(store, runs, cfg, workers, backend, as_json, cluster, allow_mixed_arithmetic)

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from lamarckctl.cli.console import FitTable
+    from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
     from lamarckctl.store.records import ExperimentRecord, RunRecord
 
@@ -41,18 +42,20 @@ def age(seconds: float | None) -> str:
     return f"{s // 86400}d {s % 86400 // 3600}h"
 
 
-def runs_rows(store: Store, exp: ExperimentRecord) -> tuple[list[dict[str, Any]], list[RunRecord]]:
-    """The rows of ``inspect runs`` for one experiment, and its runs whose driver is gone."""
-    from lamarckctl.config import config_from_json
+def runs_rows(
+    store: Store, exp: ExperimentRecord, config: ExperimentConfig
+) -> tuple[list[dict[str, Any]], list[RunRecord]]:
+    """The rows of ``inspect runs`` for one experiment (its config as read, even one today's
+    rules refuse: :func:`lamarckctl.cli.data.read_config`), and its runs whose driver is gone."""
+    from lamarckctl.driver.driver import planned_config
     from lamarckctl.driver.watch import DEAD, watch_run
 
-    config = config_from_json(exp.config)
     rows: list[dict[str, Any]] = []
     dead: list[RunRecord] = []
     for r in store.list_runs(exp.id):
         stats = store.generation_stats(r.id)
         last = stats[-1] if stats else None
-        watch = watch_run(store, r, config)
+        watch = watch_run(store, r, planned_config(config, r))
         if watch.status == DEAD:
             dead.append(r)
         rows.append(
@@ -64,7 +67,8 @@ def runs_rows(store: Store, exp: ExperimentRecord) -> tuple[list[dict[str, Any]]
                 "seed": r.seed,
                 "status": watch.status,
                 "generation": r.current_generation,
-                "generations": config.evolution.generations,
+                "generations": r.planned_generations(config.evolution.generations),
+                "extended": r.generations is not None,
                 "in_progress": None
                 if watch.generation is None
                 else {"generation": watch.generation, "done": watch.done, "of": watch.size},
@@ -72,6 +76,8 @@ def runs_rows(store: Store, exp: ExperimentRecord) -> tuple[list[dict[str, Any]]
                 "eta_s": watch.eta_s,
                 "best_fitness": None if last is None else last.max_fitness,
                 "mean_fitness": None if last is None else last.mean_fitness,
+                "tags": list(r.tags),
+                "note": r.note,
             }
         )
     return rows, dead
@@ -101,10 +107,22 @@ def runs_table(rows: list[dict[str, Any]], title: str | None = None) -> FitTable
         "eta": lambda r: age(r["eta_s"]),
     }
     shown = [c for c in ("in progress", "heartbeat", "eta") if live[c]]
+    tagged = ["tags"] if any(r["tags"] for r in rows) else []
     t = table(
         # "max", not "best": the population's statistics (non-viable members count with their
         # recorded 0); the best individual of a run is `inspect best`'s.
-        ["run", "experiment", "condition", "seed", "status", "generation", *shown, "max", "mean"],
+        [
+            "run",
+            "experiment",
+            "condition",
+            "seed",
+            "status",
+            "generation",
+            *shown,
+            "max",
+            "mean",
+            *tagged,
+        ],  # fmt: skip
         right={"run", "seed", "generation", "in progress", "heartbeat", "eta", "max", "mean"},
         title=title,
     )
@@ -119,6 +137,7 @@ def runs_table(rows: list[dict[str, Any]], title: str | None = None) -> FitTable
             *(cells[c](r) for c in shown),
             num(r["best_fitness"]),
             num(r["mean_fitness"]),
+            *([", ".join(r["tags"]) or "-"] if tagged else []),
         )
     return t
 
@@ -130,7 +149,7 @@ def dead_note(r: RunRecord) -> str:
     )
 
 
-def watch(store: Store, exp: ExperimentRecord, interval: float) -> None:
+def watch(store: Store, exp: ExperimentRecord, interval: float, config: ExperimentConfig) -> None:
     """Refresh the runs table every ``interval`` seconds until Ctrl-C (which ends with 130)."""
     from datetime import datetime
 
@@ -141,7 +160,7 @@ def watch(store: Store, exp: ExperimentRecord, interval: float) -> None:
     from lamarckctl.cli.console import SHORTENED, out, render_table, table_width
 
     def frame() -> Group:
-        rows, dead = runs_rows(store, exp)
+        rows, dead = runs_rows(store, exp, config)
         stamp = datetime.now().strftime("%H:%M:%S")
         title = f"experiment {exp.name!r} at {stamp}, every {interval:g} s (Ctrl-C stops)"
         rendered, shortened = render_table(runs_table(rows, title), table_width())
