@@ -41,6 +41,8 @@ __all__ = [
     "EMULATE",
 ]
 
+#: The variables through which OpenBLAS takes its kernel and cache size (a site's to set).
+KERNEL_VAR, L2_VAR = "OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"
 #: The OpenBLAS kernel of portable arithmetic (needs AVX2 and FMA).
 PORTABLE_KERNEL = "Haswell"
 #: numpy's widest ufunc dispatch in portable arithmetic: x86-64-v3 (AVX2, FMA, ...).

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 import lamarckctl.arithmetic.pin as pin_mod
-from lamarckctl.arithmetic.pin import PORTABLE_KERNEL, PORTABLE_SIMD
+from lamarckctl.arithmetic.pin import KERNEL_VAR, L2_VAR, PORTABLE_KERNEL, PORTABLE_SIMD
 from lamarckctl.arithmetic.pin import pin_kernels as pin
 
 V3 = {"avx", "avx2", "bmi1", "bmi2", "f16c", "fma", "abm", "movbe", "xsave", "sse2"}
@@ -27,7 +27,7 @@ def test_an_avx2_cpu_gets_the_portable_kernels_and_children_inherit_them(cpu) ->
     env: dict[str, str] = {}
     p = pin(env, numpy_loaded=False)
     assert p.pinned and p.kernel_source == "pinned" and p.simd_source == "pinned"
-    assert env["OPENBLAS_CORETYPE"] == PORTABLE_KERNEL
+    assert env[KERNEL_VAR] == PORTABLE_KERNEL
     assert env["NPY_ENABLE_CPU_FEATURES"] == PORTABLE_SIMD
     # A child process started with that environment knows the values are lamarckctl's own.
     child = dict(env)
@@ -36,20 +36,20 @@ def test_an_avx2_cpu_gets_the_portable_kernels_and_children_inherit_them(cpu) ->
 
 
 def test_a_kernel_the_site_set_is_respected_and_said(cpu) -> None:  # type: ignore[no-untyped-def]
-    env = {"OPENBLAS_CORETYPE": "Sandybridge", "OPENBLAS_L2_SIZE": "524288"}
+    env = {KERNEL_VAR: "Sandybridge", L2_VAR: "524288"}
     p = pin(env, numpy_loaded=False)
-    assert env["OPENBLAS_CORETYPE"] == "Sandybridge" and env["OPENBLAS_L2_SIZE"] == "524288"
+    assert env[KERNEL_VAR] == "Sandybridge" and env[L2_VAR] == "524288"
     assert not p.pinned and p.kernel_source == "site"
-    assert "OPENBLAS_CORETYPE=Sandybridge set by the site is respected" in p.note
-    assert "OPENBLAS_L2_SIZE=524288" in p.note
+    assert f"{KERNEL_VAR}=Sandybridge set by the site is respected" in p.note
+    assert f"{L2_VAR}=524288" in p.note
 
 
 def test_a_site_value_that_replaced_a_parents_pin_is_the_sites(cpu) -> None:  # type: ignore[no-untyped-def]
     env: dict[str, str] = {}
     pin(env, numpy_loaded=False)
-    env["OPENBLAS_CORETYPE"] = "Nehalem"  # e.g. a cluster node's job environment
+    env[KERNEL_VAR] = "Nehalem"  # e.g. a cluster node's job environment
     p = pin(env, numpy_loaded=False)
-    assert env["OPENBLAS_CORETYPE"] == "Nehalem" and p.kernel_source == "site" and not p.pinned
+    assert env[KERNEL_VAR] == "Nehalem" and p.kernel_source == "site" and not p.pinned
 
 
 def test_the_sites_ufunc_features_are_respected(cpu) -> None:  # type: ignore[no-untyped-def]
@@ -94,7 +94,7 @@ def test_the_emulation_hook_gives_each_process_the_next_kernel(cpu, tmp_path) ->
     for _ in range(3):
         env = dict(base)
         p = pin(env, numpy_loaded=False)
-        kernels.append((p.emulated, env.get("OPENBLAS_CORETYPE"), p.kernel_source))
+        kernels.append((p.emulated, env.get(KERNEL_VAR), p.kernel_source))
     assert kernels == [
         ("Sandybridge", "Sandybridge", "emulated"),
         ("Nehalem", "Nehalem", "emulated"),
@@ -103,7 +103,7 @@ def test_the_emulation_hook_gives_each_process_the_next_kernel(cpu, tmp_path) ->
     # Portable arithmetic overrides the emulated CPU's choice, as it does a real CPU's.
     env = dict(base, LAMARCKCTL_ARITHMETIC="portable")
     p = pin(env, numpy_loaded=False)
-    assert p.pinned and env["OPENBLAS_CORETYPE"] == PORTABLE_KERNEL and p.emulated is not None
+    assert p.pinned and env[KERNEL_VAR] == PORTABLE_KERNEL and p.emulated is not None
 
 
 def test_the_test_process_computes_as_the_workers_it_spawns() -> None:

@@ -27,7 +27,7 @@ pytestmark = [
     pytest.mark.machines,
     pytest.mark.skipif(
         current_pin().kernel_source == "site",
-        reason="the site set OPENBLAS_CORETYPE: it is respected, so other kernels cannot be "
+        reason="the site set the OpenBLAS kernel: it is respected, so other kernels cannot be "
         "emulated here; run `make test-machines` where the site sets no kernel",
     ),
 ]
