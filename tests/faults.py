@@ -7,12 +7,14 @@ Importable from every test directory (pytest puts ``tests/`` on ``sys.path`` for
 from __future__ import annotations
 
 import os
+import socket
 import time
 from collections.abc import Callable
 from typing import Any
 
 import pytest
 
+from lamarckctl.arithmetic import current
 from lamarckctl.workers import inline, lifetime
 from lamarckctl.workers.tasks import LifetimeResult, LifetimeTask
 
@@ -34,7 +36,18 @@ def fail_lifetimes(monkeypatch: pytest.MonkeyPatch, *keys: tuple[int, int]) -> N
         clock: Callable[[], float] = time.perf_counter,
     ) -> LifetimeResult:
         if (task.key.generation, task.key.slot) in wanted:
-            return LifetimeResult(task.run_id, task.key, "failed", INJECTED, wall_s=0.0)
+            # As a real worker's failed result: with this process's arithmetic on it.
+            fp = current()
+            return LifetimeResult(
+                task.run_id,
+                task.key,
+                "failed",
+                INJECTED,
+                wall_s=0.0,
+                fingerprint=fp.key,
+                fingerprint_payload=fp.payload,
+                host=socket.gethostname(),
+            )
         return real(task, on_progress=on_progress, clock=clock)
 
     monkeypatch.setattr(inline, "run_lifetime", run)

@@ -186,9 +186,12 @@ def compute(pin: Pin | None = None) -> Fingerprint:
             for i in threadpool_info()
             if i.get("user_api") == "blas"
         ),
-        key=lambda b: b["library"],
+        key=lambda b: (b["library"], b["version"], b["kernel"]),
     )
-    simd = opt_func_info(func_name="^tanh$")["tanh"]["dd"]["current"]
+    # A numpy built without dispatch has no entry: its ufuncs run the baseline code.
+    simd = str(
+        opt_func_info(func_name="^tanh$").get("tanh", {}).get("dd", {}).get("current", "baseline")
+    )
     libc = " ".join(p for p in platform.libc_ver() if p) or "unknown"
     versions = {
         "python": platform.python_version(),

@@ -171,6 +171,13 @@ def pin_kernels(
     elif missing := [f for f in _V3_FLAGS if f not in flags]:
         note = f"this CPU lacks {', '.join(missing)}, so the portable (AVX2/FMA) kernels cannot run"
     if note:
+        # Values a lamarckctl parent wrote for its own CPU (a job sent to another node) must
+        # not reach this one: numpy refuses features the CPU lacks, OpenBLAS would crash.
+        if mark:
+            env.pop(_MARK, None)
+            env.pop(KERNEL_VAR, None)
+            if mark == "pinned":
+                env.pop("NPY_ENABLE_CPU_FEATURES", None)
         return Pin(mode, False, kernel_source, simd_source, None, note)
 
     notes = []

@@ -276,6 +276,16 @@ class Driver:
                     ) from exc
                 if result.status == "refused":  # a worker of another arithmetic: stop, lose nothing
                     raise ArithmeticMismatchError(str(result.reason))
+                if loop.arithmetic is not None and result.fingerprint != loop.arithmetic:
+                    # A worker that did not check (an older lamarckctl) is not let in silently.
+                    theirs = result.fingerprint or "not on record"
+                    raise ArithmeticMismatchError(
+                        f"a worker on {result.host or 'an unknown host'} returned a lifetime of "
+                        f"run {loop.run_id} computed with arithmetic {theirs}, but the run's is "
+                        f"{loop.arithmetic}; run workers of the run's fingerprint (the same "
+                        "lamarckctl), or resume with --allow-mixed-arithmetic to let them in "
+                        "and record the mix"
+                    )
                 self._guarded(loop, partial(loop.accept, result), outcomes)
             self.progress.tick()
             now = self._clock()

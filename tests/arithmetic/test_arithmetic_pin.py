@@ -115,3 +115,19 @@ def test_the_test_process_computes_as_the_workers_it_spawns() -> None:
     if here.kernel_source == "site" or here.note.startswith("this CPU lacks"):
         pytest.skip(f"no portable kernels here: {here.note}")
     assert "imported before lamarckctl" not in here.note
+
+
+def test_a_parents_pin_is_dropped_on_a_cpu_that_cannot_run_it(cpu) -> None:  # type: ignore[no-untyped-def]
+    """A job started from a pinned process lands on a node without AVX2: the inherited
+    values would make numpy refuse to load and OpenBLAS crash, so they are taken away."""
+    env: dict[str, str] = {}
+    pin(env, numpy_loaded=False)
+    cpu["flags"] = V3 - {"avx2"}
+    child = dict(env)
+    p = pin(child, numpy_loaded=False)
+    assert not p.pinned and "lacks avx2" in p.note
+    assert KERNEL_VAR not in child and "NPY_ENABLE_CPU_FEATURES" not in child
+    # A site's own value is never taken away, even there.
+    site = {KERNEL_VAR: "Nehalem"}
+    pin(site, numpy_loaded=False)
+    assert site == {KERNEL_VAR: "Nehalem"}
