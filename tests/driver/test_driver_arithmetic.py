@@ -37,6 +37,17 @@ def _make_elsewhere(path, run_id: int) -> None:
     con.close()
 
 
+def _interrupted_elsewhere(path) -> int:
+    """A Darwinian run left interrupted on another machine's arithmetic; its id."""
+    (run_id,) = make_store(path, conditions=(("darwin", False, 3),))
+    _make_elsewhere(path, run_id)
+    con = sqlite3.connect(path)
+    with con:
+        con.execute("UPDATE run SET status = 'interrupted' WHERE id = ?", (run_id,))
+    con.close()
+    return run_id
+
+
 def _rows(path, sql: str) -> list[tuple]:
     con = sqlite3.connect(path)
     try:
@@ -68,12 +79,7 @@ def test_a_run_records_its_arithmetic_its_driver_and_the_workers_of_its_lifetime
 
 def test_resume_on_another_arithmetic_is_refused_and_changes_nothing(tmp_path):
     path = tmp_path / "s.db"
-    (run_id,) = make_store(path, conditions=(("darwin", False, 3),))
-    _make_elsewhere(path, run_id)
-    con = sqlite3.connect(path)
-    with con:
-        con.execute("UPDATE run SET status = 'interrupted' WHERE id = ?", (run_id,))
-    con.close()
+    run_id = _interrupted_elsewhere(path)
     before = snapshot(path)
     res = CliRunner().invoke(app, ["--db", str(path), "resume", "--run", str(run_id)])
     assert res.exit_code == 2, res.output
@@ -89,12 +95,7 @@ def test_resume_on_another_arithmetic_is_refused_and_changes_nothing(tmp_path):
 
 def test_the_explicit_flag_continues_and_records_the_mix(tmp_path):
     path = tmp_path / "s.db"
-    (run_id,) = make_store(path, conditions=(("darwin", False, 3),))
-    _make_elsewhere(path, run_id)
-    con = sqlite3.connect(path)
-    with con:
-        con.execute("UPDATE run SET status = 'interrupted' WHERE id = ?", (run_id,))
-    con.close()
+    run_id = _interrupted_elsewhere(path)
     res = CliRunner().invoke(
         app,
         [
