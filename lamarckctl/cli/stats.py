@@ -216,6 +216,31 @@ def _pair(a: str | None, b: str | None) -> bool:
     return a is not None
 
 
+def _select_pair(
+    ctx: typer.Context,
+    experiment: str | None,
+    a: str | None,
+    b: str | None,
+    parse: Callable[[str, str], Any],
+    what: str,
+    include_unfinished: bool,
+) -> tuple[AnalysisData, AnalysisData | None, Any, Any]:
+    """The data of ``--a``/``--b`` (EXPERIMENT:X operands or plain X) and their parsed X.
+
+    Refuses two operands that name the same thing; says which runs are unfinished.
+    """
+    pair = _pair(a, b)
+    exp_a, x_a = _operand(a, "--a", parse) if pair and a else (None, None)
+    exp_b, x_b = _operand(b, "--b", parse) if pair and b else (None, None)
+    if exp_a == exp_b:
+        _different(x_a, x_b, what, a)
+    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
+    if other is None:
+        _different(x_a, x_b, what, a)
+    _note_pair(data, other, include_unfinished)
+    return data, other, x_a, x_b
+
+
 def _different(a: Any, b: Any, what: str, text: str | None) -> None:
     """Refuse ``--a`` and ``--b`` naming the same condition or group: there is nothing to test."""
     if a is not None and a == b:
@@ -250,15 +275,9 @@ def welch_cmd(
 
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
-    pair = _pair(a, b)
-    exp_a, cond_a = _operand(a, "--a", parse_condition) if pair and a else (None, None)
-    exp_b, cond_b = _operand(b, "--b", parse_condition) if pair and b else (None, None)
-    if exp_a == exp_b:
-        _different(cond_a, cond_b, "condition", a)
-    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
-    if other is None:
-        _different(cond_a, cond_b, "condition", a)
-    _note_pair(data, other, include_unfinished)
+    data, other, cond_a, cond_b = _select_pair(
+        ctx, experiment, a, b, parse_condition, "condition", include_unfinished
+    )
     comps: tuple[WelchComparison, ...]
     if cond_a is not None and cond_b is not None:
         comps = (welch_test(data, cond_a, cond_b, metric, other),)
@@ -297,15 +316,9 @@ def mannwhitney_cmd(
     )
     from lamarckctl.analysis.summary import mann_whitney_row
 
-    pair = _pair(a, b)
-    exp_a, group_a = _operand(a, "--a", parse_group) if pair and a else (None, None)
-    exp_b, group_b = _operand(b, "--b", parse_group) if pair and b else (None, None)
-    if exp_a == exp_b:
-        _different(group_a, group_b, "group", a)
-    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
-    if other is None:
-        _different(group_a, group_b, "group", a)
-    _note_pair(data, other, include_unfinished)
+    data, other, group_a, group_b = _select_pair(
+        ctx, experiment, a, b, parse_group, "group", include_unfinished
+    )
     comps: tuple[MannWhitneyComparison, ...]
     if group_a is not None and group_b is not None:
         comps = (mann_whitney_test(data, group_a, group_b, other),)
@@ -407,15 +420,9 @@ def paired_cmd(
 
     if metric not in METRICS:
         raise ConfigError(f"--metric {metric!r} is unknown; use one of {', '.join(METRICS)}")
-    pair = _pair(a, b)
-    exp_a, cond_a = _operand(a, "--a", parse_condition) if pair and a else (None, None)
-    exp_b, cond_b = _operand(b, "--b", parse_condition) if pair and b else (None, None)
-    if exp_a == exp_b:
-        _different(cond_a, cond_b, "condition", a)
-    data, other = _load_pair(ctx, experiment, exp_a, exp_b, include_unfinished)
-    if other is None:
-        _different(cond_a, cond_b, "condition", a)
-    _note_pair(data, other, include_unfinished)
+    data, other, cond_a, cond_b = _select_pair(
+        ctx, experiment, a, b, parse_condition, "condition", include_unfinished
+    )
     comps: tuple[PairedComparison, ...]
     if cond_a is not None and cond_b is not None:
         comps = (paired_test(data, cond_a, cond_b, metric, other),)
