@@ -95,7 +95,7 @@ class BodySettings(_Section):
 
     @model_validator(mode="after")
     def _check(self) -> BodySettings:
-        from lamarckctl.body.modules import MAX_RANDOM_DEPTH
+        from lamarckctl.bounds import MAX_RANDOM_DEPTH
 
         bad = [d for d in self.init_depths if not 1 <= d <= MAX_RANDOM_DEPTH]
         if bad:

@@ -8,17 +8,24 @@ on every x86-64 CPU with AVX2 and FMA, before numpy loads (portable arithmetic, 
 computation's bits, so the store can tell machines apart and refuse to mix them.
 
 Importing this package imports no numpy: ``lamarckctl/__init__`` runs the pin through it first.
+The names below are imported when first used, so the pin loads nothing else.
 """
 
-from lamarckctl.arithmetic.fingerprint import Fingerprint, compute, current, describe_key
-from lamarckctl.arithmetic.pin import (
-    PORTABLE_KERNEL,
-    PORTABLE_SIMD,
-    SWITCH,
-    Pin,
-    current_pin,
-    pin_kernels,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from lamarckctl.arithmetic.fingerprint import Fingerprint, compute, current, describe_key
+    from lamarckctl.arithmetic.pin import (
+        PORTABLE_KERNEL,
+        PORTABLE_SIMD,
+        SWITCH,
+        Pin,
+        current_pin,
+        pin_kernels,
+    )
 
 __all__ = [
     "Fingerprint",
@@ -32,3 +39,12 @@ __all__ = [
     "describe_key",
     "pin_kernels",
 ]
+
+_FINGERPRINT = {"Fingerprint", "compute", "current", "describe_key"}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in __all__:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    home = "fingerprint" if name in _FINGERPRINT else "pin"
+    return getattr(importlib.import_module(f"{__name__}.{home}"), name)

@@ -12,6 +12,8 @@ from enum import Enum
 
 import numpy as np
 
+from lamarckctl.bounds import MAX_RANDOM_DEPTH as _MAX_RANDOM_DEPTH
+
 __all__ = [
     "ModuleType",
     "Face",
@@ -79,10 +81,9 @@ ROTATIONS_DEG: tuple[int, ...] = (0, 45, 90, 135, 180, 225, 270, 315)
 MAX_PARTS = 25
 MAX_HINGES = 12
 MIN_HINGES = 4
-#: The deepest random tree drawn (levels, the core is level 1). A tree is drawn in full before
-#: the limits prune it to MAX_PARTS, and a draw roughly doubles in size with each level (about
-#: 0.3 s at 12 levels, 17 s at 18); past a dozen levels the pruned bodies look alike anyway.
-MAX_RANDOM_DEPTH = 12
+#: The deepest random tree drawn: :data:`lamarckctl.bounds.MAX_RANDOM_DEPTH` (kept there so that
+#: reading a config needs no numpy).
+MAX_RANDOM_DEPTH = _MAX_RANDOM_DEPTH
 
 
 def rot_x(deg: float) -> np.ndarray:

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
     from lamarckctl.store.choice import ExperimentChoice
+    from lamarckctl.store.glance import Glance
     from lamarckctl.store.records import ExperimentRecord
 
 __all__ = [
@@ -109,7 +110,7 @@ def load_figure_data(
 
 
 def experiment_of(
-    store: Store, experiment: str | None, require_runs: bool = False
+    store: Store | Glance, experiment: str | None, require_runs: bool = False
 ) -> ExperimentRecord:
     """The experiment ``--experiment`` means (the one rule), saying on stderr which one it is.
 

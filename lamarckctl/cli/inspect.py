@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import typer
@@ -21,6 +22,7 @@ if TYPE_CHECKING:
     from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
     from lamarckctl.store.arithmetic import RunArithmetic
+    from lamarckctl.store.glance import Glance
     from lamarckctl.store.records import ExperimentRecord, IndividualRecord, RunRecord
 
 __all__ = ["app", "MAX_LINEAGE_DEPTH", "open_readonly"]
@@ -34,12 +36,10 @@ app = LamarckTyper(
 )
 
 
-@contextmanager
-def open_readonly(ctx: typer.Context) -> Iterator[Store]:
-    """The store of ``--db``, open read-only; a missing one is an error saying how to make one."""
+def _existing(ctx: typer.Context) -> Path:
+    """The store file of ``--db``; a missing one is an error saying how to make one."""
     from lamarckctl.cli.options import db_path
     from lamarckctl.errors import NotFoundError
-    from lamarckctl.store.api import Store
 
     path = db_path(ctx)
     if not path.exists():
@@ -47,8 +47,26 @@ def open_readonly(ctx: typer.Context) -> Iterator[Store]:
             f"no store at {path}; create one with `lamarckctl --db {path} init` "
             "(or `lamarckctl run ...`, which creates it)"
         )
-    with Store.open(path, readonly=True) as store:
+    return path
+
+
+@contextmanager
+def open_readonly(ctx: typer.Context) -> Iterator[Store]:
+    """The store of ``--db``, open read-only; a missing one is an error saying how to make one."""
+    from lamarckctl.store.api import Store
+
+    with Store.open(_existing(ctx), readonly=True) as store:
         yield store
+
+
+@contextmanager
+def _glance(ctx: typer.Context) -> Iterator[Glance]:
+    """The store of ``--db`` for a glance at its experiments and runs: read with sqlite3 alone,
+    without the import of SQLAlchemy and numpy that a Store costs (``inspect runs`` polls)."""
+    from lamarckctl.store.glance import Glance
+
+    with Glance(_existing(ctx)) as glance:
+        yield glance
 
 
 _store = open_readonly
@@ -68,7 +86,7 @@ def _table(columns: list[str], rows: list[list[str]], right: set[str] | None = N
 
 
 def _experiment_runs(
-    store: Store, experiment: str | None
+    store: Store | Glance, experiment: str | None
 ) -> tuple[ExperimentRecord, list[RunRecord]]:
     """The experiment ``--experiment`` means (the one rule, said on stderr) and its runs; an
     experiment without runs is an error."""
@@ -122,7 +140,7 @@ def runs_cmd(
         raise ConfigError("use either --experiment or --all, not both")
     if every and watching:
         raise ConfigError("--watch follows one experiment; give --experiment instead of --all")
-    with _store(ctx) as store:
+    with _glance(ctx) as store:
         if every:
             experiments = store.list_experiments()
             if not any(store.list_runs(e.id) for e in experiments):

@@ -144,9 +144,9 @@ def _drive(
     from lamarckctl.cli.console import err
     from lamarckctl.cli.runview import RunInfo, RunView
     from lamarckctl.driver import Driver
-    from lamarckctl.driver.driver import planned_config
     from lamarckctl.driver.interrupts import Interrupts, Stopped
     from lamarckctl.driver.setup import runnable_config
+    from lamarckctl.driver.watch import planned_config
     from lamarckctl.workers import make_workers
 
     configs: dict[int, ExperimentConfig] = {}

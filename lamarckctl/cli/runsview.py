@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     from lamarckctl.cli.console import FitTable
     from lamarckctl.config import ExperimentConfig
     from lamarckctl.store.api import Store
+    from lamarckctl.store.glance import Glance
     from lamarckctl.store.records import ExperimentRecord, RunRecord
 
 __all__ = ["WATCH_INTERVAL_S", "runs_rows", "runs_table", "dead_note", "watch", "age", "num"]
@@ -43,12 +44,11 @@ def age(seconds: float | None) -> str:
 
 
 def runs_rows(
-    store: Store, exp: ExperimentRecord, config: ExperimentConfig
+    store: Store | Glance, exp: ExperimentRecord, config: ExperimentConfig
 ) -> tuple[list[dict[str, Any]], list[RunRecord]]:
     """The rows of ``inspect runs`` for one experiment (its config as read, even one today's
     rules refuse: :func:`lamarckctl.cli.data.read_config`), and its runs whose driver is gone."""
-    from lamarckctl.driver.driver import planned_config
-    from lamarckctl.driver.watch import DEAD, watch_run
+    from lamarckctl.driver.watch import DEAD, planned_config, watch_run
 
     rows: list[dict[str, Any]] = []
     dead: list[RunRecord] = []
@@ -149,7 +149,9 @@ def dead_note(r: RunRecord) -> str:
     )
 
 
-def watch(store: Store, exp: ExperimentRecord, interval: float, config: ExperimentConfig) -> None:
+def watch(
+    store: Store | Glance, exp: ExperimentRecord, interval: float, config: ExperimentConfig
+) -> None:
     """Refresh the runs table every ``interval`` seconds until Ctrl-C (which ends with 130)."""
     from datetime import datetime
 

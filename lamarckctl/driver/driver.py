@@ -26,6 +26,7 @@ from lamarckctl.driver.interrupts import Interrupts, Stopped, signal_name
 from lamarckctl.driver.liveness import HEARTBEAT_S, STALE_AFTER_S, holder_is_gone
 from lamarckctl.driver.progress import NullProgress, Progress
 from lamarckctl.driver.run_loop import RunLoop
+from lamarckctl.driver.watch import planned_config
 from lamarckctl.errors import ArithmeticMismatchError, LamarckError, RunStateError
 from lamarckctl.store.api import Store
 from lamarckctl.store.records import RunRecord
@@ -57,16 +58,6 @@ class RunOutcome:
     run_id: int
     status: str
     message: str | None = None
-
-
-def planned_config(config: ExperimentConfig, run: RunRecord) -> ExperimentConfig:
-    """The config ``run`` is driven with: its experiment's, with the run's own generations when
-    it was extended (``run.generations``). Nothing else differs, so every generation before the
-    extension is planned, drawn and selected exactly as it was (docs/running.md)."""
-    if run.generations is None or run.generations == config.evolution.generations:
-        return config
-    evolution = config.evolution.model_copy(update={"generations": run.generations})
-    return config.model_copy(update={"evolution": evolution})
 
 
 class Driver:

@@ -10,7 +10,7 @@ import os
 import socket
 from datetime import UTC, datetime
 
-from lamarckctl.store.records import RunRecord, RunStatus
+from lamarckctl.store.runrecords import RunRecord, RunStatus
 
 __all__ = ["HEARTBEAT_S", "STALE_AFTER_S", "holder_is_gone", "is_abandoned"]
 

@@ -13,17 +13,31 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import UTC, datetime
+from typing import TYPE_CHECKING
 
-from lamarckctl.config import ExperimentConfig
 from lamarckctl.driver.liveness import is_abandoned
 from lamarckctl.driver.pace import PACE_OF, eta_s, viable_share
-from lamarckctl.store.api import Store
-from lamarckctl.store.records import RunRecord, RunStatus
+from lamarckctl.store.runrecords import RunRecord, RunStatus
 
-__all__ = ["RunWatch", "watch_run", "DEAD"]
+if TYPE_CHECKING:
+    from lamarckctl.config import ExperimentConfig
+    from lamarckctl.store.api import Store
+    from lamarckctl.store.glance import Glance
+
+__all__ = ["RunWatch", "watch_run", "planned_config", "DEAD"]
 
 #: How a ``running`` run whose driver is gone is shown.
 DEAD = "dead"
+
+
+def planned_config(config: ExperimentConfig, run: RunRecord) -> ExperimentConfig:
+    """The config ``run`` is driven with: its experiment's, with the run's own generations when
+    it was extended (``run.generations``). Nothing else differs, so every generation before the
+    extension is planned, drawn and selected exactly as it was (docs/running.md)."""
+    if run.generations is None or run.generations == config.evolution.generations:
+        return config
+    evolution = config.evolution.model_copy(update={"generations": run.generations})
+    return config.model_copy(update={"evolution": evolution})
 
 
 @dataclass(frozen=True)
@@ -49,7 +63,7 @@ class RunWatch:
 
 
 def watch_run(
-    store: Store, run: RunRecord, config: ExperimentConfig, now: datetime | None = None
+    store: Store | Glance, run: RunRecord, config: ExperimentConfig, now: datetime | None = None
 ) -> RunWatch:
     """Read where ``run`` stands from ``store`` (read-only is enough)."""
     now = now or datetime.now(UTC)

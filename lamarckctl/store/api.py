@@ -35,6 +35,7 @@ from lamarckctl.store.records import (
     RunRecord,
     RunStatus,
 )
+from lamarckctl.store.runrecords import run_status
 from lamarckctl.store.schema import (
     check_revision,
     head_revision,
@@ -298,7 +299,7 @@ class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, 
         if experiment_id is not None:
             stmt = stmt.where(Run.experiment_id == experiment_id)
         if status is not None:
-            stmt = stmt.where(Run.status == _status(status).value)
+            stmt = stmt.where(Run.status == run_status(status).value)
         with self._read() as s:
             rows = list(s.scalars(stmt))
             tags = run_tags(s, [r.id for r in rows])
@@ -379,7 +380,7 @@ class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, 
         Raises:
             RunStateError: asked for ``running``.
         """
-        st = _status(status)
+        st = run_status(status)
         if st is RunStatus.RUNNING:
             raise RunStateError("a run becomes running only when a driver claims it (claim_run)")
         with self._write() as s:
@@ -445,7 +446,7 @@ class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, 
         Raises:
             RunStateError: another status was asked for, or the claim is not this Store's.
         """
-        st = _status(status)
+        st = run_status(status)
         if st not in (RunStatus.INTERRUPTED, RunStatus.DONE, RunStatus.FAILED):
             raise RunStateError(f"a released run is interrupted, done or failed, not {st.value}")
         with self._write() as s:
@@ -488,14 +489,6 @@ def _inheritance(value: Inheritance | str) -> Inheritance:
             f"inheritance must be one of {', '.join(i.value for i in Inheritance)}, "
             f"got {getattr(value, 'value', value)!r}"
         ) from None
-
-
-def _status(value: RunStatus | str) -> RunStatus:
-    try:
-        return RunStatus(value)
-    except ValueError:
-        names = ", ".join(s.value for s in RunStatus)
-        raise ConfigError(f"run status must be one of {names}, got {value!r}") from None
 
 
 def _experiment(row: Experiment, tags: tuple[str, ...]) -> ExperimentRecord:

@@ -13,9 +13,10 @@ from datetime import UTC, datetime
 from sqlalchemy import Engine
 from sqlalchemy.orm import Session
 
-from lamarckctl.errors import NotFoundError, RunStateError, StoreError
+from lamarckctl.errors import RunStateError, StoreError
 from lamarckctl.store.models import Run
 from lamarckctl.store.records import MAX_INTEGER, RunStatus
+from lamarckctl.store.runrecords import run_not_found
 from lamarckctl.store.schema import Target, check_read, guarded
 
 __all__ = ["Clock", "StoreBase", "to_db_time", "from_db_time", "utc_now"]
@@ -97,10 +98,7 @@ class StoreBase:
     def _run_row(self, s: Session, run_id: int) -> Run:
         row = s.get(Run, run_id) if 0 <= run_id <= MAX_INTEGER else None
         if row is None:
-            raise NotFoundError(
-                f"no run with id {run_id} in {self.label}; `lamarckctl query "
-                "'SELECT id, inheritance, novelty, seed, status FROM run'` lists them"
-            )
+            raise run_not_found(run_id, self.label)
         return row
 
     def _check_claim(self, s: Session, run_id: int) -> Run:

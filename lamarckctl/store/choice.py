@@ -12,10 +12,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from lamarckctl.errors import StoreError
-from lamarckctl.store.api import Store
-from lamarckctl.store.records import ExperimentRecord
+from lamarckctl.store.runrecords import ExperimentRecord
+
+if TYPE_CHECKING:
+    from lamarckctl.store.api import Store
+    from lamarckctl.store.glance import Glance
 
 __all__ = ["DEFAULT_RULE", "ExperimentChoice", "choose_experiment", "quoted"]
 
@@ -68,7 +72,7 @@ def quoted(name: str) -> str:
 
 
 def choose_experiment(
-    store: Store,
+    store: Store | Glance,
     key: str | None = None,
     among: Sequence[ExperimentRecord] | None = None,
     how: str = "the newest",

@@ -25,7 +25,7 @@ from lamarckctl.store.sqlitefile import (
     describe_sqlite_error,
 )
 
-__all__ = ["query_file", "is_store_file"]
+__all__ = ["query_file", "is_store_file", "open_checked", "connect", "describe"]
 
 
 def is_store_file(target: str | Path) -> bool:
@@ -46,22 +46,8 @@ def query_file(
         QueryError: the statement would write, is not one statement, or is wrong.
     """
     label = str(path)
-    if path.is_dir():
-        raise StoreError(f"{label} is a directory, not a store file")
-    if not path.exists():
-        raise NotFoundError(f"no store at {label}; create one with `lamarckctl db upgrade {label}`")
+    con = open_checked(path)
     try:
-        con = connect_readonly(path)
-    except sqlite3.Error as exc:
-        raise _describe(exc, label) from None
-    try:
-        try:
-            con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
-            con.execute("PRAGMA foreign_keys = ON")
-            con.execute("PRAGMA query_only = ON")
-            check_revision(read_sqlite_revision(con, label), label)
-        except sqlite3.Error as exc:
-            raise _describe(exc, label) from None
         result = run_sqlite_query(con, sql, params, readonly_connection=True)
         if changed_since_opened(con):
             raise StoreError(
@@ -73,6 +59,52 @@ def query_file(
         con.close()
 
 
-def _describe(exc: sqlite3.Error, label: str) -> StoreError:
+def open_checked(path: Path) -> sqlite3.Connection:
+    """The store file at ``path``, open read-only, its revision checked (this lamarckctl's).
+
+    Raises:
+        NotFoundError: no file at ``path``.
+        StoreError: a directory, not a store, a store of another revision, or SQLite failed.
+    """
+    label = str(path)
+    if path.is_dir():
+        raise StoreError(f"{label} is a directory, not a store file")
+    if not path.exists():
+        raise NotFoundError(f"no store at {label}; create one with `lamarckctl db upgrade {label}`")
+    con = connect(path)
+    try:
+        check_revision(read_sqlite_revision(con, label), label)
+    except sqlite3.Error as exc:
+        con.close()
+        raise describe(exc, label) from None
+    except BaseException:
+        con.close()
+        raise
+    return con
+
+
+def connect(path: Path) -> sqlite3.Connection:
+    """A read-only connection to the store file at ``path`` with the pragmas of every read
+    (the revision unchecked: :func:`open_checked` checks it).
+
+    Raises:
+        StoreError: SQLite cannot open it (said in one line).
+    """
+    try:
+        con = connect_readonly(path)
+    except sqlite3.Error as exc:
+        raise describe(exc, str(path)) from None
+    try:
+        con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+        con.execute("PRAGMA foreign_keys = ON")
+        con.execute("PRAGMA query_only = ON")
+    except sqlite3.Error as exc:
+        con.close()
+        raise describe(exc, str(path)) from None
+    return con
+
+
+def describe(exc: sqlite3.Error, label: str) -> StoreError:
+    """What SQLite said reading ``label``, as one line."""
     msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
     return describe_sqlite_error(msg, label) or StoreError(f"cannot use store {label}: {msg}")

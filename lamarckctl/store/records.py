@@ -17,12 +17,20 @@ from typing import Any
 import numpy as np
 
 from lamarckctl.bounds import MAX_INTEGER
-from lamarckctl.conditions import Condition
 from lamarckctl.learn.state import CmaState
 from lamarckctl.origins import Origin, Role
 from lamarckctl.store.codecs import IDENTITY_CODEC, INHERITED_CODEC
 from lamarckctl.store.encoding import StateRow
 from lamarckctl.store.readonly import QueryResult
+from lamarckctl.store.runrecords import (
+    VERSION_KEYS,
+    ExperimentRecord,
+    GenerationStats,
+    Inheritance,
+    RunActivity,
+    RunRecord,
+    RunStatus,
+)
 
 #: The longest experiment name, in characters.
 MAX_NAME_LENGTH = 100
@@ -75,33 +83,6 @@ DESCRIPTOR_COLUMNS: tuple[str, ...] = (
     "size",
 )
 
-#: The package versions an experiment records, one column each.
-VERSION_KEYS: tuple[str, ...] = ("lamarckctl", "mujoco", "cmaes", "numpy", "python")
-
-
-class Inheritance(StrEnum):
-    """How an offspring's controller search starts (SPEC §6; the modes: docs/inheritance.md).
-
-    The same values, in the same order, as :data:`lamarckctl.conditions.INHERITANCES`.
-    """
-
-    DARWIN = "darwin"
-    LAMARCK = "lamarck"
-    LAMARCK_MEAN = "lamarck-mean"
-    LAMARCK_BEST = "lamarck-best"
-    LAMARCK_GATED = "lamarck-gated"
-    LAMARCK_SCALED = "lamarck-scaled"
-
-
-class RunStatus(StrEnum):
-    """The life of a run: created → running → done, or interrupted/failed (resumable)."""
-
-    CREATED = "created"
-    RUNNING = "running"
-    INTERRUPTED = "interrupted"
-    DONE = "done"
-    FAILED = "failed"
-
 
 class IndividualStatus(StrEnum):
     """The outcome of an individual's lifetime.
@@ -149,79 +130,6 @@ def _floats(values: Any, n: int, what: str) -> tuple[float, ...]:
     if len(out) != n:
         raise ValueError(f"{what}: expected {n} values, got {len(out)}")
     return out
-
-
-@dataclass(frozen=True)
-class ExperimentRecord:
-    """An experiment: a named, resolved config and the software versions that ran it.
-
-    Attributes:
-        id: primary key.
-        name: unique name.
-        config: the resolved config as a JSON object.
-        created_at: UTC creation time.
-        versions: ``{key: version}`` for :data:`VERSION_KEYS` (missing keys are None).
-        note: the researcher's note on it (None: none).
-        tags: its tags, sorted.
-    """
-
-    id: int
-    name: str
-    config: dict[str, Any]
-    created_at: datetime
-    versions: dict[str, str | None]
-    note: str | None = None
-    tags: tuple[str, ...] = ()
-
-
-@dataclass(frozen=True)
-class RunRecord:
-    """One run: a condition (inheritance × novelty) of an experiment with one root seed.
-
-    Attributes:
-        id: primary key.
-        experiment_id: the experiment it belongs to.
-        inheritance: darwin, lamarck or a mode beyond the paper (e.g. lamarck-gated).
-        novelty: whether selection uses combined (locomotion × novelty) fitness.
-        seed: the root seed (SPEC §11).
-        status: see :class:`RunStatus`.
-        current_generation: the last generation committed, None before P_0 is committed.
-        created_at, started_at, finished_at: UTC times (None until they happen).
-        driver_host, driver_pid, heartbeat_at: the driver that holds (or last held) the run.
-        message: why the run failed or was interrupted, if it did.
-        note: the researcher's note on it (None: none).
-        tags: its tags, sorted.
-        generations: the generations it is planned for when it was extended past its
-            experiment's ``evolution.generations``; None: the experiment's.
-    """
-
-    id: int
-    experiment_id: int
-    inheritance: Inheritance
-    novelty: bool
-    seed: int
-    status: RunStatus
-    current_generation: int | None
-    created_at: datetime
-    started_at: datetime | None
-    finished_at: datetime | None
-    driver_host: str | None
-    driver_pid: int | None
-    heartbeat_at: datetime | None
-    message: str | None
-    note: str | None = None
-    tags: tuple[str, ...] = ()
-    generations: int | None = None
-
-    @property
-    def condition(self) -> Condition:
-        """The run's condition (its ``label`` is the CLI spelling, e.g. ``lamarck,novelty``)."""
-        return Condition(self.inheritance.value, self.novelty)
-
-    def planned_generations(self, experiment_generations: int) -> int:
-        """The generations the run is planned for: its own when extended, else its
-        experiment's (``evolution.generations``, given)."""
-        return experiment_generations if self.generations is None else self.generations
 
 
 @dataclass(frozen=True)
@@ -461,45 +369,8 @@ class ArchiveEntry:
 
 
 @dataclass(frozen=True)
-class GenerationStats:
-    """One row of the ``generation_stats`` view (SPEC §9).
-
-    Attributes:
-        run_id, generation: which P_g.
-        size: members of P_g.
-        mean_fitness, max_fitness: locomotion fitness over P_g.
-        mean_parent_distance: mean donor–child descriptor distance over the offspring born in
-            generation g (None for generation 0).
-    """
-
-    run_id: int
-    generation: int
-    size: int
-    mean_fitness: float | None
-    max_fitness: float | None
-    mean_parent_distance: float | None
-
-
-@dataclass(frozen=True)
 class LineageEntry:
     """An ancestor of an individual at its shortest depth (1 = parent)."""
 
     ancestor_id: int
     depth: int
-
-
-@dataclass(frozen=True)
-class RunActivity:
-    """What a run's drivers have committed so far, for watching it from outside.
-
-    Attributes:
-        per_generation: individuals committed, by birth generation.
-        learned: how many of them ran a lifetime (viable bodies; failures included).
-        recent: commit times (UTC) of the latest lifetimes, oldest first.
-        mean_wall_s: mean wall time of a lifetime on its worker, None before the first.
-    """
-
-    per_generation: dict[int, int]
-    learned: int
-    recent: tuple[datetime, ...]
-    mean_wall_s: float | None

@@ -55,3 +55,26 @@ def test_read_commands_import_nothing_heavy(tmp_path, args):
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert "HEAVY []" in res.stdout, res.stdout
+
+
+@pytest.mark.parametrize(
+    "args", [["query", "SELECT 1"], ["inspect", "runs"], ["inspect", "runs", "--all", "--json"]]
+)
+def test_polling_commands_read_a_store_without_sqlalchemy_or_numpy(store_truth, args):
+    # `query` and `inspect runs` are what a researcher polls a running store with: they read it
+    # with sqlite3 alone (lamarckctl.store.quick, lamarckctl.store.glance), so that they start
+    # without the second that SQLAlchemy and numpy take to import.
+    code = (
+        "import sys\n"
+        "import typer\n"
+        "from lamarckctl.cli.main import app\n"
+        f"typer.main.get_command(app).main(args={['--db', str(store_truth.path), *args]!r}, "
+        "standalone_mode=False)\n"
+        "loaded = sorted({m.split('.')[0] for m in sys.modules} & {'sqlalchemy', 'numpy'})\n"
+        "print('LOADED', loaded)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "LOADED []" in res.stdout, res.stdout
+    if args[0] == "inspect":  # it read the runs, not an error
+        assert "lamarck,novelty" in res.stdout, res.stdout
