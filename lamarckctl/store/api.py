@@ -35,7 +35,7 @@ from lamarckctl.store.records import (
     RunRecord,
     RunStatus,
 )
-from lamarckctl.store.runrecords import run_status
+from lamarckctl.store.runrecords import find_by_key, run_status
 from lamarckctl.store.schema import (
     check_revision,
     head_revision,
@@ -227,14 +227,7 @@ class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, 
             ConfigError: an empty ``key``.
             NotFoundError: no experiment has that id or name.
         """
-        if not key.strip():
-            raise ConfigError("experiment: the name or id is empty; give one")
-        if key.isascii() and key.isdigit() and len(key) <= len(str(MAX_INTEGER)):
-            try:
-                return self.get_experiment(int(key))
-            except NotFoundError:
-                pass
-        return self.get_experiment(key)
+        return find_by_key(key, self.get_experiment)
 
     def list_experiments(self) -> list[ExperimentRecord]:
         """Every experiment, oldest first."""

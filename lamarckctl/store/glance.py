@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from lamarckctl.bounds import MAX_INTEGER
-from lamarckctl.errors import ConfigError, NotFoundError, StoreError
+from lamarckctl.errors import NotFoundError, StoreError
 from lamarckctl.store.quick import connect, describe, open_checked
 from lamarckctl.store.runrecords import (
     VERSION_KEYS,
@@ -35,6 +35,7 @@ from lamarckctl.store.runrecords import (
     RunActivity,
     RunRecord,
     RunStatus,
+    find_by_key,
     run_not_found,
     run_status,
 )
@@ -154,14 +155,7 @@ class Glance:
         """The experiment a user named with ``key``: an id when it is all digits, else a name
         (the rule of :meth:`Store.find_experiment <lamarckctl.store.api.Store.find_experiment>`).
         """
-        if not key.strip():
-            raise ConfigError("experiment: the name or id is empty; give one")
-        if key.isascii() and key.isdigit() and len(key) <= len(str(MAX_INTEGER)):
-            try:
-                return self.get_experiment(int(key))
-            except NotFoundError:
-                pass
-        return self.get_experiment(key)
+        return find_by_key(key, self.get_experiment)
 
     # -- runs ----------------------------------------------------------------------------------
     def list_runs(

@@ -7,11 +7,13 @@ sqlite3 alone, and starts in a fraction of a second.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import datetime
 from enum import StrEnum
 from typing import Any
 
+from lamarckctl.bounds import MAX_INTEGER
 from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError
 
@@ -25,6 +27,7 @@ __all__ = [
     "RunActivity",
     "run_status",
     "run_not_found",
+    "find_by_key",
 ]
 
 #: The package versions an experiment records, one column each.
@@ -180,3 +183,21 @@ def run_not_found(run_id: int, label: str) -> NotFoundError:
         f"no run with id {run_id} in {label}; `lamarckctl query "
         "'SELECT id, inheritance, novelty, seed, status FROM run'` lists them"
     )
+
+
+def find_by_key(key: str, get: Callable[[int | str], ExperimentRecord]) -> ExperimentRecord:
+    """The experiment a user named with ``key``: ``get(id)`` when it is all digits and some
+    experiment has that id, else ``get(name)`` (the rule of ``Store.find_experiment``).
+
+    Raises:
+        ConfigError: an empty ``key``.
+        NotFoundError: ``get`` found no experiment of that id or name.
+    """
+    if not key.strip():
+        raise ConfigError("experiment: the name or id is empty; give one")
+    if key.isascii() and key.isdigit() and len(key) <= len(str(MAX_INTEGER)):
+        try:
+            return get(int(key))
+        except NotFoundError:
+            pass
+    return get(key)
