@@ -381,14 +381,17 @@ def run(
     *,
     allow_mixed: bool = False,
     on_donor: Callable[[int, Path], None] | None = None,
+    compute: Callable[[Design, int], tuple[list[dict[str, str]], dict[str, Any]]] | None = None,
 ) -> list[int]:
     """Compute every donor of ``design`` whose file is missing under ``out``; return them.
 
     Each donor's rows and cost are written as soon as it ends (``on_donor(d, file)`` is then
     called), so an interrupted campaign keeps its finished donors and a rerun continues.
     ``workers`` processes (``spawn``, BLAS on one thread each) share the donors; 1 runs them
-    here. The rows do not depend on ``workers``.
+    here. The rows do not depend on ``workers``. ``compute`` replaces :func:`donor_rows` (a
+    module-level function, so that workers can import it: the tests' stand-in).
     """
+    compute = donor_rows if compute is None else compute
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     _check_folder(out, design, allow_mixed)
@@ -403,9 +406,9 @@ def run(
         if on_donor is not None:
             on_donor(d, donor_file(out, d))
 
-    if workers == 1:
+    if workers == 1 or not todo:
         for d in todo:
-            done(d, *donor_rows(design, d))
+            done(d, *compute(design, d))
         return todo
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker) as pool:
@@ -414,7 +417,7 @@ def run(
         # At most `workers` donors in flight, submitted in order, so an interrupted campaign
         # holds the first donors (and the long ones, every long_every-th, in proportion).
         for d in queue:
-            pending[pool.submit(donor_rows, design, d)] = d
+            pending[pool.submit(compute, design, d)] = d
             if len(pending) >= workers:
                 break
         while pending:
@@ -424,7 +427,7 @@ def run(
                 done(d, *fut.result())
                 nxt = next(queue, None)
                 if nxt is not None:
-                    pending[pool.submit(donor_rows, design, nxt)] = nxt
+                    pending[pool.submit(compute, design, nxt)] = nxt
     return todo
 
 

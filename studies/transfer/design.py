@@ -93,7 +93,7 @@ class Design:
     edges: tuple[float, ...] = (0.15, 0.3, 0.45)
     long_every: int = 3
     long_budget: int = 1000
-    chains: int = 3
+    chains: int = 6
     chain_steps: int = 8
     crossovers: int = 4
     preset: str = "replication"
