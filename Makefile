@@ -42,13 +42,13 @@ test-slurm: $(STAMP)  ## SLURM on this machine: up, runs through it, down (root;
 	$(BIN)/python -m pytest -m slurm tests/slurm -v --timeout=1200
 
 lint: $(STAMP)  ## ruff (lint + format check) and mypy
-	$(BIN)/ruff check lamarckctl tests
-	$(BIN)/ruff format --check lamarckctl tests
-	$(BIN)/mypy lamarckctl
+	$(BIN)/ruff check lamarckctl tests studies
+	$(BIN)/ruff format --check lamarckctl tests studies
+	$(BIN)/mypy lamarckctl studies
 
 format: $(STAMP)  ## apply ruff's formatting and fixes
-	$(BIN)/ruff format lamarckctl tests
-	$(BIN)/ruff check --fix lamarckctl tests
+	$(BIN)/ruff format lamarckctl tests studies
+	$(BIN)/ruff check --fix lamarckctl tests studies
 
 bench: $(STAMP)  ## speed benchmarks (ratios measured side by side)
 	$(BIN)/lamarckctl bench learn

@@ -468,7 +468,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     hook = _commit_hook(args.on_donor) if args.on_donor else None
     t0 = time.perf_counter()
-    ran = run(design, args.out, args.workers, allow_mixed=args.allow_mixed_arithmetic, on_donor=hook)
+    mixed = args.allow_mixed_arithmetic
+    ran = run(design, args.out, args.workers, allow_mixed=mixed, on_donor=hook)
     print(
         f"transfer: {len(ran)} donors computed in {time.perf_counter() - t0:.0f} s; "
         f"{len(read_rows(args.out))} rows in {args.out}",

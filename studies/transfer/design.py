@@ -252,16 +252,14 @@ def choose_children(design: Design, d: int, donor: Body) -> list[Child]:
     for j in range(design.children):
         want = j % design.n_strata
         # The wanted stratum, else the nearest with an unused candidate (the lower on ties).
-        order = sorted(range(design.n_strata), key=lambda s, w=want: (abs(s - w), s))
+        order = sorted(range(design.n_strata), key=lambda s: (abs(s - want), s))  # noqa: B023
         for s in order:
             free = [i for i in range(len(pool)) if strata[i] == s and i not in used]
             if free:
                 i = free[int(rng.integers(len(free)))]
                 break
         used.add(i)
-        chosen.append(
-            Child(j, pool[i], dist[i], tree_edit_distance(donor, pool[i].body), want)
-        )
+        chosen.append(Child(j, pool[i], dist[i], tree_edit_distance(donor, pool[i].body), want))
     return chosen
 
 

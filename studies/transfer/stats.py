@@ -196,4 +196,3 @@ def cluster_slope(
     lo, hi = _percentile(reps, level)
     est = Estimate(slope, lo, hi, se, _test(slope, se, g), detectable(se, g), n, g)
     return est, intercept
-

@@ -1,7 +1,7 @@
 """The tables of docs/transfer.md, from the campaign's committed files, with one command.
 
-    .venv/bin/python -m studies.transfer.tables docs/transfer --figures --update docs/transfer.md
-    .venv/bin/python -m studies.transfer.tables docs/transfer/pilot --pilot --update docs/transfer.md
+    python -m studies.transfer.tables docs/transfer --figures --update docs/transfer.md
+    python -m studies.transfer.tables docs/transfer/pilot --pilot --update docs/transfer.md
 
 Reads DIR/donors/*.csv (the rows), DIR/costs/*.json and DIR/design.json (written by
 :mod:`studies.transfer.campaign`) and prints Markdown; with ``--update FILE`` it replaces the part
@@ -118,9 +118,7 @@ def _bin_labels(edges: Sequence[float]) -> list[str]:
     return out
 
 
-def _estimate_table(
-    pairs: Sequence[tuple[str, str, str]], rows: Sequence[Row], what: str
-) -> str:
+def _estimate_table(pairs: Sequence[tuple[str, str, str]], rows: Sequence[Row], what: str) -> str:
     lines = [
         f"| {what} | children (donors) | mean difference [95 % CI] | p | detectable (80 %) |",
         "| --- | --- | --- | --- | --- |",
