@@ -243,8 +243,9 @@ def render(d: Path) -> str:
     rows = read_rows(d) if (d / "donors").exists() else []
     if not rows:
         return (
-            "The study is pending its campaign: no donor's rows are committed yet "
-            "(`studies/transfer/transfer.sh`).\n"
+            "The study is pending its campaign: no donor's rows are committed yet. Run it "
+            "with `COMMIT=1 nice -n 19 studies/transfer/transfer.sh` (40 donors × 4 children; "
+            "rerun the same command to resume).\n"
         )
     design = _design(d)
     heads = [(k, "initial_zero", label) for k, label in STARTS]
