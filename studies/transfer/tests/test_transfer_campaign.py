@@ -124,3 +124,22 @@ def test_main_parses_the_design(tmp_path, monkeypatch):
     monkeypatch.setattr(campaign, "run", fake_run)
     assert campaign.main([str(tmp_path), "--donors", "7", "--workers", "1", "--seed", "3"]) == 0
     assert got["design"] == Design(n_donors=7, root_seed=3) and got["workers"] == 1
+
+
+def test_a_long_donor_lifetime_is_the_short_one_continued():
+    """The long lifetime learns on the donor's stream from the same start: its first
+    generations are the short lifetime's (docs/transfer.md, "Long donors")."""
+    from lamarckctl.workers.lifetime import learn_body
+    from studies.transfer.campaign import settings
+    from studies.transfer.design import donor_body, donor_key
+
+    design = Design(preset="test")
+    learning, episode = settings(design)
+    body = donor_body(design, 0)
+    short = learn_body(body, learning, episode, 1, donor_key(0)).result
+    longer = learning.model_copy(update={"budget": 3 * learning.budget})
+    long = learn_body(body, longer, episode, 1, donor_key(0)).result
+    g = short.generations
+    assert long.generations == 3 * g
+    assert list(long.curve_best[:g]) == list(short.curve_best)
+    assert long.fitness >= short.fitness
