@@ -81,6 +81,8 @@ def _cell(e: Estimate | None, digits: int = 4, sign: str = "+") -> str:
     if e is None:
         return "—"
     f = f"{sign}.{digits}f"
+    if e.g < 2:  # one donor: its children are one observation, no interval
+        return f"{e.value:{f}} (one donor)"
     return f"{e.value:{f}} [{e.lo:{f}}, {e.hi:{f}}]"
 
 
@@ -225,13 +227,17 @@ def _sample_text(rows: Sequence[Row], design: Design) -> str:
     keys = sorted({r["fingerprint"] for r in rows})
     ops = {op: sum(r["operator"] == op for r in rows) for op in ("mutation", "crossover")}
     return (
-        f"{len(rows)} child pairs from {len(donors)} donors ({len(long)} of them also learned "
-        f"{design.long_budget} episodes); D from {min(dist):.3f} to {max(dist):.3f} (median "
+        f"{len(rows)} child pairs from {_n(len(donors), 'donor')} ({len(long)} of them also "
+        f"learned {design.long_budget} episodes); D from {min(dist):.3f} to {max(dist):.3f} (median "
         f"{statistics.median(dist):.3f}), children per D bin: "
         + ", ".join(f"{lab}: {n}" for lab, n in zip(labels, per_bin, strict=True))
         + f"; {ops['mutation']} by mutation chains, {ops['crossover']} by crossover; "
         f"arithmetic {', '.join(keys)}."
     )
+
+
+def _n(k: int, noun: str, plural: str | None = None) -> str:
+    return f"{k} {noun if k == 1 else plural or noun + 's'}"
 
 
 def _design(d: Path) -> Design:
@@ -344,7 +350,8 @@ def costs_text(d: Path, full: Design | None = None) -> str:
         return "No costs recorded."
     lo, hi = c["load"]
     text = (
-        f"{c['donors']} donors and {c['children']} children took {c['total_cpu_s']:.0f} "
+        f"{_n(c['donors'], 'donor')} and {_n(c['children'], 'child', 'children')} took "
+        f"{c['total_cpu_s']:.0f} "
         f"core-seconds ({c['total_cpu_s'] / 3600:.2f} core-hours; CPU time of the worker "
         f"processes): per donor {_s(c['donor_cpu_s'])} at the preset's budget, "
         f"{_s(c['donor_long_cpu_s'])} more for a long donor; per child "
