@@ -228,8 +228,8 @@ def _sample_text(rows: Sequence[Row], design: Design) -> str:
     ops = {op: sum(r["operator"] == op for r in rows) for op in ("mutation", "crossover")}
     return (
         f"{len(rows)} child pairs from {_n(len(donors), 'donor')} ({len(long)} of them also "
-        f"learned {design.long_budget} episodes); D from {min(dist):.3f} to {max(dist):.3f} (median "
-        f"{statistics.median(dist):.3f}), children per D bin: "
+        f"learned {design.long_budget} episodes); D from {min(dist):.3f} to {max(dist):.3f} "
+        f"(median {statistics.median(dist):.3f}), children per D bin: "
         + ", ".join(f"{lab}: {n}" for lab, n in zip(labels, per_bin, strict=True))
         + f"; {ops['mutation']} by mutation chains, {ops['crossover']} by crossover; "
         f"arithmetic {', '.join(keys)}."
