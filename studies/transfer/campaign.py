@@ -73,7 +73,8 @@ __all__ = [
 
 #: The columns of a donor file, in order. ``*_long`` are empty for a donor without the longer
 #: lifetime. Fitness is SPEC §4's; "initial" is one episode of a start, "learned" a lifetime's
-#: locomotion fitness (the best episode, the first candidate included).
+#: locomotion fitness (the best episode, the first candidate included). ``failed`` is empty, or
+#: why the child could not be simulated (its numbers are then empty: a failure is data).
 COLUMNS = [
     "donor",
     "child",
@@ -111,6 +112,7 @@ COLUMNS = [
     "darwin_best_generation",
     "body",
     "fingerprint",
+    "failed",
 ]
 
 
@@ -261,6 +263,7 @@ def child_row(design: Design, donor: Donor, child: Child, fingerprint: str) -> d
         "darwin_best_generation": r_darwin.best_generation,
         "body": body.to_json(),
         "fingerprint": fingerprint,
+        "failed": "",
     }
     return {k: v if isinstance(v, str) else _fmt(v) for k, v in row.items()}
 
@@ -271,11 +274,29 @@ def donor_rows(design: Design, d: int) -> tuple[list[dict[str, str]], dict[str, 
 
     fingerprint = current().key
     wall0, load0 = time.perf_counter(), os.getloadavg()
-    donor = learn_donor(design, d)
-    rows, child_cpu = [], []
-    for child in choose_children(design, d, donor.body):
+    rows: list[dict[str, str]] = []
+    child_cpu: list[float] = []
+    try:
+        donor = learn_donor(design, d)
+    except Exception as exc:  # noqa: BLE001 - a donor that cannot be simulated is data
+        # No children: the donor's file is written with no rows, so a rerun does not retry it.
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+        return [], {"donor": d, "long": design.is_long(d), "failed": why, "wall_s": 0.0,
+                    "donor_cpu_s": 0.0, "donor_long_cpu_s": 0.0, "child_cpu_s": [],
+                    "load_start": list(load0), "load_end": list(os.getloadavg())}  # fmt: skip
+    children = choose_children(design, d, donor.body)
+    for child in children:
         t0 = time.process_time()
-        rows.append(child_row(design, donor, child, fingerprint))
+        try:
+            rows.append(child_row(design, donor, child, fingerprint))
+        except Exception as exc:  # noqa: BLE001 - one child's failure is data, not a crash
+            row = dict.fromkeys(COLUMNS, "")
+            row.update(
+                donor=str(d), child=str(child.index), body=child.body.to_json(),
+                distance=repr(child.distance), fingerprint=fingerprint,
+                failed=" ".join(f"{type(exc).__name__}: {exc}".split())[:300],
+            )  # fmt: skip
+            rows.append(row)
         child_cpu.append(time.process_time() - t0)
     cost = {
         "donor": d,
@@ -283,7 +304,7 @@ def donor_rows(design: Design, d: int) -> tuple[list[dict[str, str]], dict[str, 
         "donor_cpu_s": donor.cpu_s,
         "donor_long_cpu_s": donor.long_cpu_s,
         "child_cpu_s": child_cpu,
-        "child_params": [BrainLayout(int(r["child_hinges"])).n_params for r in rows],
+        "child_params": [BrainLayout(c.body.n_hinges).n_params for c in children],
         "donor_hinges": donor.body.n_hinges,
         "wall_s": time.perf_counter() - wall0,
         "load_start": list(load0),
@@ -320,12 +341,13 @@ def _write_donor(out: Path, d: int, rows: list[dict[str, str]], cost: dict[str, 
     _atomic_write(donor_file(out, d), buf.getvalue())
 
 
-def read_rows(out: Path) -> list[dict[str, str]]:
-    """Every row of the campaign in ``out``, donor by donor."""
+def read_rows(out: Path, failed: bool = False) -> list[dict[str, str]]:
+    """Every row of the campaign in ``out``, donor by donor; children that failed only with
+    ``failed`` (a file written before the column existed has none)."""
     rows: list[dict[str, str]] = []
     for path in sorted((out / "donors").glob("d*.csv")):
         with path.open(newline="") as fh:
-            rows.extend(csv.DictReader(fh))
+            rows.extend(r for r in csv.DictReader(fh) if failed or not r.get("failed"))
     return rows
 
 

@@ -257,10 +257,16 @@ def render(d: Path) -> str:
     heads = [(k, "initial_zero", label) for k, label in STARTS]
     heads_long = [(k, "initial_zero", label) for k, label in LONG_STARTS]
     long_rows = [r for r in rows if r["long"] == "1"]
+    failed = [r for r in read_rows(d, failed=True) if r.get("failed")]
     parts = [
         "### The sample",
         "",
-        _sample_text(rows, design),
+        _sample_text(rows, design)
+        + (
+            f" {_n(len(failed), 'child', 'children')} could not be simulated (`failed`)."
+            if failed
+            else ""
+        ),
         "",
         "### Head start: a start's initial fitness minus the zero mean's, same child",
         "",

@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from studies.transfer import campaign
@@ -143,3 +144,36 @@ def test_a_long_donor_lifetime_is_the_short_one_continued():
     assert long.generations == 3 * g
     assert list(long.curve_best[:g]) == list(short.curve_best)
     assert long.fitness >= short.fitness
+
+
+def test_a_child_that_fails_is_recorded_and_the_donor_goes_on(
+    tmp_path, monkeypatch, quick_fingerprint
+):
+    real = campaign.child_row
+
+    def flaky(design, donor, child, fingerprint):
+        if child.index == 1:
+            raise RuntimeError("unstable\n while settling")
+        return real(design, donor, child, fingerprint)
+
+    monkeypatch.setattr(campaign, "child_row", flaky)
+    monkeypatch.setattr(campaign, "learn_donor", _quick_donor)
+    run(Design(n_donors=1, children=2, preset="test", long_every=0), tmp_path, workers=1,
+        compute=None)  # fmt: skip
+    every = read_rows(tmp_path, failed=True)
+    assert [r["failed"] for r in every] == ["", "RuntimeError: unstable while settling"]
+    assert every[1]["learned_darwin"] == "" and every[1]["distance"] != ""
+    assert len(read_rows(tmp_path)) == 1  # the tables' rows leave it out
+
+
+def _quick_donor(design, d):
+    """A donor that learned nothing: its start as its final state (no lifetime to wait for)."""
+    from lamarckctl.brain.layout import BrainLayout
+    from lamarckctl.learn.state import default_state
+    from studies.transfer.campaign import Donor, Lifetime
+    from studies.transfer.design import donor_body
+
+    body = donor_body(design, d)
+    dim = BrainLayout(body.n_hinges).n_params
+    lt = Lifetime(default_state(dim, 0.5), np.zeros(dim), 0.0, 0.0)
+    return Donor(d, body, lt, None, 0.0, 0.0)
