@@ -56,6 +56,7 @@ __all__ = [
     "ABSENT",
     "merge",
     "settings_from_options",
+    "with_physics",
 ]
 
 
@@ -226,6 +227,7 @@ class EpisodeSettings(_Section):
         joint_velocity_inputs: feed hinge velocities to the controller too (authors' variant).
         settle_target_sd: standard deviation of the settle phase's random targets; 0 = ctrl 0.
         height_penalty: ``excess`` (SPEC §4.5) or ``spawn`` (the authors' code, SPEC §12.1).
+        physics: ``mujoco`` (MuJoCo's C engine, float64) or ``warp`` (MuJoCo Warp, float32).
     """
 
     settle_steps: int = Field(
@@ -259,6 +261,13 @@ class EpisodeSettings(_Section):
         default="excess",
         description="height penalty: the spawn height above a flat body's (excess), or the "
         "core's whole spawn height when above 0.21 m (spawn, the authors' code)",
+    )
+    # Not an algorithm's choice but its arithmetic: the same episode, in float64 on MuJoCo's C
+    # engine or in float32 on MuJoCo Warp (docs/gpu.md); a stored config without it ran on C.
+    physics: Literal["mujoco", "warp"] = Field(
+        default="mujoco",
+        description="physics engine: MuJoCo's C engine (mujoco), or MuJoCo Warp on a GPU or "
+        "Warp's CPU device (warp, float32; pip install 'lamarckctl[gpu]')",
     )
 
     @property
@@ -492,6 +501,20 @@ def settings_from_options(section: type[_S], values: dict[str, Any], options: di
         text = _describe(exc.errors()[0])  # type: ignore[arg-type]
         key, sep, rest = text.partition(":")
         raise ConfigError(f"{options.get(key, key)}{sep}{rest}") from None
+
+
+def with_physics(config: ExperimentConfig, physics: str | None) -> ExperimentConfig:
+    """``config`` with ``episode.physics`` set (``--physics``); unchanged for None.
+
+    Raises:
+        ConfigError: an unknown engine, or ``warp`` without the ``gpu`` extra installed.
+    """
+    if physics is None:
+        return config
+    from lamarckctl.sim.physics import require_physics
+
+    require_physics(physics)
+    return ExperimentConfig.model_validate(merge(config.to_dict(), {"episode": {"physics": physics}}))
 
 
 def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentConfig:

@@ -49,7 +49,8 @@ class Fingerprint:
             ones running), ``arithmetic`` (the pin), ``blas`` (each
             loaded OpenBLAS: library, version, kernel), ``simd`` (numpy's dispatch
             of float64 tanh), ``env`` (the kernel variables), ``versions``, ``libc``,
-            ``machine``, ``cpu`` (model and flags, not keyed), ``probe`` (digest per part).
+            ``machine``, ``cpu`` (model and flags, not keyed), ``probe`` (digest per part);
+            for the warp engine also ``physics`` (device, its name, Warp's versions).
     """
 
     key: str
@@ -59,6 +60,13 @@ class Fingerprint:
     def summary(self) -> str:
         """One line: key, kernel, SIMD, MuJoCo and how it was chosen."""
         p = self.payload
+        if "physics" in p:
+            w = p["physics"]
+            return (
+                f"{self.key} (warp engine, float32, on {w['device']} {w['name']}, Warp "
+                f"{w['warp']}, MuJoCo Warp {w['mujoco_warp']}; settle on MuJoCo "
+                f"{p['versions'].get('mujoco')})"
+            )
         kernels = "/".join(sorted({b["kernel"] for b in p.get("blas", [])})) or "no BLAS"
         how = "portable" if p["portable"] else f"not portable: {p['arithmetic']['kernel_source']}"
         return (
@@ -166,8 +174,43 @@ def _version(dist: str) -> str | None:
         return None
 
 
-def compute(pin: Pin | None = None) -> Fingerprint:
-    """This process's fingerprint (about half a second; :func:`current` caches it)."""
+def warp_probe() -> tuple[dict[str, Any], str]:
+    """The warp engine's part of a fingerprint: its device and versions, and a short episode's bits.
+
+    The gecko's short episode under fixed controllers on MuJoCo Warp (float32), on the device
+    the warp engine uses. The first call compiles Warp's kernels for it (cached on disk).
+    """
+    import numpy as np
+
+    from lamarckctl.body.examples import example
+    from lamarckctl.brain.layout import BrainLayout
+    from lamarckctl.config import EpisodeSettings
+    from lamarckctl.sim.warp_engine import PROBE_WORLDS, WarpEpisodeRunner, device_info
+
+    body = example("gecko")
+    episode = EpisodeSettings(settle_steps=50, active_steps=100, physics="warp")
+    n = BrainLayout(body.n_hinges, False).n_params
+    params = np.random.default_rng(11).uniform(-1.0, 1.0, (PROBE_WORLDS, n))
+    batch = WarpEpisodeRunner(body, episode, n_worlds=PROBE_WORLDS).evaluate(params)
+    info = {
+        "engine": "warp",
+        "precision": "float32",
+        **device_info(),
+        "warp": _version("warp-lang"),
+        "mujoco_warp": _version("mujoco-warp"),
+    }
+    return info, _digest(batch.fitness, batch.contacts)
+
+
+def compute(pin: Pin | None = None, physics: str = "mujoco") -> Fingerprint:
+    """This process's fingerprint (about half a second; :func:`current` caches it).
+
+    Args:
+        pin: the arithmetic's pin; None = this process's.
+        physics: the episode engine the lifetimes use. ``mujoco`` (MuJoCo's C engine) keys
+            what it always did; ``warp`` adds the warp engine (device, versions, float32, a
+            probe on the device), so its lifetimes never pass for the C engine's.
+    """
     import numpy as np
     import scipy.linalg  # noqa: F401  (loads scipy's OpenBLAS, so both are always reported)
     from numpy.lib.introspect import opt_func_info
@@ -238,11 +281,18 @@ def compute(pin: Pin | None = None) -> Fingerprint:
         "machine": payload["machine"],
         "probe": payload["probe"],
     }
+    if physics != "mujoco":
+        info, bits = warp_probe()
+        payload["physics"] = info
+        payload["probe"] = {**payload["probe"], "warp": bits}
+        # The device's name is keyed: float32 kernels differ between GPU models.
+        keyed["physics"] = info
+        keyed["probe"] = payload["probe"]
     key = hashlib.sha256(json.dumps(keyed, sort_keys=True).encode()).hexdigest()[:16]
     return Fingerprint(key, payload)
 
 
-@lru_cache(maxsize=1)
-def current() -> Fingerprint:
-    """This process's fingerprint, computed once."""
-    return compute()
+@lru_cache(maxsize=2)
+def current(physics: str = "mujoco") -> Fingerprint:
+    """This process's fingerprint for lifetimes on ``physics``, computed once per engine."""
+    return compute(physics=physics)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from lamarckctl.cli.options import CONFIG, FORCE, JSON, PRESET
+from lamarckctl.cli.options import PHYSICS, CONFIG, FORCE, JSON, PRESET
 from lamarckctl.errors import ConfigError
 
 __all__ = ["init"]
@@ -29,6 +29,7 @@ def init(
         dir_okay=False,
         show_default=False,
     ),
+    physics: str | None = PHYSICS,
     force: bool = FORCE,
     as_json: bool = JSON,
 ) -> None:
@@ -41,11 +42,11 @@ def init(
     from lamarckctl.cli.checks import output_file
     from lamarckctl.cli.console import err, out, print_json
     from lamarckctl.cli.options import db_path
-    from lamarckctl.config import config_to_toml, load_config
+    from lamarckctl.config import config_to_toml, load_config, with_physics
     from lamarckctl.store.api import check_experiment_name
 
     base = preset or "paper"
-    cfg = load_config(config, base)  # validates before anything is written
+    cfg = with_physics(load_config(config, base), physics)  # validated before anything is written
     if write_config is not None:
         output_file(write_config, "--write-config", force)
         header = (

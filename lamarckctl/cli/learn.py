@@ -21,7 +21,7 @@ import typer
 
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
-from lamarckctl.cli.options import JSON
+from lamarckctl.cli.options import JSON, PHYSICS
 from lamarckctl.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -91,7 +91,7 @@ def _print_table(rep: dict[str, Any]) -> None:
 
     out.print(
         f"body {rep['body_hash'][:12]}: {rep['n_hinges']} hinges, {rep['n_params']} parameters; "
-        f"engine {rep['engine']} ({rep['eig_mode']})",
+        f"engine {rep['engine']} ({rep['eig_mode']}), physics {rep['physics']}",
         markup=False,
     )
     out.print(f"initial fitness  {_fmt(rep['initial_fitness'])}", markup=False)
@@ -162,6 +162,7 @@ def learn(
         help="Threads simulating the candidates of a generation.",
         callback=checks.bounded(1, MAX_WORKERS, "threads"),
     ),
+    physics: str | None = PHYSICS,
     as_json: bool = JSON,
 ) -> None:
     """Learn one body's controller with CMA-ES and report its fitness and learning curve."""
@@ -170,6 +171,10 @@ def learn(
     from lamarckctl.cli.console import err, print_json
     from lamarckctl.config import EpisodeSettings, LearningSettings, settings_from_options
     from lamarckctl.learn import n_generations
+    from lamarckctl.sim.physics import require_physics
+
+    engine_name = physics or "mujoco"
+    require_physics(engine_name)  # before anything runs: the extra named, exit non-zero
 
     # The same rules as the config's [learning] and [episode] keys, named by option.
     learning = settings_from_options(
@@ -190,11 +195,13 @@ def learn(
             "settle_steps": settle_steps,
             "active_steps": active_steps,
             "joint_velocity_inputs": joint_velocities,
+            "physics": engine_name,
         },
         {
             "settle_steps": "--settle-steps",
             "active_steps": "--active-steps",
             "joint_velocity_inputs": "--joint-velocities",
+            "physics": "--physics",
         },
     )
 
@@ -235,7 +242,8 @@ def learn(
     rep = _report(the_body, learned.n_params, learned.result, time.perf_counter() - wall0)
     from lamarckctl.cli.machine import arithmetic_report
 
-    rep["arithmetic"] = arithmetic_report()
+    rep["physics"] = engine_name
+    rep["arithmetic"] = arithmetic_report(engine_name)
     if as_json:
         print_json(rep)
     else:

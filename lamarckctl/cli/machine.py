@@ -14,11 +14,11 @@ from lamarckctl.cli.options import JSON
 __all__ = ["fingerprint", "arithmetic_report", "arithmetic_line"]
 
 
-def arithmetic_report() -> dict[str, Any]:
-    """This process's fingerprint as a JSON-ready dict: key, summary, pinned, note."""
+def arithmetic_report(physics: str = "mujoco") -> dict[str, Any]:
+    """This process's fingerprint for ``physics`` as a JSON-ready dict: key, summary, pinned, note."""
     from lamarckctl.arithmetic import current
 
-    fp = current()
+    fp = current(physics)
     a = fp.payload["arithmetic"]
     return {
         "fingerprint": fp.key,

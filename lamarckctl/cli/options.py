@@ -94,6 +94,14 @@ def preset_option(default: str = "paper") -> Any:
 
 
 PRESET = preset_option()
+PHYSICS = typer.Option(
+    None,
+    "--physics",
+    help="Physics engine of the episodes (config key episode.physics): mujoco (MuJoCo's C "
+    "engine, the default) or warp (MuJoCo Warp, float32, on a GPU or Warp's CPU device; "
+    "pip install 'lamarckctl[gpu]').",
+    show_default=False,
+)
 CONFIG = typer.Option(
     None,
     "--config",

@@ -17,6 +17,7 @@ import typer
 
 from lamarckctl.cli import checks
 from lamarckctl.cli.options import (
+    PHYSICS,
     BACKEND,
     CLUSTER,
     CONFIG,
@@ -252,6 +253,7 @@ def run(
     cluster: str | None = CLUSTER,
     preset: str | None = preset_option("paper for a new store, else the experiment's config"),
     config: Path | None = CONFIG,
+    physics: str | None = PHYSICS,
     experiment: str | None = EXPERIMENT,
     allow_mixed_arithmetic: bool = ALLOW_MIXED,
     dry_run: bool = DRY_RUN,
@@ -268,7 +270,7 @@ def run(
         return  # `run rm|tag|note|extend`: the subcommand does the work
     from lamarckctl.cli.console import err
     from lamarckctl.cli.options import db_path
-    from lamarckctl.config import load_config
+    from lamarckctl.config import load_config, with_physics
     from lamarckctl.driver.setup import choose_runs, open_store, parse_seeds, pick_experiment
     from lamarckctl.errors import ConfigError
 
@@ -282,10 +284,11 @@ def run(
     _check_backend(backend, workers, cluster)
     given = preset is not None or config is not None
     want = load_config(config, preset or "paper") if given else None
+    want = None if want is None else with_physics(want, physics)
     path = db_path(ctx)
 
     if not path.exists():
-        cfg = want or load_config(None, "paper")
+        cfg = with_physics(want or load_config(None, "paper"), physics)
         name = preset or (config.stem if config is not None else "paper")
         if dry_run:
             err.print(f"would create store {path} with the {name} config", markup=False)
@@ -300,6 +303,12 @@ def run(
     else:
         store, _ = open_store(path)
     with store:
+        if physics is not None and want is None:
+            # --physics alone: the experiment's own config on that engine (another experiment).
+            from lamarckctl.config import read_stored_config
+
+            own = pick_experiment(store, experiment).experiment.config
+            want = with_physics(read_stored_config(own).config, physics)
         chosen = pick_experiment(store, experiment, want)
         if chosen.note:
             err.print(chosen.note, markup=False)

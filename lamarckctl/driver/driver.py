@@ -109,6 +109,14 @@ class Driver:
             cache[run.experiment_id] = runnable_config(self.store.get_experiment(run.experiment_id))
         return planned_config(cache[run.experiment_id], run)
 
+    def _physics(self, run_id: int, cache: dict[int, ExperimentConfig]) -> str:
+        """The physics engine of a run's episodes; refused when this installation lacks it."""
+        from lamarckctl.sim.physics import require_physics
+
+        physics = self._config(self.store.get_run(run_id), cache).episode.physics
+        require_physics(physics)
+        return physics
+
     def _claim(self, run_id: int) -> RunRecord:
         run = self.store.get_run(run_id)
         stale = 0.0 if holder_is_gone(run, self._host) else STALE_AFTER_S
@@ -136,8 +144,11 @@ class Driver:
         )
         from lamarckctl.arithmetic import current
 
-        here = current()
+        # A run's arithmetic includes its physics engine (episode.physics): the C engine's or
+        # the warp engine's fingerprint, never one for the other.
+        engines = {run_id: self._physics(run_id, configs) for run_id in run_ids}
         for run_id in run_ids:  # before anything is claimed: a refusal changes nothing
+            here = current(engines[run_id])
             self._check_arithmetic(run_id, here.key, here.summary)
         with signals as intr:
             try:
@@ -153,6 +164,7 @@ class Driver:
                     loop = RunLoop(
                         self.store, run, self._config(run, configs), self.progress, intr.critical
                     )
+                    here = current(engines[run_id])
                     self._arithmetic(loop, here.key, here.summary, here.payload)
                     loops.append(loop)
                 for loop in loops:

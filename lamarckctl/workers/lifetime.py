@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from lamarckctl.config import EpisodeSettings, LearningSettings
     from lamarckctl.learn.loop import LearningResult
     from lamarckctl.sim.episode import EpisodeRunner
+    from lamarckctl.sim.warp_engine import WarpEpisodeRunner
     from lamarckctl.store.encoding import StateRow
 
 __all__ = [
@@ -90,7 +91,7 @@ class _Recorder:
     with the first candidate in the budget, call g - 1 is generation g).
     """
 
-    def __init__(self, runner: EpisodeRunner) -> None:
+    def __init__(self, runner: EpisodeRunner | WarpEpisodeRunner) -> None:
         self._runner = runner
         self.batches: list[Any] = []
 
@@ -168,13 +169,15 @@ def learn_body(
     from lamarckctl.brain.layout import BrainLayout
     from lamarckctl.learn.loop import learn
     from lamarckctl.seeding import Purpose, rng_for
-    from lamarckctl.sim.episode import EpisodeRunner
+    from lamarckctl.sim.physics import make_runner
 
     dim = BrainLayout(body.n_hinges, episode.joint_velocity_inputs).n_params
     start = start if start is not None else default_start_state(learning, root_seed, key, dim)
     if start.dim != dim:
         raise StartStateError(f"start state has dimension {start.dim}, the controller has {dim}")
-    runner = EpisodeRunner(body, episode, n_threads=n_threads)
+    popsize = learning.popsize_for(dim)
+    # A warp batch is one CMA-ES generation: the population is its number of worlds.
+    runner = make_runner(body, episode, n_threads=n_threads, n_worlds=popsize)
     recorder = _Recorder(runner)
     rng = rng_for(root_seed, key.generation, key.slot, Purpose.LEARNING)
     # BLAS with several threads sums in a different order than with one: one thread here,
@@ -185,7 +188,7 @@ def learn_body(
             start,
             rng=rng,
             budget=learning.budget,
-            popsize=learning.popsize_for(dim),
+            popsize=popsize,
             engine=learning.engine,
             eig_mode=learning.eig,
             on_generation=on_generation,
@@ -218,8 +221,19 @@ def run_lifetime(
 
     from lamarckctl.arithmetic import current
 
-    fp = current()
     host = socket.gethostname()
+    try:
+        fp = current(task.episode.physics)
+    except ImportError as exc:  # a worker without the gpu extra cannot run a warp lifetime
+        from lamarckctl.sim.physics import GPU_EXTRA
+
+        return LifetimeResult(
+            task.run_id,
+            task.key,
+            "refused",
+            f"a worker on {host} cannot run the warp engine ({exc}): {GPU_EXTRA}",
+            host=host,
+        )
     if task.arithmetic is not None and fp.key != task.arithmetic:
         return LifetimeResult(
             task.run_id,
