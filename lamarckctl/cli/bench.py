@@ -18,7 +18,7 @@ import typer
 from lamarckctl.bounds import MAX_WORKERS
 from lamarckctl.cli import checks
 from lamarckctl.cli.command import LamarckTyper
-from lamarckctl.cli.options import JSON_RESULTS
+from lamarckctl.cli.options import JSON_RESULTS, PHYSICS
 
 __all__ = ["app"]
 
@@ -41,8 +41,20 @@ def learn_bench(
         help="Threads for the engine; 0 uses every core.",
         callback=checks.bounded(0, MAX_WORKERS, "threads"),
     ),
+    physics: str | None = PHYSICS,
 ) -> None:
-    """Measure one lifetime of learning against the physics floor and a naive loop."""
+    """Measure one lifetime of learning against the physics floor and a naive loop.
+
+    With --physics warp: world-steps/s of the warp engine and the C engine side by side, by
+    batch size and by lifetimes in flight, and a paper-scale lifetime projected for each.
+    """
+    if physics is not None:
+        from lamarckctl.sim.physics import require_physics
+
+        require_physics(physics)
+        if physics == "warp":
+            _physics_bench(json_out, quick, threads)
+            return
     from lamarckctl.bench.learn import (
         FULL,
         FULL_ACTIVE,
@@ -98,6 +110,68 @@ def learn_bench(
         row = asdict(r)
         t.add_row(*[fmt.format(row[key]) for _, key, fmt in cols])
     print_table(t)
+
+
+def _physics_bench(json_out: bool, quick: bool, threads: int) -> None:
+    from lamarckctl.bench.physics import FULL_PHYSICS, QUICK_PHYSICS, bench_physics
+    from lamarckctl.body.examples import example
+    from lamarckctl.cli.console import err, out, print_json, print_table, table
+
+    n_threads = threads or (os.cpu_count() or 1)
+    plan = QUICK_PHYSICS if quick else FULL_PHYSICS
+    err.print(
+        f"benchmarking gecko on both engines: batches {list(plan.batch_sizes)}, lifetimes in "
+        f"flight {list(plan.in_flight)} (Warp compiles its kernels for each new size) ...",
+        markup=False,
+    )
+    r = bench_physics("gecko", example("gecko"), plan, n_threads)
+    meta = {
+        "quick": quick,
+        "threads": n_threads,
+        "cpu_count": os.cpu_count(),
+        "load_average": list(os.getloadavg()),
+        "episode_steps": [plan.settle_steps, plan.active_steps],
+    }
+    if json_out:
+        print_json({"meta": meta, **asdict(r)})
+        return
+    dev = r.device
+    t = table(
+        ("batch", "warp/s", "C/s 1 core", f"C/s {n_threads} threads", "warp / C 1 core", "compile s"),
+        right=("batch", "warp/s", "C/s 1 core", f"C/s {n_threads} threads", "warp / C 1 core",
+               "compile s"),
+        title=f"world-steps/s, one body's batch (warp on {dev['device']}: {dev['name']})",
+    )  # fmt: skip
+    for row in r.batch:
+        t.add_row(
+            str(row["batch"]),
+            f"{row['warp_steps_per_s']:,.0f}",
+            f"{row['c1_steps_per_s']:,.0f}",
+            f"{row['c_all_steps_per_s']:,.0f}",
+            f"{row['warp_vs_c1']:.3f}",
+            f"{row['compile_s']:.1f}",
+        )
+    print_table(t)
+    t = table(
+        ("lifetimes in flight", "warp/s", "C/s", "warp / C"),
+        right=("lifetimes in flight", "warp/s", "C/s", "warp / C"),
+        title="world-steps/s summed over lifetimes in flight (a generation of 20 each)",
+    )
+    for row in r.in_flight:
+        t.add_row(
+            str(row["lifetimes"]),
+            f"{row['warp_steps_per_s']:,.0f}",
+            f"{row['c_steps_per_s']:,.0f}",
+            f"{row['warp_vs_c']:.3f}",
+        )
+    print_table(t)
+    life = r.lifetime_s
+    out.print(
+        f"paper-scale lifetime (1001 x 15000 active steps at batch 20): warp "
+        f"{life['warp']:,.0f} s, C one core {life['c_one_core']:,.0f} s, C {n_threads} threads "
+        f"{life['c_all_cores']:,.0f} s",
+        markup=False,
+    )
 
 
 @app.command("arithmetic")
