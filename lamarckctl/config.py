@@ -514,7 +514,8 @@ def with_physics(config: ExperimentConfig, physics: str | None) -> ExperimentCon
     from lamarckctl.sim.physics import require_physics
 
     require_physics(physics)
-    return ExperimentConfig.model_validate(merge(config.to_dict(), {"episode": {"physics": physics}}))
+    data = merge(config.to_dict(), {"episode": {"physics": physics}})
+    return ExperimentConfig.model_validate(data)
 
 
 def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentConfig:

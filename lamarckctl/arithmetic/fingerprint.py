@@ -272,7 +272,7 @@ def compute(pin: Pin | None = None, physics: str = "mujoco") -> Fingerprint:
         "cpu": _cpu(),
         "probe": bits,
     }
-    keyed = {
+    keyed: dict[str, Any] = {
         "blas": [(b["library"], b["version"], b["kernel"]) for b in blas],
         "simd": simd,
         "l2": os.environ.get("OPENBLAS_L2_SIZE"),
@@ -282,9 +282,9 @@ def compute(pin: Pin | None = None, physics: str = "mujoco") -> Fingerprint:
         "probe": payload["probe"],
     }
     if physics != "mujoco":
-        info, bits = warp_probe()
+        info, warp_bits = warp_probe()
         payload["physics"] = info
-        payload["probe"] = {**payload["probe"], "warp": bits}
+        payload["probe"] = {**payload["probe"], "warp": warp_bits}
         # The device's name is keyed: float32 kernels differ between GPU models.
         keyed["physics"] = info
         keyed["probe"] = payload["probe"]

@@ -132,9 +132,7 @@ def bench_physics(name: str, body: Body, plan: PhysicsPlan, n_threads: int) -> P
         )
     gen = rng.normal(0.0, 0.5, size=(GENERATION, n))
     for lifetimes in plan.in_flight:
-        warps = [
-            WarpEpisodeRunner(body, w_set, n_worlds=GENERATION) for _ in range(lifetimes)
-        ]
+        warps = [WarpEpisodeRunner(body, w_set, n_worlds=GENERATION) for _ in range(lifetimes)]
         cs = [EpisodeRunner(body, c_set, n_threads=1) for _ in range(lifetimes)]
         w_rate = _in_flight(warps, gen, steps)
         c_rate = _in_flight(cs, gen, steps)

@@ -136,10 +136,12 @@ def _physics_bench(json_out: bool, quick: bool, threads: int) -> None:
         print_json({"meta": meta, **asdict(r)})
         return
     dev = r.device
+    headers = (
+        "batch", "warp/s", "C/s 1 core", f"C/s {n_threads} threads", "warp / C 1 core", "compile s"
+    )  # fmt: skip
     t = table(
-        ("batch", "warp/s", "C/s 1 core", f"C/s {n_threads} threads", "warp / C 1 core", "compile s"),
-        right=("batch", "warp/s", "C/s 1 core", f"C/s {n_threads} threads", "warp / C 1 core",
-               "compile s"),
+        headers,
+        right=headers,
         title=f"world-steps/s, one body's batch (warp on {dev['device']}: {dev['name']})",
     )  # fmt: skip
     for row in r.batch:

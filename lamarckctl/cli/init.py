@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from lamarckctl.cli.options import PHYSICS, CONFIG, FORCE, JSON, PRESET
+from lamarckctl.cli.options import CONFIG, FORCE, JSON, PHYSICS, PRESET
 from lamarckctl.errors import ConfigError
 
 __all__ = ["init"]

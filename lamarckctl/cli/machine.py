@@ -15,7 +15,7 @@ __all__ = ["fingerprint", "arithmetic_report", "arithmetic_line"]
 
 
 def arithmetic_report(physics: str = "mujoco") -> dict[str, Any]:
-    """This process's fingerprint for ``physics`` as a JSON-ready dict: key, summary, pinned, note."""
+    """This process's fingerprint for ``physics``, JSON-ready: key, summary, pinned, note."""
     from lamarckctl.arithmetic import current
 
     fp = current(physics)

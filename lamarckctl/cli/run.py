@@ -17,13 +17,13 @@ import typer
 
 from lamarckctl.cli import checks
 from lamarckctl.cli.options import (
-    PHYSICS,
     BACKEND,
     CLUSTER,
     CONFIG,
     DRY_RUN,
     EXPERIMENT,
     JSON,
+    PHYSICS,
     WORKERS,
     preset_option,
 )

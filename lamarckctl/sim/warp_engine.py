@@ -116,7 +116,7 @@ def _count_onsets(
     touch: wp.array2d(dtype=int),  # type: ignore[valid-type]
     onsets: wp.array(dtype=int),  # type: ignore[valid-type]
 ) -> None:
-    world, hinge = wp.tid()
+    world, hinge = wp.tid()  # type: ignore[misc]
     now = 0
     if sensordata[world, adr[hinge, 0]] > 0.0 or sensordata[world, adr[hinge, 1]] > 0.0:
         now = 1

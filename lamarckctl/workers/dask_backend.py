@@ -2,11 +2,12 @@
 
 ``--cluster tcp://HOST:8786`` connects to a running scheduler (a SLURM allocation, a lab
 server); ``--cluster local:N`` starts a :class:`~distributed.LocalCluster` of N single-threaded
-worker processes on this machine; ``--cluster slurm:N`` starts a scheduler here and N worker jobs
-on SLURM (:mod:`lamarckctl.workers.slurm`); ``--cluster PATH.json`` reads the address from a
-scheduler file (``dask scheduler --scheduler-file``). Workers need lamarckctl, the same version,
-and nothing else: a task carries its body, start state, settings and seed, and a result is plain
-data. The store never leaves the driver.
+worker processes on this machine (``local:NxT``: T lifetimes in flight in each, as a GPU worker
+serves several lifetimes on its one device, docs/gpu.md); ``--cluster slurm:N`` starts a
+scheduler here and N worker jobs on SLURM (:mod:`lamarckctl.workers.slurm`); ``--cluster
+PATH.json`` reads the address from a scheduler file (``dask scheduler --scheduler-file``).
+Workers need lamarckctl, the same version, and nothing else: a task carries its body, start
+state, settings and seed, and a result is plain data. The store never leaves the driver.
 
 Faults: a worker that dies mid-lifetime is noticed by the scheduler, which runs the task again
 elsewhere (``distributed.scheduler.allowed-failures``); should the scheduler give up
@@ -55,6 +56,8 @@ _PLUGIN_NAME = "lamarckctl-pin-threads"
 # Why a dask future stopped without a result, as the driver's message says it.
 _LOST = "lost the connection to the Dask scheduler"
 
+#: The Dask worker resource a warp lifetime asks one slot of, where workers offer it.
+GPU_RESOURCE = "GPU"
 # Seconds between two readings of the cluster's size.
 _THREADS_EVERY_S = 5.0
 
@@ -72,25 +75,38 @@ class ClusterSpec:
         n_workers: worker processes of a local cluster, worker jobs of a SLURM one; None
             otherwise.
         target: the scheduler address or the scheduler file path; None for a local cluster.
+        threads: lifetimes in flight per worker process of a local cluster (``local:NxT``):
+            several lifetimes sharing one process, and its warp device.
     """
 
     kind: Literal["local", "slurm", "address", "file"]
     n_workers: int | None = None
     target: str | None = None
+    threads: int = 1
 
     def __str__(self) -> str:
         if self.kind in ("local", "slurm"):
-            return f"{self.kind}:{self.n_workers}"
+            per = f"x{self.threads}" if self.threads > 1 else ""
+            return f"{self.kind}:{self.n_workers}{per}"
         return str(self.target)
 
 
 def parse_cluster(text: str) -> ClusterSpec:
-    """Parse ``--cluster``: ``local:N``, ``slurm:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
+    """Parse ``--cluster``: ``local:N[xT]``, ``slurm:N``, ``PROTOCOL://HOST:PORT`` or ``PATH.json``.
 
     Raises:
         ConfigError: anything else, or a local or SLURM cluster of fewer than one worker.
     """
     value = text.strip()
+    threads = 1
+    if value.startswith("local:") and "x" in value:
+        value, _, per = value.partition("x")
+        if not (per.isascii() and per.isdigit() and len(per) <= 4 and 1 <= int(per) <= 256):
+            raise ConfigError(
+                f"--cluster: local:NxT needs a thread count T of 1..256 per worker, "
+                f"got {text[:40]!r}"
+            )
+        threads = int(per)
     for kind, what in (("local", "worker"), ("slurm", "job")):
         if value.startswith(f"{kind}:"):
             count = value.removeprefix(f"{kind}:")
@@ -101,14 +117,14 @@ def parse_cluster(text: str) -> ClusterSpec:
                     f"--cluster: {kind}:N needs a {what} count N of 1..{MAX_WORKERS}, "
                     f"got {text[:40]!r}"
                 )
-            return ClusterSpec(kind, n_workers=int(count))  # type: ignore[arg-type]
+            return ClusterSpec(kind, n_workers=int(count), threads=threads)  # type: ignore[arg-type]
     if "://" in value and value.split("://", 1)[1]:
         return ClusterSpec("address", target=value)
     if value.endswith(".json"):
         return ClusterSpec("file", target=value)
     raise ConfigError(
-        f"--cluster: expected local:N, slurm:N, a scheduler address like tcp://HOST:8786 or a "
-        f"scheduler file ending in .json, got {text!r}"
+        f"--cluster: expected local:N (or local:NxT), slurm:N, a scheduler address like "
+        f"tcp://HOST:8786 or a scheduler file ending in .json, got {text!r}"
     )
 
 
@@ -210,6 +226,7 @@ class DaskWorkers(Workers):
         self._closed = False
         self._lost: str | None = None  # why the scheduler is gone, once it is
         self._threads = (0, -np.inf)  # (threads last seen, when)
+        self._gpu = (False, -np.inf)  # (some worker offers GPU slots, when seen)
         # Always listen: the driver may set ``on_progress`` after construction.
         self._client.subscribe_topic(self._topic, self._events.put)
         super().__init__(capacity=1, on_progress=on_progress)
@@ -226,7 +243,7 @@ class DaskWorkers(Workers):
                 quiet.setLevel(max(quiet.getEffectiveLevel(), logging.WARNING))
                 self._cluster = LocalCluster(
                     n_workers=spec.n_workers,
-                    threads_per_worker=1,
+                    threads_per_worker=spec.threads,
                     processes=True,
                     # Any free port: the scheduler serves HTTP (health, and the dashboard when
                     # bokeh is installed) even without a dashboard, by default on 8787.
@@ -300,6 +317,25 @@ class DaskWorkers(Workers):
             self._threads = (threads, now)
         return max(1, threads)
 
+    def _resources(self, task: LifetimeTask) -> dict[str, float] | None:
+        """What a lifetime asks of its worker: one ``GPU`` slot for a warp lifetime.
+
+        Only when some worker of the cluster offers ``GPU`` slots (``dask worker --resources
+        GPU=8``, docs/gpu.md): warp lifetimes then run on GPU workers alone, the C engine's
+        anywhere, so one cluster mixes both. Without GPU workers nothing is asked (the warp
+        engine then runs on whatever device each worker has; its fingerprint tells).
+        """
+        if task.episode.physics != "warp":
+            return None
+        now = time.monotonic()
+        known, when = self._gpu
+        if now - when > _THREADS_EVERY_S:
+            with contextlib.suppress(Exception):
+                workers = self._client.scheduler_info()["workers"].values()
+                known = any(w.get("resources", {}).get(GPU_RESOURCE) for w in workers)
+            self._gpu = (known, now)
+        return {GPU_RESOURCE: 1} if known else None
+
     # -- the Workers interface -------------------------------------------------------------
     def submit(self, task: LifetimeTask) -> Future[LifetimeResult]:
         if self._closed:
@@ -316,7 +352,13 @@ class DaskWorkers(Workers):
             # task on purpose: the scheduler can then rerun it anywhere if its worker dies.
             warnings.filterwarnings("ignore", message="Sending large graph", category=UserWarning)
             dask_future = self._client.submit(
-                _run_task, task, self._topic, __version__, key=key, pure=False
+                _run_task,
+                task,
+                self._topic,
+                __version__,
+                key=key,
+                pure=False,
+                resources=self._resources(task),
             )
         self._pending[key] = (future, task, attempt, dask_future)
         dask_future.add_done_callback(self._done.put)

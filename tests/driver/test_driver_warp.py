@@ -59,6 +59,6 @@ def test_a_warp_run_killed_and_resumed_equals_the_uninterrupted_run(tmp_path) ->
     )
     assert proc.returncode == -signal.SIGKILL, proc.stderr[-2000:]
     with Store.open(killed, readonly=True) as st:
-        assert 0 < st.count_rows()["individual"]
+        assert st.count_rows()["individual"] > 0
     assert [o.status for o in drive(killed)] == ["done"]
     assert snapshot(killed) == snapshot(ref)

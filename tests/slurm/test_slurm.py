@@ -3,7 +3,9 @@ that runs out of time. Opt-in: ``make test-slurm`` (marker ``slurm``; not part o
 
 The module brings a one-node SLURM up with ``scripts/slurm-local.sh up`` (root installs the
 packages if missing) and down again at the end; one that is already up is used and left up.
-Every run is a test-preset run, compared with the same run on the process pool.
+Every run is a test-preset run, compared with the same run on the process pool. The driver job
+that runs out of time does so on any machine: its worker job is suspended after the first
+lifetime is committed (work sized to outlast the limit would not be, on a faster machine).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ ROOT = Path(__file__).parents[2]
 SCRIPT = ROOT / "scripts" / "slurm-local.sh"
 SBATCH = ROOT / "scripts" / "slurm-driver.sbatch"
 CONDITION = "lamarck,novelty"
-SEEDS = "1-3"  # the driver job needs more than its 1-minute limit on one worker
+SEEDS = "1-3"
 TIMEOUT_S = 600
 
 
@@ -198,18 +200,29 @@ def test_a_driver_job_out_of_time_leaves_runs_interrupted_and_resume_finishes_eq
         st = fields.get("JobState")
         return st if st not in (None, "PENDING", "RUNNING", "COMPLETING") else None
 
-    # The limit is 1 minute; slurmctld checks it about every 30 s, then KillWait (30 s).
-    final = _wait_for(state, timeout_s=240, poll_s=1.0)
-    log = (tmp_path / f"driver-{job}.out").read_text()
-    assert final == "TIMEOUT", log[-3000:]
-    assert "interrupted by SIGTERM" in log and "Traceback" not in log, log[-3000:]
-    with Store.open(path, readonly=True) as st:
-        runs = st.list_runs()
-    assert runs and {r.status.value for r in runs} <= {"interrupted", "done"}
-    assert "interrupted" in {r.status.value for r in runs}
-    assert _committed(path) > 0
-    # The driver cancelled its worker job on its way out.
-    _wait_for(lambda: not _jobs(slurm, "lamarck-worker"), timeout_s=30)
+    # The driver must run out of time whatever the machine's speed: once its first lifetime
+    # is committed, its worker job is suspended (SIGSTOP to its processes), so no lifetime
+    # finishes after that and the driver waits on them until its 1-minute limit.
+    workers = _wait_for(lambda: _jobs(slurm, "lamarck-worker"), timeout_s=60)
+    _wait_for(lambda: _committed(path) > 0 or state() is not None, timeout_s=120, poll_s=0.1)
+    assert state() is None, "the driver job ended before its first lifetime was committed"
+    try:
+        subprocess.run(["scontrol", "suspend", workers[0]], env=slurm, check=True)
+        # The limit is 1 minute; slurmctld checks it about every 30 s, then KillWait (30 s).
+        final = _wait_for(state, timeout_s=240, poll_s=1.0)
+        log = (tmp_path / f"driver-{job}.out").read_text()
+        assert final == "TIMEOUT", log[-3000:]
+        assert "interrupted by SIGTERM" in log and "Traceback" not in log, log[-3000:]
+        with Store.open(path, readonly=True) as st:
+            runs = st.list_runs()
+        assert runs and {r.status.value for r in runs} <= {"interrupted", "done"}
+        assert "interrupted" in {r.status.value for r in runs}
+        assert _committed(path) > 0
+        # The driver cancelled its (suspended) worker job on its way out.
+        _wait_for(lambda: not _jobs(slurm, "lamarck-worker"), timeout_s=30)
+    finally:
+        for left in _jobs(slurm, "lamarck-worker"):  # never leave a stopped job behind
+            subprocess.run(["scancel", left], env=slurm, check=False)
     _lamarckctl(slurm, tmp_path, "--db", str(path), "resume", "--all", "--cluster", "slurm:2")
     _equal_to_reference(path, reference)
     _wait_for(lambda: not _jobs(slurm, "lamarck-worker"), timeout_s=30)
