@@ -15,14 +15,14 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --disable-pip-version-check --upgrade pip
 	@# -qq: errors only; setuptools' notice that every editable install gets is not a warning.
-	$(BIN)/pip install -qq -e '.[dev,reproducible]'
+	$(BIN)/pip install -qq -e '.[dev,reproducible,gpu]'
 	@touch $(STAMP)
 
-venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras (exact numeric versions)
+venv: $(STAMP)  ## create .venv and install lamarckctl with dev extras (exact numeric versions, warp engine)
 
 # The demo ends by reading its export in pandas: the analysis extra (pandas, pyarrow).
 $(VENV)/.analysis: $(STAMP)
-	$(BIN)/pip install -qq -e '.[dev,reproducible,analysis]'
+	$(BIN)/pip install -qq -e '.[dev,reproducible,gpu,analysis]'
 	@touch $(VENV)/.analysis
 
 demo: $(VENV)/.analysis  ## run a small real experiment end to end (demo preset)
@@ -38,7 +38,7 @@ test-machines: $(STAMP)  ## cross-kernel proof of portable arithmetic (where the
 	$(BIN)/python -m pytest -m machines tests/driver/test_driver_machines.py -v
 
 test-slurm: $(STAMP)  ## SLURM on this machine: up, runs through it, down (root; installs slurm)
-	$(BIN)/pip install --quiet -e '.[dev,reproducible,slurm]'
+	$(BIN)/pip install --quiet -e '.[dev,reproducible,gpu,slurm]'
 	$(BIN)/python -m pytest -m slurm tests/slurm -v --timeout=1200
 
 lint: $(STAMP)  ## ruff (lint + format check) and mypy

@@ -13,11 +13,17 @@ import contextlib
 import os
 import shutil
 import subprocess
+import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
 from synthetic_store import StoreTruth, build_store
+
+# Warp's compiled kernels (the warp engine's tests, extra ``gpu``) are kept with the interpreter's
+# environment, not in the user's home: the first run compiles them (about a minute on the CPU
+# device), later runs load them. A cache the caller chose is kept.
+os.environ.setdefault("WARP_CACHE_PATH", str(Path(sys.prefix) / "warp-cache"))
 
 
 def _writable(directory: Path) -> bool:

@@ -177,8 +177,9 @@ def _version(dist: str) -> str | None:
 def warp_probe() -> tuple[dict[str, Any], str]:
     """The warp engine's part of a fingerprint: its device and versions, and a short episode's bits.
 
-    The gecko's short episode under fixed controllers on MuJoCo Warp (float32), on the device
-    the warp engine uses. The first call compiles Warp's kernels for it (cached on disk).
+    The snake's short episode under fixed controllers on MuJoCo Warp (float32), on the device
+    the warp engine uses; the snake drags its hinges, so the onset kernel is in the bits too.
+    The first call compiles Warp's kernels for it (cached on disk).
     """
     import numpy as np
 
@@ -187,7 +188,7 @@ def warp_probe() -> tuple[dict[str, Any], str]:
     from lamarckctl.config import EpisodeSettings
     from lamarckctl.sim.warp_engine import PROBE_WORLDS, WarpEpisodeRunner, device_info
 
-    body = example("gecko")
+    body = example("snake")
     episode = EpisodeSettings(settle_steps=50, active_steps=100, physics="warp")
     n = BrainLayout(body.n_hinges, False).n_params
     params = np.random.default_rng(11).uniform(-1.0, 1.0, (PROBE_WORLDS, n))

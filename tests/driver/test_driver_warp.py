@@ -39,6 +39,7 @@ def _one_generation(path: Path) -> None:
         assert exp.config["episode"]["physics"] == "warp"
 
 
+@pytest.mark.slow
 def test_a_warp_run_killed_and_resumed_equals_the_uninterrupted_run(tmp_path) -> None:
     ref = tmp_path / "ref.db"
     _one_generation(ref)

@@ -33,6 +33,7 @@ from lamarckctl.sim.warp_engine import (  # noqa: E402
 )
 
 SHORT = EpisodeSettings(settle_steps=50, active_steps=300, physics="warp")
+BRIEF = EpisodeSettings(settle_steps=50, active_steps=100, physics="warp")
 #: Displacement drift allowed between the engines for gentle controllers (metres, 300 steps).
 DRIFT_M = 1e-4
 #: Displacements this close: the trajectories agree, so their onsets must be equal.
@@ -66,7 +67,8 @@ def test_warp_agrees_with_the_c_engine_within_float32_drift(snake) -> None:
 
 
 def test_same_inputs_give_the_same_bits_and_padding_changes_nothing(snake) -> None:
-    warp, _ = snake
+    # A shorter episode (the same compiled kernels): bits, not drift, are tested here.
+    warp = WarpEpisodeRunner(snake[0].body, BRIEF, n_worlds=PROBE_WORLDS)
     params = _params(warp.n_params, PROBE_WORLDS, 1.0, seed=2)
     one = warp.evaluate(params)
     # One candidate on the 4-world lane (the spare worlds copy it): the same bits as in a batch.
