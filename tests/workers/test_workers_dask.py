@@ -108,6 +108,7 @@ def cluster(events: list):
         ("local:2", ClusterSpec("local", n_workers=2)),
         (" local:16 ", ClusterSpec("local", n_workers=16)),
         ("slurm:4", ClusterSpec("slurm", n_workers=4)),
+        ("local:1x4", ClusterSpec("local", n_workers=1, threads=4)),
         ("tcp://10.0.0.5:8786", ClusterSpec("address", target="tcp://10.0.0.5:8786")),
         ("tls://head:8786", ClusterSpec("address", target="tls://head:8786")),
         ("run/scheduler.json", ClusterSpec("file", target="run/scheduler.json")),
@@ -119,11 +120,44 @@ def test_parse_cluster_accepts_the_four_forms(text: str, spec: ClusterSpec) -> N
 
 @pytest.mark.parametrize(
     "text",
-    ["local:0", "local:", "local:two", "slurm:0", "slurm:", "slurm:x", "head:8786", "tcp://", ""],
+    [
+        "local:0",
+        "local:",
+        "local:two",
+        "slurm:0",
+        "slurm:",
+        "slurm:x",
+        "head:8786",
+        "tcp://",
+        "",
+        "local:2x0",
+        "local:2x",
+        "local:x2",
+        "local:2x3x4",
+    ],
 )
 def test_parse_cluster_rejects_anything_else_naming_the_option(text: str) -> None:
     with pytest.raises(ConfigError, match="--cluster"):
         parse_cluster(text)
+
+
+def test_a_warp_lifetime_asks_for_a_gpu_slot_only_where_workers_offer_them() -> None:
+    from types import SimpleNamespace
+
+    from lamarckctl.config import EpisodeSettings
+    from lamarckctl.workers.dask_backend import DaskWorkers
+
+    offered: dict = {"workers": {"a": {"resources": {}}}}
+    workers = DaskWorkers.__new__(DaskWorkers)  # no cluster: only the choice is tested
+    workers._client = SimpleNamespace(scheduler_info=lambda: offered)
+    warp = SimpleNamespace(episode=EpisodeSettings(physics="warp"))
+    c = SimpleNamespace(episode=EpisodeSettings())
+    workers._gpu = (False, -1e9)
+    assert workers._resources(warp) is None  # no GPU workers: run wherever
+    offered["workers"]["b"] = {"resources": {"GPU": 8}}
+    workers._gpu = (False, -1e9)
+    assert workers._resources(warp) == {"GPU": 1}
+    assert workers._resources(c) is None  # the C engine's lifetimes run on any worker
 
 
 def test_slurm_without_sbatch_is_refused_before_anything_starts(
