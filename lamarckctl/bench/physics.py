@@ -5,8 +5,8 @@
 - ``batch``: world-steps per second of one body's batch of B candidates (B worlds on the warp
   device; B simulations on one C thread and on every core for the C engine), for each B of
   the plan, the best of ``repeats`` evaluations after a warm-up (the warm-up's time, minus a
-  steady evaluation's, is ``compile_s``: Warp compiling its kernels for that number of worlds,
-  or loading them from its cache);
+  steady evaluation's, is ``compile_s``: Warp compiling or loading its kernels and the lane's
+  buffers being allocated);
 - ``in_flight``: world-steps per second summed over L lifetimes in flight at once, each
   evaluating its own CMA-ES generation (20 candidates) on its own runner, one thread per
   lifetime in one process (the warp engine's device shared; the C engine one core each);
@@ -52,8 +52,8 @@ class PhysicsPlan:
     repeats: int
 
 
-FULL_PHYSICS = PhysicsPlan((4, 20, 64, 256), (1, 2, 4), 100, 500, 2)
-QUICK_PHYSICS = PhysicsPlan((4, 20), (1, 2), 50, 200, 1)
+FULL_PHYSICS = PhysicsPlan((4, 20, 64, 256, 1024), (1, 2, 4), 100, 500, 2)
+QUICK_PHYSICS = PhysicsPlan((4, 20, 64), (1, 2), 50, 200, 1)
 
 
 @dataclass(frozen=True)

@@ -23,11 +23,13 @@ The same episode as :class:`~lamarckctl.sim.episode.EpisodeRunner` (SPEC §4), o
   body's boxes (:func:`buffer_sizes`); a world that needs more (MuJoCo Warp's overflow flags)
   is a :class:`~lamarckctl.errors.SimulationError` naming the body, never a silent truncation.
 
-Warp compiles its kernels for the model's sizes and the number of worlds the first time it meets
-them (about a minute on the CPU device) and caches them on disk (``WARP_CACHE_PATH``); a runner
-therefore always simulates a fixed number of worlds (``n_worlds``, by default the size of the
-first batch it is given): a smaller batch fills the spare worlds with copies of its first
-candidate, a larger one runs in chunks. Per-world results do not depend on that padding.
+Warp compiles its kernels for a model's sizes (degrees of freedom, buffer sizes) the first time
+it meets them (about a minute on the CPU device for the first body, 10-30 s for a new size)
+and caches them on disk (``WARP_CACHE_PATH``). A runner simulates a fixed number of worlds
+(``n_worlds``, by default the size of the first batch it is given; a lifetime passes its CMA-ES
+population): a smaller batch fills the spare worlds with copies of its first candidate, a larger
+one runs in chunks, so a lifetime has one device batch shape (one set of CUDA graphs). Per-world
+results do not depend on that padding.
 
 Same inputs give the same bits on the same device with the same ``n_worlds`` (MuJoCo Warp is
 deterministic on the CPU device; on a GPU with ``opt.deterministic``, set here).
@@ -55,7 +57,7 @@ from lamarckctl.sim.model import CTRL_LIMIT  # noqa: E402
 
 __all__ = ["WarpEpisodeRunner", "buffer_sizes", "device_info", "BUFFER_OVERFLOWS", "PROBE_WORLDS"]
 
-#: Worlds of the fingerprint's probe (and of the tests: Warp compiles per number of worlds).
+#: Worlds of the fingerprint's probe (and of the warp tests, which share its body and sizes).
 PROBE_WORLDS = 4
 
 _OVF = mjw.OverflowType

@@ -1,7 +1,7 @@
 """A run on the warp engine: killed and resumed, it equals the uninterrupted run (SPEC §11).
 
-Skipped without the ``gpu`` extra. The tiny runs' CMA-ES population (4) is the warp tests'
-number of worlds, so Warp's compiled kernels are shared with tests/sim/test_sim_warp.py.
+Skipped without the ``gpu`` extra; marked slow: the run's random bodies have many sizes, and Warp
+compiles kernels for each new one (227 s on a loaded 2-core machine from a cold cache).
 """
 
 from __future__ import annotations

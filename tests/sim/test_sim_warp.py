@@ -1,7 +1,7 @@
 """The warp engine on Warp's CPU device: agreement with the C engine, onsets, bits, failures.
 
 Skipped without the ``gpu`` extra. Every runner here simulates ``PROBE_WORLDS`` worlds, the
-fingerprint probe's: Warp compiles its kernels per model size and number of worlds (about a
+fingerprint probe's, on its body (the snake): Warp compiles its kernels per model size (about a
 minute the first time on the CPU device, seconds from its cache), so the tests share one set.
 
 Tolerances (docs/gpu.md, "What differs"): the two engines start the active phase from the same

@@ -22,7 +22,7 @@ from lamarckctl.workers.lifetime import run_lifetime  # noqa: E402
 from lamarckctl.workers.process import ProcessWorkers  # noqa: E402
 from lamarckctl.workers.tasks import LifetimeTask  # noqa: E402
 
-# 4 candidates: the warp tests' number of worlds (kernels compiled once for all of them).
+# The snake with 4 candidates: the warp tests' body and worlds (one set of compiled kernels).
 LEARNING = LearningSettings(budget=4, popsize=4)
 EPISODE = EpisodeSettings(settle_steps=50, active_steps=100, physics="warp")
 
