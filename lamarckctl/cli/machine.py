@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from lamarckctl.cli.options import JSON
+from lamarckctl.cli.options import JSON, PHYSICS
 
 __all__ = ["fingerprint", "arithmetic_report", "arithmetic_line"]
 
@@ -37,16 +37,19 @@ def arithmetic_line(rep: dict[str, Any] | None = None) -> str:
     return f"machine-dependent{note}, fingerprint {rep['summary']}"
 
 
-def fingerprint(as_json: bool = JSON) -> None:
+def fingerprint(as_json: bool = JSON, physics: str | None = PHYSICS) -> None:
     """Show this machine's floating-point fingerprint: kernels, versions and a probe's bits.
 
     Two machines give the same results bit for bit only when their fingerprint keys match;
-    a run refuses workers, and `resume`, on another key (docs/reproducing.md).
+    a run refuses workers, and `resume`, on another key (docs/reproducing.md). With --physics
+    warp: the warp engine's (its device and Warp versions too; docs/gpu.md).
     """
     from lamarckctl.arithmetic import current
     from lamarckctl.cli.console import out, print_json
+    from lamarckctl.sim.physics import require_physics
 
-    fp = current()
+    require_physics(physics or "mujoco")
+    fp = current(physics or "mujoco")
     if as_json:
         print_json({"key": fp.key, **fp.payload})
         return
@@ -70,6 +73,16 @@ def fingerprint(as_json: bool = JSON) -> None:
         ("CPU", f"{p['cpu']['model']} ({p['cpu']['flags']}), {p['machine']}"),
         ("probe", ", ".join(f"{k} {v}" for k, v in p["probe"].items())),
     ]
+    if "physics" in p:
+        w = p["physics"]
+        rows.insert(
+            1,
+            (
+                "physics",
+                f"warp, {w['precision']}, on {w['device']} ({w['name']}, "
+                f"{w['arch']}), Warp {w['warp']}, MuJoCo Warp {w['mujoco_warp']}",
+            ),
+        )
     if a.get("emulated"):
         rows.insert(3, ("emulated CPU kernel", str(a["emulated"])))
     if p["env"]:

@@ -33,6 +33,7 @@ def _one_line_error(result, fragment: str) -> None:
         ["bench", "learn", "--physics", "warp", "--quick"],
         ["init", "--preset", "test", "--physics", "warp"],
         ["run", "--preset", "test", "--physics", "warp", "--inheritance", "darwin", "--seed", "1"],
+        ["fingerprint", "--physics", "warp"],
     ],
 )
 def test_warp_without_the_extra_is_refused_naming_it(no_warp, tmp_path, args) -> None:
