@@ -82,10 +82,12 @@ def _run_args(path: Path, seeds: str) -> list[str]:
     return ["--db", str(path), "run", "--conditions", CONDITION, "--seeds", seeds]
 
 
-def _jobs(env, name: str) -> list[str]:
-    """Ids of the queued or running jobs called ``name``."""
+def _jobs(env, name: str, states: str | None = None) -> list[str]:
+    """Ids of the queued or running jobs called ``name`` (only those in ``states``, e.g. ``R``,
+    when given)."""
+    where = ["-t", states] if states else []
     out = subprocess.run(
-        ["squeue", "-h", "-n", name, "-o", "%i"], env=env, capture_output=True, text=True
+        ["squeue", "-h", "-n", name, "-o", "%i", *where], env=env, capture_output=True, text=True
     )
     return out.stdout.split()
 
@@ -102,6 +104,18 @@ def _committed(path: Path) -> int:
     try:
         with Store.open(path, readonly=True) as st:
             return st.count_rows()["individual"]
+    except Exception:  # the driver is still creating it
+        return 0
+
+
+def _learned(path: Path) -> int:
+    """Individuals whose lifetime a worker learned (a non-viable body is committed without)."""
+    if not path.exists():
+        return 0
+    try:
+        with Store.open(path, readonly=True) as st:
+            rows = st.query("SELECT count(*) AS n FROM individual WHERE wall_s IS NOT NULL").rows
+            return int(rows[0][0])
     except Exception:  # the driver is still creating it
         return 0
 
@@ -200,12 +214,13 @@ def test_a_driver_job_out_of_time_leaves_runs_interrupted_and_resume_finishes_eq
         st = fields.get("JobState")
         return st if st not in (None, "PENDING", "RUNNING", "COMPLETING") else None
 
-    # The driver must run out of time whatever the machine's speed: once its first lifetime
-    # is committed, its worker job is suspended (SIGSTOP to its processes), so no lifetime
-    # finishes after that and the driver waits on them until its 1-minute limit.
-    workers = _wait_for(lambda: _jobs(slurm, "lamarck-worker"), timeout_s=60)
-    _wait_for(lambda: _committed(path) > 0 or state() is not None, timeout_s=120, poll_s=0.1)
-    assert state() is None, "the driver job ended before its first lifetime was committed"
+    # The driver must run out of time whatever the machine's speed: once a worker has learned
+    # its first lifetime (non-viable bodies are committed without one, while the worker job may
+    # still be pending), the running worker job is suspended (SIGSTOP to its processes), so no
+    # lifetime finishes after that and the driver waits on them until its 1-minute limit.
+    _wait_for(lambda: _learned(path) > 0 or state() is not None, timeout_s=120, poll_s=0.1)
+    assert state() is None, "the driver job ended before its first lifetime was learned"
+    workers = _wait_for(lambda: _jobs(slurm, "lamarck-worker", "R"), timeout_s=30)
     try:
         subprocess.run(["scontrol", "suspend", workers[0]], env=slurm, check=True)
         # The limit is 1 minute; slurmctld checks it about every 30 s, then KillWait (30 s).
