@@ -515,7 +515,13 @@ def with_physics(config: ExperimentConfig, physics: str | None) -> ExperimentCon
 
     require_physics(physics)
     data = merge(config.to_dict(), {"episode": {"physics": physics}})
-    return ExperimentConfig.model_validate(data)
+    try:
+        return ExperimentConfig.model_validate(data)
+    except ValidationError as exc:  # a stored config that today's rules refuse
+        errors = exc.errors()
+        first = _describe(errors[0])  # type: ignore[arg-type]
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise ConfigError(f"config: {first}{more}") from None
 
 
 def load_config(path: Path | None = None, preset: str = "paper") -> ExperimentConfig:

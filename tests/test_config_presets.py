@@ -176,3 +176,17 @@ def test_the_smallest_popsize_is_the_learners():
     assert LearningSettings(budget=MIN_POPSIZE, popsize=MIN_POPSIZE).popsize == MIN_POPSIZE
     with pytest.raises(ValueError, match="popsize"):
         LearningSettings(budget=MIN_POPSIZE, popsize=MIN_POPSIZE - 1)
+
+
+def test_setting_the_physics_of_a_stored_config_todays_rules_refuse_is_a_config_error():
+    # `run --physics` on an experiment whose stored config today's validation refuses says so
+    # in one line (ConfigError), not with a pydantic traceback.
+    from lamarckctl.config import read_stored_config, with_physics
+    from lamarckctl.errors import ConfigError
+
+    data = config_from_mapping({}, "test").to_dict()
+    data["evolution"]["tournament_size"] = data["evolution"]["mu"] + 1
+    stored = read_stored_config(data)
+    assert stored.problem is not None
+    with pytest.raises(ConfigError, match="tournament_size"):
+        with_physics(stored.config, "mujoco")

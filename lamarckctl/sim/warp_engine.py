@@ -76,6 +76,11 @@ _BOX_PAIR_CONTACTS = 8
 _ROWS_PER_CONTACT = 4
 
 _init_lock = threading.Lock()
+#: Held while a batch runs on the device. Warp's current device and stream are the process's,
+#: not a thread's (``ScopedDevice``/``ScopedStream`` set them for every thread), so lifetimes in
+#: threads of one process (``local:NxT``, ``dask worker --nthreads T``) take turns on the
+#: device, one batch at a time; overlap comes from several worker processes.
+_device_lock = threading.RLock()
 
 
 def _init() -> None:
@@ -146,7 +151,7 @@ class _Lane:
         cb = runner.compiled
         nconmax, njmax = runner.buffers
         device = runner.device
-        with wp.ScopedDevice(device):
+        with _device_lock, wp.ScopedDevice(device):
             self.data = mjw.put_data(
                 cb.model, runner._settled_data, nworld=n, nconmax=nconmax, njmax=njmax
             )
@@ -218,7 +223,7 @@ class WarpEpisodeRunner:
         m = self.compiled.model
         self._settled_data = mujoco.MjData(m)
         mujoco.mj_setState(m, self._settled_data, self._c.settled_state, STATE_SPEC)
-        with wp.ScopedDevice(self.device):
+        with _device_lock, wp.ScopedDevice(self.device):
             self._model = mjw.put_model(m)
             self._model.opt.warn_overflow = 0  # flags still set; no prints on stdout
             if wp.get_device(self.device).is_cuda:
@@ -304,7 +309,7 @@ class WarpEpisodeRunner:
         lane = self._lane(n)
         brain = Brain(self.layout, p)
         act = cb.actuator_ids
-        with wp.ScopedDevice(self.device), wp.ScopedStream(lane.stream):
+        with _device_lock, wp.ScopedDevice(self.device), wp.ScopedStream(lane.stream):
             self._capture(lane)
             lane.reset()
             qpos = lane.data.qpos.numpy().astype(np.float64)

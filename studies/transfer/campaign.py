@@ -284,7 +284,14 @@ def donor_rows(design: Design, d: int) -> tuple[list[dict[str, str]], dict[str, 
         return [], {"donor": d, "long": design.is_long(d), "failed": why, "wall_s": 0.0,
                     "donor_cpu_s": 0.0, "donor_long_cpu_s": 0.0, "child_cpu_s": [],
                     "load_start": list(load0), "load_end": list(os.getloadavg())}  # fmt: skip
-    children = choose_children(design, d, donor.body)
+    try:
+        children = choose_children(design, d, donor.body)
+    except ValueError as exc:  # too few viable candidates: data too, like a failed donor
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:300]
+        return [], {"donor": d, "long": design.is_long(d), "failed": why,
+                    "wall_s": time.perf_counter() - wall0, "donor_cpu_s": 0.0,
+                    "donor_long_cpu_s": 0.0, "child_cpu_s": [], "load_start": list(load0),
+                    "load_end": list(os.getloadavg())}  # fmt: skip
     for child in children:
         t0 = time.process_time()
         try:

@@ -5,9 +5,10 @@ estimate here treats the donor as the unit of resampling. The interval is a **cl
 bootstrap** (donors drawn with replacement, all of a drawn donor's children taken; percentile
 interval); the p-value is the **cluster-robust** (CR1) t-test with G − 1 degrees of freedom
 (G donors), the usual small-G choice (Cameron & Miller 2015, "A practitioner's guide to
-cluster-robust inference", §VI). With one child per donor both reduce to the ordinary ones;
-with equal numbers of children per donor the CR1 test of a mean is exactly the one-sample
-t-test of the donors' means.
+cluster-robust inference", §VI). With one child per donor the mean's test is the ordinary
+t-test and the slope's uses the heteroskedasticity-robust (HC1) standard error; with equal
+numbers of children per donor the CR1 test of a mean is exactly the one-sample t-test of the
+donors' means.
 
 What a sample can detect (:func:`detectable`): the smallest true effect the two-sided test at
 α = 0.05 finds with 80 % power, about ``(t_{1−α/2} + t_{0.8}) · SE`` with the estimate's

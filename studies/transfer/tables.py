@@ -87,7 +87,9 @@ def _cell(e: Estimate | None, digits: int = 4, sign: str = "+") -> str:
 
 
 def _p(e: Estimate | None) -> str:
-    return "—" if e is None or e.p is None else (f"{e.p:.3f}" if e.p >= 0.001 else "< 0.001")
+    if e is None or e.p is None or not math.isfinite(e.p):
+        return "—"
+    return f"{e.p:.3f}" if e.p >= 0.001 else "< 0.001"
 
 
 def _mde(e: Estimate | None, digits: int = 4) -> str:
@@ -102,7 +104,7 @@ def _slope(name: str, rows: Sequence[Row], a: str, b: str) -> tuple[Estimate, fl
     xs, ys, ds = [], [], []
     for r in rows:
         x, y = _f(r, a), _f(r, b)
-        if x is not None and y is not None:
+        if x is not None and y is not None and math.isfinite(x) and math.isfinite(y):
             xs.append(float(r["distance"]))
             ys.append(x - y)
             ds.append(r["donor"])
@@ -361,7 +363,7 @@ def costs_text(d: Path, full: Design | None = None) -> str:
         f"core-seconds ({c['total_cpu_s'] / 3600:.2f} core-hours; CPU time of the worker "
         f"processes): per donor {_s(c['donor_cpu_s'])} at the preset's budget, "
         f"{_s(c['donor_long_cpu_s'])} more for a long donor; per child "
-        f"{_s(c['child_cpu_s'])} (three lifetimes and five episodes), "
+        f"{_s(c['child_cpu_s'])} (three lifetimes and four episodes), "
         f"{_s(c['long_child_cpu_s'])} for a long donor's child (five lifetimes). Wall time per "
         f"donor {min(c['wall_s']):.0f}–{max(c['wall_s']):.0f} s; the machine's 1-minute load "
         f"average was {lo:.1f}–{hi:.1f} meanwhile."

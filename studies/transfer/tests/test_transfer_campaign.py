@@ -177,3 +177,32 @@ def _quick_donor(design, d):
     dim = BrainLayout(body.n_hinges).n_params
     lt = Lifetime(default_state(dim, 0.5), np.zeros(dim), 0.0, 0.0)
     return Donor(d, body, lt, None, 0.0, 0.0)
+
+
+def test_a_donor_without_enough_children_is_recorded_and_the_campaign_goes_on(
+    tmp_path, monkeypatch, quick_fingerprint
+):
+    # Too few viable candidates for a donor's children is data (the donor's file, no rows, the
+    # reason in its costs), like a donor that cannot be simulated: the next donor still runs.
+    real = campaign.choose_children
+
+    def short(design, d, body):
+        if d == 0:
+            raise ValueError("donor 0 has 1 viable candidates for 2 children")
+        return real(design, d, body)
+
+    monkeypatch.setattr(campaign, "choose_children", short)
+    monkeypatch.setattr(campaign, "child_row", lambda design, dn, child, fp: _blank(dn, child, fp))
+    monkeypatch.setattr(campaign, "learn_donor", _quick_donor)
+    run(Design(n_donors=2, children=2, preset="test", long_every=0), tmp_path, workers=1,
+        compute=None)  # fmt: skip
+    assert {r["donor"] for r in read_rows(tmp_path, failed=True)} == {"1"}
+    cost = json.loads((tmp_path / "costs" / "d000.json").read_text())
+    assert cost["failed"].startswith("ValueError: donor 0 has 1 viable candidates")
+
+
+def _blank(donor, child, fingerprint):
+    row = dict.fromkeys(campaign.COLUMNS, "")
+    row.update(donor=str(donor.index), child=str(child.index), distance=repr(child.distance),
+               fingerprint=fingerprint)  # fmt: skip
+    return row

@@ -130,3 +130,23 @@ def test_the_pilot_block_shows_rows_and_costs(tmp_path):
     text = tables.render_pilot(_campaign(tmp_path, n_donors=2), Design())
     assert text.startswith("**Pilot (not results)**")
     assert "core-hours" in text and "full design (40 donors" in text
+
+
+def test_a_failed_episode_is_left_out_of_the_slopes_not_turned_into_a_p_value(tmp_path):
+    # A start whose episode failed is written as nan; the slopes leave that child out (as the
+    # means do) instead of giving a NaN slope, and a NaN p-value is never shown as "< 0.001".
+    out = _campaign(tmp_path)
+    path = out / "donors" / "d000.csv"
+    rows = list(csv.DictReader(path.open(newline="")))
+    rows[1]["initial_random"] = "nan"
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    text = tables.render(out)
+    slopes = text.split("per unit D")[1]
+    random_row = _line(slopes, "| U(−1, 1) random")
+    assert "nan" not in random_row.lower(), random_row
+    assert "| U(−1, 1) random | 23" in text  # the failed child left out of the mean too
+    nan = float("nan")
+    assert tables._p(tables.Estimate(0.0, 0.0, 0.0, se=nan, p=nan, mde=nan, n=6, g=6)) == "—"
