@@ -44,7 +44,14 @@ from lamarckctl.sim.fitness import fitness, height_penalty, settle_targets
 from lamarckctl.sim.model import CTRL_LIMIT, CompiledBody, build_model
 from lamarckctl.sim.observe import Observer
 
-__all__ = ["EpisodeBatch", "EpisodeRunner", "STATE_SPEC", "touch_flags", "count_onsets"]
+__all__ = [
+    "EpisodeBatch",
+    "EpisodeRunner",
+    "STATE_SPEC",
+    "checked_params",
+    "touch_flags",
+    "count_onsets",
+]
 
 #: The state components saved after settling and loaded into every simulation: all of them
 #: that the integrator reads, which is also what a ``mujoco.batch.Batch`` row holds.
@@ -101,6 +108,25 @@ def touch_flags(
         # Strided views: no copies, unlike fancy indexing.
         return (sensordata[..., 0::2] > 0) | (sensordata[..., 1::2] > 0)
     return (sensordata[..., sensor_adr[:, 0]] > 0) | (sensordata[..., sensor_adr[:, 1]] > 0)
+
+
+def checked_params(params: np.ndarray, n_params: int, n_hinges: int) -> np.ndarray:
+    """Controller parameters as a (k, P) float64 array (one vector (P,) becomes k = 1).
+
+    Raises:
+        ConfigError: another shape, or non-finite values.
+    """
+    p = np.asarray(params, dtype=np.float64)
+    if p.ndim == 1:
+        p = p[None, :]
+    if p.ndim != 2 or p.shape[1] != n_params:
+        raise ConfigError(
+            f"params have shape {np.shape(params)}, expected (k, {n_params}) "
+            f"for a body with {n_hinges} hinges"
+        )
+    if not np.isfinite(p).all():
+        raise ConfigError("params contain NaN or infinity; pass finite controller parameters")
+    return p
 
 
 def is_paired(sensor_adr: np.ndarray, nsensordata: int) -> bool:
@@ -248,16 +274,7 @@ class EpisodeRunner:
         Raises:
             ConfigError: ``params`` has the wrong shape or non-finite values.
         """
-        p = np.asarray(params, dtype=np.float64)
-        if p.ndim == 1:
-            p = p[None, :]
-        if p.ndim != 2 or p.shape[1] != self.n_params:
-            raise ConfigError(
-                f"params have shape {np.shape(params)}, expected (k, {self.n_params}) "
-                f"for a body with {self.compiled.n_hinges} hinges"
-            )
-        if not np.isfinite(p).all():
-            raise ConfigError("params contain NaN or infinity; pass finite controller parameters")
+        p = checked_params(params, self.n_params, self.compiled.n_hinges)
         k = p.shape[0]
         if k == 0:
             empty = np.zeros(0)

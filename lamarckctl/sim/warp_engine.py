@@ -51,7 +51,12 @@ import mujoco_warp as mjw  # noqa: E402
 from lamarckctl.body.tree import Body  # noqa: E402
 from lamarckctl.config import EpisodeSettings  # noqa: E402
 from lamarckctl.errors import ConfigError, SimulationError  # noqa: E402
-from lamarckctl.sim.episode import STATE_SPEC, EpisodeBatch, EpisodeRunner  # noqa: E402
+from lamarckctl.sim.episode import (  # noqa: E402
+    STATE_SPEC,
+    EpisodeBatch,
+    EpisodeRunner,
+    checked_params,
+)
 from lamarckctl.sim.fitness import fitness  # noqa: E402
 from lamarckctl.sim.model import CTRL_LIMIT  # noqa: E402
 
@@ -264,16 +269,7 @@ class WarpEpisodeRunner:
             SimulationError: a world needed more contacts or constraint rows than the body's
                 buffers hold.
         """
-        p = np.asarray(params, dtype=np.float64)
-        if p.ndim == 1:
-            p = p[None, :]
-        if p.ndim != 2 or p.shape[1] != self.n_params:
-            raise ConfigError(
-                f"params have shape {np.shape(params)}, expected (k, {self.n_params}) "
-                f"for a body with {self.compiled.n_hinges} hinges"
-            )
-        if not np.isfinite(p).all():
-            raise ConfigError("params contain NaN or infinity; pass finite controller parameters")
+        p = checked_params(params, self.n_params, self.compiled.n_hinges)
         k = p.shape[0]
         if k == 0:
             empty = np.zeros(0)
