@@ -20,6 +20,11 @@ Reads the store only (start covariances are rebuilt from the donors' kept finals
 experiment's covariance retention must keep them: ``parents`` or ``all``).
 
     .venv/bin/python scripts/inherited.py STORE --experiment NAME --csv OUT.csv --json OUT.json
+
+A campaign split by seed (scripts/replicate.sh) writes each seed's rows with ``--csv``; the
+summary of all of them is read back from those files:
+
+    .venv/bin/python scripts/inherited.py --from-csv SEED1.csv SEED2.csv ... --json OUT.json
 """
 
 from __future__ import annotations
@@ -105,6 +110,29 @@ def _rows(
         store.close()
 
 
+#: The columns of a ``--csv`` file that are not numbers, and the one that is a boolean.
+_TEXT = {"condition"}
+_BOOLEAN = {"transferred"}
+
+
+def _read_csv(paths: list[Path]) -> list[dict[str, object]]:
+    """The rows of ``--csv`` files, typed as :func:`_rows` gives them (an empty field: None)."""
+    rows: list[dict[str, object]] = []
+    for path in paths:
+        with path.open(newline="") as fh:
+            for raw in csv.DictReader(fh):
+                row: dict[str, object] = {}
+                for key, text in raw.items():
+                    if key in _TEXT:
+                        row[key] = text
+                    elif key in _BOOLEAN:
+                        row[key] = text == "True"
+                    else:
+                        row[key] = None if text == "" else float(text)
+                rows.append(row)
+    return rows
+
+
 def _summary(rows: list[dict[str, object]]) -> dict[str, object]:
     out: dict[str, object] = {}
     for condition in sorted({str(r["condition"]) for r in rows}):
@@ -135,8 +163,15 @@ def _summary(rows: list[dict[str, object]]) -> dict[str, object]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("store", type=Path)
-    ap.add_argument("--experiment", required=True)
+    ap.add_argument("store", type=Path, nargs="?")
+    ap.add_argument("--experiment")
+    ap.add_argument(
+        "--from-csv",
+        type=Path,
+        nargs="+",
+        metavar="CSV",
+        help="summarise the rows of these --csv files instead of reading a store",
+    )
     ap.add_argument(
         "--inheritance",
         action="append",
@@ -145,10 +180,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--csv", type=Path, help="one row per inherited start")
     ap.add_argument("--json", type=Path, help="the summary per condition")
     args = ap.parse_args(argv)
-    if not args.store.exists():
+    if args.from_csv:
+        if args.store is not None:
+            print("error: give a STORE or --from-csv, not both", file=sys.stderr)
+            return 2
+        missing = [p for p in args.from_csv if not p.exists()]
+        if missing:
+            print(f"error: no file {missing[0]}", file=sys.stderr)
+            return 2
+        rows = _read_csv(args.from_csv)
+    elif args.store is None or args.experiment is None:
+        print("error: give a STORE and --experiment NAME (or --from-csv FILES)", file=sys.stderr)
+        return 2
+    elif not args.store.exists():
         print(f"error: no store at {args.store}", file=sys.stderr)
         return 2
-    rows = _rows(args.store, args.experiment, args.inheritance)
+    else:
+        rows = _rows(args.store, args.experiment, args.inheritance)
     if args.csv:
         with args.csv.open("w", newline="") as fh:
             if rows:

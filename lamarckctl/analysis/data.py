@@ -235,6 +235,13 @@ TABLE_SQL: dict[str, str] = {
         "SELECT p.* FROM learning_curve AS p JOIN individual AS i ON i.id = p.individual_id "
         f"WHERE i.run_id IN ({_RUNS_OF}) ORDER BY p.individual_id, p.generation"
     ),
+    # Where each lifetime was computed (revision 0006): the runs' and workers' arithmetic.
+    "fingerprint": (
+        "SELECT * FROM fingerprint WHERE key IN (SELECT fingerprint FROM run WHERE "
+        "experiment_id = :experiment UNION SELECT w.fingerprint FROM worker AS w "
+        f"WHERE w.run_id IN ({_RUNS_OF})) ORDER BY key"
+    ),
+    "worker": f"SELECT * FROM worker WHERE run_id IN ({_RUNS_OF}) ORDER BY id",
 }
 #: The condition columns added to ``individual``, ``population`` and ``generation_stats``:
 #: the experiment's name, the condition's label (``lamarck,novelty``), its inheritance, its
@@ -243,6 +250,7 @@ CONDITION_COLUMNS: tuple[str, ...] = ("experiment", "condition", "inheritance", 
 #: What ``lamarckctl export`` writes unless told otherwise (learning curves are large).
 DEFAULT_TABLES: tuple[str, ...] = (
     "experiment", "run", "individual", "parent_link", "population", "generation_stats",
+    "fingerprint", "worker",
 )  # fmt: skip
 # SQLite returns booleans as 0/1; pandas users expect True/False.
 _BOOLEAN_COLUMNS = {"run": {"novelty"}, "individual": {"viable"}, "parent_link": {"donor"}}

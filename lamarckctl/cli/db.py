@@ -1,9 +1,10 @@
 """``lamarckctl db``: upgrade a store's schema, show its revision and size, check it, vacuum it,
-back it up.
+back it up, import exports into it.
 
 Each command takes the store as an optional PATH argument; without it, the global ``--db``
-option (or ``LAMARCKCTL_DB``) names it (``backup`` takes its destination instead). Only
-``upgrade`` and ``vacuum`` write to the store, and ``upgrade --dry-run`` shows what it would do.
+option (or ``LAMARCKCTL_DB``) names it (``backup`` takes its destination instead, ``import``
+the folders to read). Only ``upgrade``, ``vacuum`` and ``import`` write to the store, and
+``upgrade --dry-run`` shows what it would do.
 A store from a newer lamarckctl, or a file that is not a store, is never changed.
 """
 
@@ -17,7 +18,8 @@ from lamarckctl.cli.command import LamarckTyper
 from lamarckctl.cli.options import db_path
 
 app = LamarckTyper(
-    help="Upgrade, show and check the store's schema revision; give free space back; back it up.",
+    help="Upgrade, show and check the store's schema revision; give free space back; back it up; "
+    "import exports.",
     no_args_is_help=True,
 )
 
@@ -216,3 +218,63 @@ def backup(
         f"{result.revision})",
         markup=False,
     )
+
+
+@app.command("import")
+def import_(
+    ctx: typer.Context,
+    folders: list[Path] = typer.Argument(
+        ...,
+        metavar="FOLDER...",
+        help="Folders `lamarckctl export` wrote (CSV): OUTPUT/EXPERIMENT/, one experiment each.",
+    ),
+    finished_only: bool = typer.Option(
+        False, "--finished-only", help="Leave out runs that are not done instead of refusing."
+    ),
+    as_json: bool = typer.Option(False, "--json", help=_JSON_HELP),
+) -> None:
+    """Read exports back into the store (the global --db; made if missing), as one experiment.
+
+    For a campaign split across machines or sessions: export each part's experiment, then
+    import the folders into one store, and `stats`, `plot`, `report`, `query` see one
+    experiment. An experiment is matched by name and must have the same config; runs are
+    finished runs, each condition and seed once; rows get new ids, values are kept exactly.
+    Imported runs have no CMA states or controllers: they can be analysed, not extended or
+    rendered. All folders are imported in one transaction, or nothing is.
+    """
+    from lamarckctl.cli.console import err, out, print_json
+    from lamarckctl.store.api import Store
+
+    with Store.open(db_path(ctx), create=True) as store:
+        results = store.import_exports(folders, finished_only=finished_only)
+        label = store.label
+    if as_json:
+        print_json(
+            [
+                {
+                    "folder": r.folder,
+                    "experiment": r.experiment,
+                    "experiment_id": r.experiment_id,
+                    "created": r.created,
+                    "runs": list(r.runs),
+                    "left_out": list(r.left_out),
+                    "rows": r.rows,
+                }
+                for r in results
+            ]
+        )
+        return
+    for r in results:
+        made = "a new experiment" if r.created else "its existing experiment"
+        rows = ", ".join(f"{t} {n}" for t, n in r.rows.items())
+        out.print(
+            f"{r.folder}: {len(r.runs)} runs into {made} {r.experiment!r} (id {r.experiment_id}) "
+            f"of {label}: rows {rows}",
+            markup=False,
+        )
+        if r.left_out:
+            err.print(
+                f"{r.folder}: left out {len(r.left_out)} unfinished runs (export ids "
+                f"{', '.join(map(str, r.left_out))})",
+                markup=False,
+            )

@@ -314,6 +314,7 @@ def run_cmd(
                 "arithmetic": arithmetic,
                 "tags": list(run.tags),
                 "note": run.note,
+                "message": run.message,
                 "extended_to": run.generations,
                 "generations": rows,
             }
@@ -328,6 +329,10 @@ def run_cmd(
     )
     for line in _arithmetic_lines(arith):
         err.print(line, markup=False)
+    from lamarckctl.store.runrecords import IMPORTED
+
+    if (run.message or "").startswith(IMPORTED):
+        err.print(run.message, markup=False)
     if run.note:
         err.print(f"note: {run.note}", markup=False)
     _table(

@@ -159,8 +159,8 @@ def render(
     body, params, settings = _load(ctx, individual_id)
     if video is not None and params is None:
         raise ConfigError(
-            f"individual {individual_id} has no learned controller (non-viable or failed); "
-            "render a still with -o instead"
+            f"individual {individual_id} has no learned controller in this store (non-viable, "
+            "failed, or imported from an export); render a still with -o instead"
         )
     if video is not None:
         n_steps = settings.active_steps if seconds is None else round(seconds / TIMESTEP_S)

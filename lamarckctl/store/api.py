@@ -22,6 +22,7 @@ from lamarckctl.store.arithmetic import ArithmeticMixin
 from lamarckctl.store.base import Clock, StoreBase, from_db_time, utc_now
 from lamarckctl.store.curation import CurationMixin, experiment_tags, run_tags
 from lamarckctl.store.generations import GenerationsMixin
+from lamarckctl.store.imports import ImportMixin
 from lamarckctl.store.individuals import IndividualsMixin
 from lamarckctl.store.migrate import migrate_engine, probe_revision
 from lamarckctl.store.models import Base, Experiment, Individual, Run
@@ -85,7 +86,9 @@ def check_experiment_name(name: str) -> None:
         )
 
 
-class Store(CurationMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase):
+class Store(
+    CurationMixin, ImportMixin, IndividualsMixin, GenerationsMixin, ArithmeticMixin, StoreBase
+):
     """An experiment store. Make one with :meth:`Store.open`; close it (or use ``with``).
 
     A Store may be used from several threads of one process (a driver's heartbeat thread, say)

@@ -26,6 +26,7 @@ from lamarckctl.errors import ConfigError, NotFoundError, RunStateError
 from lamarckctl.store.base import StoreBase, to_db_time
 from lamarckctl.store.models import Base, Experiment, ExperimentTag, Run, RunTag
 from lamarckctl.store.records import MAX_INTEGER, MAX_NOTE_LENGTH, MAX_TAG_LENGTH, RunStatus
+from lamarckctl.store.runrecords import IMPORTED
 
 __all__ = ["CurationMixin", "check_tag", "check_note", "experiment_tags", "run_tags"]
 
@@ -208,6 +209,11 @@ class CurationMixin(StoreBase):
                 raise ConfigError(
                     f"--generations: run {run_id} is planned for {planned} generations; give "
                     f"more than {planned} (a run is extended, never cut short)"
+                )
+            if (row.message or "").startswith(IMPORTED):
+                raise RunStateError(
+                    f"run {run_id} was imported from an export and has no CMA states or "
+                    "controllers to go on from; extend it in the store it was computed in"
                 )
             if row.status == RunStatus.RUNNING.value:
                 raise RunStateError(

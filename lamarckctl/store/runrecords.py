@@ -18,6 +18,7 @@ from lamarckctl.conditions import Condition
 from lamarckctl.errors import ConfigError, NotFoundError
 
 __all__ = [
+    "IMPORTED",
     "VERSION_KEYS",
     "Inheritance",
     "RunStatus",
@@ -46,6 +47,11 @@ class Inheritance(StrEnum):
     LAMARCK_BEST = "lamarck-best"
     LAMARCK_GATED = "lamarck-gated"
     LAMARCK_SCALED = "lamarck-scaled"
+
+
+#: How an imported run's ``message`` begins (``db import``): analysis only, so ``run extend``
+#: refuses it.
+IMPORTED = "imported from an export"
 
 
 class RunStatus(StrEnum):

@@ -1,0 +1,364 @@
+"""Importing exports: the CSV folders ``lamarckctl export`` writes, read back into a store.
+
+A campaign split by seed across machines, or across sessions on machines that keep nothing,
+leaves one store per part. Stores are too large to commit or mail; their exports are small
+(every table but the binary CMA states and controllers). :meth:`ImportMixin.import_exports`
+reads such folders into one store, where ``stats``, ``plot``, ``report``, ``query`` and
+``inspect`` see the parts as one experiment.
+
+The rules:
+
+- An experiment is matched by name: an existing one with the same config takes the imported
+  runs; one with another config refuses the import. A new name makes a new experiment with the
+  exported versions, note and creation time.
+- Only finished (``done``) runs are imported: a run without its CMA states could never go on.
+  An unfinished run refuses the import, unless ``finished_only`` leaves it out.
+- A run whose condition and seed the experiment already has refuses the import: the same run
+  twice would count twice in every statistic.
+- Rows get new ids (runs, workers, individuals), every reference is mapped to them, and every
+  value is kept exactly (floats are exported with ``repr``). The fingerprints and workers come
+  along, so the store still knows where each lifetime was computed (``inspect run``); an export
+  without them leaves ``individual.worker_id`` NULL.
+- The whole import is one transaction: an error leaves the store as it was.
+
+An imported run has no CMA states, learning curves (unless exported with them) or controllers,
+so ``run extend`` and ``render`` refuse it with a line that says so; everything that reads
+fitness, novelty, bodies and lineages works on it as on the run it came from.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import JSON, Boolean, DateTime, Float, Integer, Table, func, select
+from sqlalchemy.orm import Session
+
+from lamarckctl.errors import ConfigError
+from lamarckctl.store.base import StoreBase
+from lamarckctl.store.models import Base, Experiment, Run
+from lamarckctl.store.records import RunStatus
+from lamarckctl.store.runrecords import IMPORTED
+
+__all__ = ["IMPORTED", "IMPORTED_TABLES", "ImportMixin", "ImportResult", "read_export"]
+
+#: The tables an export folder must hold, then the ones it may hold, in insertion order.
+REQUIRED_TABLES: tuple[str, ...] = ("experiment", "run", "individual", "parent_link", "population")
+#: ``fingerprint`` and ``worker`` (exported since revision 0006's tables) keep where each
+#: lifetime was computed; ``archive`` and ``learning_curve`` are exported on request.
+OPTIONAL_TABLES: tuple[str, ...] = ("fingerprint", "worker", "archive", "learning_curve")
+IMPORTED_TABLES: tuple[str, ...] = REQUIRED_TABLES + OPTIONAL_TABLES
+
+#: Columns an export may lack: an individual's worker (NULL when the export has no workers).
+_NULLED = {"individual": {"worker_id"}}
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """What one export folder added to the store.
+
+    Attributes:
+        folder: the folder read.
+        experiment: the experiment's name.
+        experiment_id: its id in this store.
+        created: whether the import made the experiment (else it joined an existing one).
+        runs: the new ids of the imported runs, in the export's order.
+        left_out: unfinished runs left out (``finished_only``): their ids in the export.
+        rows: rows written per table.
+    """
+
+    folder: str
+    experiment: str
+    experiment_id: int
+    created: bool
+    runs: tuple[int, ...]
+    left_out: tuple[int, ...]
+    rows: dict[str, int]
+
+
+@dataclass(frozen=True)
+class Export:
+    """One export folder's rows, as text, by table (:func:`read_export`)."""
+
+    folder: Path
+    tables: dict[str, list[dict[str, str]]]
+
+    @property
+    def experiment(self) -> dict[str, str]:
+        return self.tables["experiment"][0]
+
+
+def read_export(folder: Path) -> Export:
+    """Read an export folder's CSV files (the tables of :data:`IMPORTED_TABLES` it has).
+
+    Raises:
+        ConfigError: not a folder, a required table missing, a table without a column this
+            lamarckctl's schema has, or not exactly one experiment.
+    """
+    if not folder.is_dir():
+        raise ConfigError(
+            f"{folder} is not a folder; give the folder `lamarckctl export` wrote "
+            "(OUTPUT/EXPERIMENT/, with experiment.csv in it)"
+        )
+    tables: dict[str, list[dict[str, str]]] = {}
+    for name in IMPORTED_TABLES:
+        path = folder / f"{name}.csv"
+        if not path.exists():
+            if name in REQUIRED_TABLES:
+                if (folder / f"{name}.parquet").exists():
+                    raise ConfigError(
+                        f"{folder}: only CSV exports can be imported; export again with "
+                        "--format csv"
+                    )
+                raise ConfigError(
+                    f"{folder} has no {name}.csv; give a folder `lamarckctl export` wrote "
+                    f"(it needs {', '.join(REQUIRED_TABLES)})"
+                )
+            continue
+        with path.open(newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            have = set(reader.fieldnames or ())
+            want = {c.name for c in Base.metadata.tables[name].columns}
+            missing = sorted(want - have - _NULLED.get(name, set()))
+            if missing:
+                raise ConfigError(
+                    f"{path} has no column {missing[0]!r}: it was exported by an older "
+                    "lamarckctl; upgrade that store (`lamarckctl db upgrade`) and export again"
+                )
+            tables[name] = list(reader)
+    if len(tables["experiment"]) != 1:
+        raise ConfigError(
+            f"{folder / 'experiment.csv'} holds {len(tables['experiment'])} experiments; an "
+            "export folder holds exactly one"
+        )
+    return Export(folder, tables)
+
+
+def _converter(table: Table, column: str) -> Any:
+    """The function that turns an exported field (text) back into the column's value."""
+    kind = table.c[column].type
+    if isinstance(kind, JSON):
+        return json.loads
+    if isinstance(kind, Boolean):
+        return _boolean
+    if isinstance(kind, DateTime):
+        return _time
+    if isinstance(kind, Float):
+        return float
+    if isinstance(kind, Integer):
+        return int
+    return str
+
+
+def _boolean(text: str) -> bool:
+    if text in ("True", "true", "1"):
+        return True
+    if text in ("False", "false", "0"):
+        return False
+    raise ValueError(f"not a boolean: {text!r}")
+
+
+def _time(text: str) -> datetime:
+    """An exported time (ISO 8601, UTC with its offset) as the store keeps it: naive UTC."""
+    value = datetime.fromisoformat(text)
+    return value.astimezone(UTC).replace(tzinfo=None) if value.tzinfo else value
+
+
+def _typed(table: Table, rows: list[dict[str, str]], path: Path) -> list[dict[str, Any]]:
+    """The rows with each field converted to its column's type ("" is NULL); extra columns
+    (the export's condition columns) are dropped."""
+    columns = [c.name for c in table.columns if rows and c.name in rows[0]]
+    convert = {c: _converter(table, c) for c in columns}
+    out = []
+    for n, row in enumerate(rows, start=2):  # line 1 is the header
+        typed: dict[str, Any] = {}
+        for c in columns:
+            text = row[c]
+            try:
+                typed[c] = None if text == "" else convert[c](text)
+            except ValueError:
+                raise ConfigError(
+                    f"{path}, line {n}: column {c!r} holds {text!r}, which is not a "
+                    f"{table.c[c].type}"
+                ) from None
+        out.append(typed)
+    return out
+
+
+def _next_id(s: Session, table: Table) -> int:
+    return int(s.scalar(select(func.max(table.c.id))) or 0) + 1
+
+
+class ImportMixin(StoreBase):
+    """:meth:`import_exports`: export folders read back into this store."""
+
+    def import_exports(
+        self, folders: Sequence[Path], *, finished_only: bool = False
+    ) -> list[ImportResult]:
+        """Import every folder, in one transaction (all of them, or nothing on an error).
+
+        Args:
+            folders: folders ``lamarckctl export`` wrote (CSV), one experiment each.
+            finished_only: leave out runs that are not done instead of refusing the import.
+
+        Raises:
+            ConfigError: a folder that is not an export, a value that does not fit its column,
+                an experiment of the same name with another config, an unfinished run (without
+                ``finished_only``), or a run the experiment already has.
+        """
+        exports = [read_export(Path(f)) for f in folders]
+        results = []
+        with self._write() as s:
+            for export in exports:
+                results.append(self._import_one(s, export, finished_only))
+        return results
+
+    def _import_one(self, s: Session, export: Export, finished_only: bool) -> ImportResult:
+        meta = Base.metadata.tables
+        where = export.folder
+        (exp,) = _typed(meta["experiment"], export.tables["experiment"], where / "experiment.csv")
+        runs = _typed(meta["run"], export.tables["run"], where / "run.csv")
+        unfinished = [r for r in runs if r["status"] != RunStatus.DONE.value]
+        if unfinished and not finished_only:
+            r = unfinished[0]
+            raise ConfigError(
+                f"{where}: run {r['id']} ({_condition(r)}) is {r['status']}, and only finished "
+                "runs can be imported (they have no CMA states to go on from); finish it in its "
+                "store and export again, or pass --finished-only to leave it out"
+            )
+        runs = [r for r in runs if r["status"] == RunStatus.DONE.value]
+        keep_runs = {r["id"] for r in runs}
+
+        existing = s.execute(select(Experiment).where(Experiment.name == exp["name"])).scalar()
+        created = existing is None
+        if existing is not None:
+            if existing.config != exp["config"]:
+                raise ConfigError(
+                    f"{where}: this store's experiment {exp['name']!r} (id {existing.id}) has "
+                    "another config; import into another store, or compare them with "
+                    "`lamarckctl experiment diff`"
+                )
+            experiment_id = existing.id
+            have = {
+                (r.inheritance, bool(r.novelty), r.seed)
+                for r in s.execute(select(Run).where(Run.experiment_id == experiment_id)).scalars()
+            }
+            for r in runs:
+                if (r["inheritance"], bool(r["novelty"]), r["seed"]) in have:
+                    raise ConfigError(
+                        f"{where}: experiment {exp['name']!r} already has a run of "
+                        f"{_condition(r)}; a run imported twice would count twice"
+                    )
+        else:
+            experiment_id = _next_id(s, meta["experiment"])
+            s.execute(meta["experiment"].insert(), [{**exp, "id": experiment_id}])
+
+        rows: dict[str, int] = {}
+        run_ids: dict[int, int] = {}
+        first = _next_id(s, meta["run"])
+        for n, r in enumerate(runs):
+            run_ids[r["id"]] = first + n
+        if runs:
+            s.execute(
+                meta["run"].insert(),
+                [
+                    {
+                        **r,
+                        "id": run_ids[r["id"]],
+                        "experiment_id": experiment_id,
+                        "message": f"{IMPORTED} (run {r['id']} of {where.name}): analysis only, "
+                        "no CMA states or controllers",
+                    }
+                    for r in runs
+                ],
+            )
+        rows["run"] = len(runs)
+
+        if "fingerprint" in export.tables:
+            table = meta["fingerprint"]
+            have_keys = set(s.scalars(select(table.c.key)))
+            prints = _typed(table, export.tables["fingerprint"], where / "fingerprint.csv")
+            new_prints = [f for f in prints if f["key"] not in have_keys]
+            if new_prints:
+                s.execute(table.insert(), new_prints)
+            rows["fingerprint"] = len(new_prints)
+        worker_ids: dict[int, int] = {}
+        if "worker" in export.tables:
+            table = meta["worker"]
+            workers = [
+                w
+                for w in _typed(table, export.tables["worker"], where / "worker.csv")
+                if w["run_id"] in keep_runs
+            ]
+            first = _next_id(s, table)
+            for n, w in enumerate(workers):
+                worker_ids[w["id"]] = first + n
+            if workers:
+                s.execute(
+                    table.insert(),
+                    [
+                        {**w, "id": worker_ids[w["id"]], "run_id": run_ids[w["run_id"]]}
+                        for w in workers
+                    ],
+                )
+            rows["worker"] = len(workers)
+
+        table = meta["individual"]
+        individuals = [
+            i
+            for i in _typed(table, export.tables["individual"], where / "individual.csv")
+            if i["run_id"] in keep_runs
+        ]
+        ind_ids: dict[int, int] = {}
+        first = _next_id(s, table)
+        for n, i in enumerate(individuals):
+            ind_ids[i["id"]] = first + n
+        if individuals:
+            s.execute(
+                table.insert(),
+                [
+                    {
+                        **i,
+                        "id": ind_ids[i["id"]],
+                        "run_id": run_ids[i["run_id"]],
+                        "worker_id": worker_ids.get(i.get("worker_id")),  # type: ignore[arg-type]
+                    }
+                    for i in individuals
+                ],
+            )
+        rows["individual"] = len(individuals)
+
+        # The rest refer to runs and individuals only; their own keys are those references.
+        mapped = {"run_id": run_ids, "individual_id": ind_ids, "child_id": ind_ids}
+        mapped["parent_id"] = ind_ids
+        for name in ("parent_link", "population", "archive", "learning_curve"):
+            if name not in export.tables:
+                continue
+            table = meta[name]
+            keys = [c for c in mapped if c in table.c]
+            typed = _typed(table, export.tables[name], where / f"{name}.csv")
+            kept = [t for t in typed if all(t[k] in mapped[k] for k in keys)]
+            if kept:
+                s.execute(
+                    table.insert(), [{**t, **{k: mapped[k][t[k]] for k in keys}} for t in kept]
+                )
+            rows[name] = len(kept)
+        return ImportResult(
+            folder=str(where),
+            experiment=exp["name"],
+            experiment_id=experiment_id,
+            created=created,
+            runs=tuple(run_ids[r["id"]] for r in runs),
+            left_out=tuple(r["id"] for r in unfinished),
+            rows=rows,
+        )
+
+
+def _condition(run: dict[str, Any]) -> str:
+    objective = "novelty" if run["novelty"] else "no-novelty"
+    return f"{run['inheritance']},{objective} seed {run['seed']}"

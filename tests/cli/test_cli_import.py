@@ -1,0 +1,212 @@
+"""``lamarckctl db import``: exports read back into a store, as one experiment.
+
+The use it is for: a campaign split by seed, each seed in a store of its own (on another
+machine, in another session). Its exports imported into one store must be what one store
+running every seed would hold: the same rows, the same statistics, the same arithmetic on
+record. And an import that cannot be right (a run twice, another config, an unfinished run, a
+broken file) changes nothing.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from lamarckctl.cli.main import app
+from lamarckctl.store.api import Store
+
+runner = CliRunner()
+
+#: Every individual with what identifies it in its run and what it computed, and the
+#: fingerprint of the worker that learned it: equal in two stores that hold the same runs (the
+#: wall times differ; the round trip below checks they are kept).
+ROWS = (
+    "SELECT r.inheritance, r.novelty, r.seed, r.status, r.fingerprint AS run_key, "
+    "i.birth_generation, i.slot, i.origin, i.genotype_hash, i.viable, i.status AS s, "
+    "i.initial_fitness, i.fitness, w.fingerprint AS worker_key, w.kind "
+    "FROM individual AS i JOIN run AS r ON r.id = i.run_id "
+    "LEFT JOIN worker AS w ON w.id = i.worker_id ORDER BY 1, 2, 3, 6, 7"
+)
+#: Parent links and populations by the keys of the individuals they join.
+LINKS = (
+    "SELECT r.seed, c.birth_generation, c.slot, l.role, p.birth_generation, p.slot, l.donor, "
+    "l.tree_edit_distance, l.descriptor_distance FROM parent_link AS l "
+    "JOIN individual AS c ON c.id = l.child_id JOIN individual AS p ON p.id = l.parent_id "
+    "JOIN run AS r ON r.id = c.run_id ORDER BY 1, 2, 3, 4"
+)
+MEMBERS = (
+    "SELECT r.seed, m.generation, m.rank, i.birth_generation, i.slot, m.novelty, "
+    "m.combined_fitness FROM population AS m JOIN individual AS i ON i.id = m.individual_id "
+    "JOIN run AS r ON r.id = m.run_id ORDER BY 1, 2, 3"
+)
+
+
+def _cli(db: Path, *args: str):
+    return runner.invoke(app, ["--db", str(db), *args])
+
+
+def _ok(db: Path, *args: str) -> str:
+    res = _cli(db, *args)
+    assert res.exit_code == 0, res.output
+    return res.stdout
+
+
+def _query(db: Path, sql: str) -> list[dict[str, str]]:
+    return list(csv.DictReader(_ok(db, "query", "--csv", sql).splitlines()))
+
+
+def _counts(db: Path) -> dict[str, int]:
+    with Store.open(db, readonly=True) as st:
+        return st.count_rows()
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory, tiny_toml):
+    """Seeds 1 and 2 of lamarck,novelty in a store each, and both in one store."""
+    root = tmp_path_factory.mktemp("campaign")
+
+    def run(name: str, seeds: str) -> Path:
+        db = root / f"{name}.db"
+        _ok(db, "init", "--config", str(tiny_toml), "--name", "split")
+        _ok(db, "run", "--inheritance", "lamarck", "--novelty", "--seeds", seeds, "--backend",
+            "inline")  # fmt: skip
+        return db
+
+    parts = [run("seed1", "1"), run("seed2", "2")]
+    whole = run("whole", "1-2")
+    exports = []
+    for db in parts:
+        out = root / f"export-{db.stem}"
+        _ok(db, "export", "-o", str(out))
+        exports.append(out / "split")
+    return {"root": root, "parts": parts, "whole": whole, "exports": exports}
+
+
+def test_seeds_imported_from_their_exports_equal_one_store_that_ran_them_all(campaign, tmp_path):
+    merged = tmp_path / "merged.db"
+    _ok(merged, "db", "import", *map(str, campaign["exports"]))
+    whole = campaign["whole"]
+    for sql in (ROWS, LINKS, MEMBERS):
+        assert _query(merged, sql) == _query(whole, sql)
+    assert _query(merged, ROWS)[0]["worker_key"]  # the arithmetic came along
+    # The statistics see one experiment of both seeds.
+    summary = _ok(merged, "stats", "summary", "--conditions", "lamarck,novelty", "--json")
+    assert json.loads(summary) == json.loads(
+        _ok(whole, "stats", "summary", "--conditions", "lamarck,novelty", "--json")
+    )
+    gens = "SELECT seed, generation, mean_fitness, max_fitness FROM generation_stats AS g " \
+        "JOIN run AS r ON r.id = g.run_id ORDER BY 1, 2"  # fmt: skip
+    assert _query(merged, gens) == _query(whole, gens)
+
+
+def test_an_export_of_the_import_is_the_export_it_came_from(campaign, tmp_path):
+    merged = tmp_path / "one.db"
+    _ok(merged, "db", "import", str(campaign["exports"][0]))
+    _ok(merged, "export", "-o", str(tmp_path / "again"))
+    original, again = campaign["exports"][0], tmp_path / "again" / "split"
+    # Ids start at 1 in a new store, as they did in the store it came from: byte for byte,
+    # but for the run's message, which says it was imported.
+    for f in sorted(original.glob("*.csv")):
+        if f.name != "run.csv":
+            assert (again / f.name).read_bytes() == f.read_bytes(), f.name
+    runs_before = list(csv.DictReader((original / "run.csv").open()))
+    runs_after = list(csv.DictReader((again / "run.csv").open()))
+    assert [{**r, "message": ""} for r in runs_after] == [{**r, "message": ""} for r in runs_before]
+    assert all(r["message"].startswith("imported from an export") for r in runs_after)
+
+
+def test_a_run_imported_twice_is_refused_and_changes_nothing(campaign, tmp_path):
+    merged = tmp_path / "twice.db"
+    _ok(merged, "db", "import", str(campaign["exports"][0]))
+    before = _counts(merged)
+    res = _cli(merged, "db", "import", str(campaign["exports"][1]), str(campaign["exports"][0]))
+    assert res.exit_code == 2
+    assert "already has a run of lamarck,novelty seed 1" in res.output
+    assert "count twice" in res.output
+    assert _counts(merged) == before  # the first folder's runs were not kept either
+
+
+def test_an_experiment_of_the_same_name_with_another_config_is_refused(campaign, tmp_path):
+    other = tmp_path / "other.db"
+    _ok(other, "init", "--preset", "test", "--name", "split")
+    before = _counts(other)
+    res = _cli(other, "db", "import", str(campaign["exports"][0]))
+    assert res.exit_code == 2
+    assert "has another config" in res.output and "experiment diff" in res.output
+    assert _counts(other) == before
+
+
+def test_an_unfinished_run_is_refused_unless_left_out(store_truth, tmp_path):
+    # The synthetic store has one interrupted run among its done ones.
+    _ok(store_truth.path, "export", "-o", str(tmp_path / "x"))
+    folder = tmp_path / "x" / "synthetic"
+    db = tmp_path / "in.db"
+    res = _cli(db, "db", "import", str(folder))
+    assert res.exit_code == 2
+    assert "is interrupted" in res.output and "--finished-only" in res.output
+    assert _counts(db)["run"] == 0
+    res = _cli(db, "db", "import", str(folder), "--finished-only")
+    assert res.exit_code == 0, res.output
+    assert "left out 1 unfinished run" in res.output
+    with Store.open(store_truth.path, readonly=True) as st:
+        done = [r for r in st.list_runs() if r.status.value == "done"]
+    assert _counts(db)["run"] == len(done)
+
+
+def test_an_imported_run_analyses_but_does_not_extend(campaign, tmp_path):
+    merged = tmp_path / "m.db"
+    _ok(merged, "db", "import", str(campaign["exports"][0]))
+    res = _cli(merged, "run", "extend", "1", "--generations", "5")
+    assert res.exit_code != 0
+    assert "imported from an export" in res.output and "store it was computed in" in res.output
+    with Store.open(merged, readonly=True) as st:
+        assert st.get_run(1).status.value == "done"  # unchanged
+    res = _cli(merged, "inspect", "run", "1")
+    assert res.exit_code == 0 and "imported from an export" in res.output
+
+
+@pytest.mark.parametrize(
+    ("damage", "says"),
+    [
+        (lambda d: (d / "population.csv").unlink(), "has no population.csv"),
+        (lambda d: _edit(d / "individual.csv", "fitness", "fast"), "individual.csv, line 2"),
+        (lambda d: _drop_column(d / "run.csv", "seed"), "has no column 'seed'"),
+    ],
+)
+def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
+    campaign, tmp_path, damage, says
+):
+    folder = tmp_path / "broken"
+    shutil.copytree(campaign["exports"][0], folder)
+    damage(folder)
+    db = tmp_path / "b.db"
+    good = campaign["exports"][1]
+    res = _cli(db, "db", "import", str(good), str(folder))  # the good one first
+    assert res.exit_code == 2
+    assert says in res.output
+    assert len(res.output.strip().splitlines()) == 1
+    if db.exists():
+        assert _counts(db)["run"] == 0
+
+
+def _edit(path: Path, column: str, value: str) -> None:
+    rows = list(csv.DictReader(path.open()))
+    rows[0][column] = value
+    _write(path, rows)
+
+
+def _drop_column(path: Path, column: str) -> None:
+    rows = [{k: v for k, v in r.items() if k != column} for r in csv.DictReader(path.open())]
+    _write(path, rows)
+
+
+def _write(path: Path, rows: list[dict[str, str]]) -> None:
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)

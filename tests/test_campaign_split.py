@@ -1,0 +1,82 @@
+"""scripts/replicate.sh split by seed: a store per seed, each seed's export committed, and the
+study's files from the seed folders equal to those of one store that ran every seed.
+
+Run at the `test` preset (seconds per lifetime), two seeds: about two minutes, so slow-marked.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "scripts" / "replicate.sh"
+
+
+def _env() -> dict[str, str]:
+    bin_dir = Path(sys.executable).parent
+    return {
+        **os.environ,
+        "PRESET": "test",
+        "LAMARCKCTL": str(bin_dir / "lamarckctl"),
+        "PYTHON": sys.executable,
+        "PYTHONPATH": str(ROOT),
+    }
+
+
+def _lamarckctl(db: Path, *args: str) -> str:
+    cmd = [sys.executable, "-m", "lamarckctl", "--db", str(db), *args]
+    return subprocess.run(
+        cmd, check=True, capture_output=True, text=True, env=_env(), cwd=ROOT
+    ).stdout
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(1200)
+def test_a_campaign_split_by_seed_gives_the_files_of_one_store(tmp_path):
+    out, stores = tmp_path / "out", tmp_path / "stores"
+    first = subprocess.run(
+        ["bash", str(SCRIPT), str(stores), "1,2", str(out)],
+        env=_env(), cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert first.returncode == 0, first.stderr
+    for seed in (1, 2):
+        folder = out / "seeds" / f"seed-{seed}"
+        assert (folder / "test" / "individual.csv").exists()
+        assert (folder / "inherited.csv").exists()
+        assert json.loads((folder / "machine.json").read_text())["key"]
+    assert not list((out / "seeds").glob(".*"))  # no partial folder left behind
+
+    # The same seeds in one store, the script's first form.
+    whole = tmp_path / "whole.db"
+    _lamarckctl(whole, "init", "--preset", "test", "--name", "test")
+    _lamarckctl(whole, "run", "--conditions", "all", "--seeds", "1-2", "--preset", "test")
+    summary = _lamarckctl(whole, "stats", "summary", "--experiment", "test", "--conditions",
+                          "all", "--json")  # fmt: skip
+    assert json.loads((out / "summary.json").read_text()) == json.loads(summary)
+
+    # A seed folder that exists is not run again, even without its store.
+    (stores / "seed-1.db").unlink()
+    again = subprocess.run(
+        ["bash", str(SCRIPT), str(stores), "1", str(out)],
+        env=_env(), cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert again.returncode == 0, again.stderr
+    assert "seed 1 is in" in again.stderr and "not run again" in again.stderr
+    assert not (stores / "seed-1.db").exists()
+    assert json.loads((out / "summary.json").read_text()) == json.loads(summary)
+
+
+def test_the_script_refuses_a_seed_list_it_cannot_read(tmp_path):
+    res = subprocess.run(
+        ["bash", str(SCRIPT), str(tmp_path / "s"), "1,x", str(tmp_path / "o")],
+        env=_env(), cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 2
+    assert "x is not a seed or a range" in res.stderr
+    assert not (tmp_path / "s").exists()
