@@ -244,9 +244,11 @@ def import_(
     """
     from lamarckctl.cli.console import err, out, print_json
     from lamarckctl.store.api import Store
+    from lamarckctl.store.imports import read_export
 
+    exports = [read_export(f) for f in folders]  # a folder that is not an export makes no store
     with Store.open(db_path(ctx), create=True) as store:
-        results = store.import_exports(folders, finished_only=finished_only)
+        results = store.import_exports(exports, finished_only=finished_only)
         label = store.label
     if as_json:
         print_json(

@@ -45,7 +45,7 @@ from lamarckctl.store.models import Base, Experiment, Run
 from lamarckctl.store.records import RunStatus
 from lamarckctl.store.runrecords import IMPORTED
 
-__all__ = ["IMPORTED", "IMPORTED_TABLES", "ImportMixin", "ImportResult", "read_export"]
+__all__ = ["IMPORTED_TABLES", "Export", "ImportMixin", "ImportResult", "read_export"]
 
 #: The tables an export folder must hold, then the ones it may hold, in insertion order.
 REQUIRED_TABLES: tuple[str, ...] = ("experiment", "run", "individual", "parent_link", "population")
@@ -198,12 +198,13 @@ class ImportMixin(StoreBase):
     """:meth:`import_exports`: export folders read back into this store."""
 
     def import_exports(
-        self, folders: Sequence[Path], *, finished_only: bool = False
+        self, folders: Sequence[Path | Export], *, finished_only: bool = False
     ) -> list[ImportResult]:
         """Import every folder, in one transaction (all of them, or nothing on an error).
 
         Args:
-            folders: folders ``lamarckctl export`` wrote (CSV), one experiment each.
+            folders: folders ``lamarckctl export`` wrote (CSV), one experiment each, or
+                their :func:`read_export`.
             finished_only: leave out runs that are not done instead of refusing the import.
 
         Raises:
@@ -211,7 +212,7 @@ class ImportMixin(StoreBase):
                 an experiment of the same name with another config, an unfinished run (without
                 ``finished_only``), or a run the experiment already has.
         """
-        exports = [read_export(Path(f)) for f in folders]
+        exports = [f if isinstance(f, Export) else read_export(Path(f)) for f in folders]
         results = []
         with self._write() as s:
             for export in exports:

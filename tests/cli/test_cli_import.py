@@ -190,8 +190,22 @@ def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
     assert res.exit_code == 2
     assert says in res.output
     assert len(res.output.strip().splitlines()) == 1
-    if db.exists():
+    if db.exists():  # a value that does not fit is found while importing, in the transaction
         assert _counts(db)["run"] == 0
+    # Into a store that has runs: none is added, none is lost.
+    kept = tmp_path / "kept.db"
+    _ok(kept, "db", "import", str(good))
+    before = _counts(kept)
+    assert _cli(kept, "db", "import", str(folder)).exit_code == 2
+    assert _counts(kept) == before
+
+
+def test_a_folder_that_is_not_an_export_makes_no_store(tmp_path):
+    db = tmp_path / "none.db"
+    res = _cli(db, "db", "import", str(tmp_path / "missing"))
+    assert res.exit_code == 2
+    assert "is not a folder" in res.output and "experiment.csv" in res.output
+    assert not db.exists()
 
 
 def _edit(path: Path, column: str, value: str) -> None:
