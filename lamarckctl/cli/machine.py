@@ -28,13 +28,18 @@ def arithmetic_report(physics: str = "mujoco") -> dict[str, Any]:
     }
 
 
+def _verdict(portable: bool, note: str) -> str:
+    """``portable`` or ``machine-dependent``, with the pin's note. The switch turned off on a
+    CPU whose own kernels are the portable ones still computes portable bits: it says so."""
+    if portable and note.endswith("=native"):
+        note += ", but this CPU's own kernels are the portable ones"
+    return ("portable" if portable else "machine-dependent") + (f" ({note})" if note else "")
+
+
 def arithmetic_line(rep: dict[str, Any] | None = None) -> str:
     """One line: whether the arithmetic is portable, its fingerprint, and why not if it is not."""
     rep = rep or arithmetic_report()
-    note = f" ({rep['note']})" if rep["note"] else ""
-    if rep["portable"]:
-        return f"portable{note}, fingerprint {rep['summary']}"
-    return f"machine-dependent{note}, fingerprint {rep['summary']}"
+    return f"{_verdict(rep['portable'], rep['note'])}, fingerprint {rep['summary']}"
 
 
 def fingerprint(as_json: bool = JSON, physics: str | None = PHYSICS) -> None:
@@ -57,11 +62,7 @@ def fingerprint(as_json: bool = JSON, physics: str | None = PHYSICS) -> None:
     a = p["arithmetic"]
     rows = [
         ("fingerprint", fp.key),
-        (
-            "arithmetic",
-            ("portable" if p["portable"] else "machine-dependent")
-            + (f" ({a['note']})" if a["note"] else ""),
-        ),
+        ("arithmetic", _verdict(p["portable"], a["note"])),
         ("kernel chosen by", f"{a['kernel_source']} (BLAS), {a['simd_source']} (ufuncs)"),
         (
             "BLAS",

@@ -72,3 +72,16 @@ def test_a_lifetime_gives_the_same_bits_with_one_or_two_blas_threads() -> None:
     assert [one[k] for k in keys] == [two[k] for k in keys]
     assert math.isfinite(one["fitness"]) and one["generations"] == 2
     assert one["arithmetic"]["fingerprint"] == two["arithmetic"]["fingerprint"]
+
+
+def test_the_verdict_says_when_the_switch_is_off_but_the_cpu_computes_portably():
+    from lamarckctl.cli.machine import _verdict
+
+    assert _verdict(True, "") == "portable"
+    assert _verdict(False, "LAMARCKCTL_ARITHMETIC=native") == (
+        "machine-dependent (LAMARCKCTL_ARITHMETIC=native)"
+    )
+    # A CPU without AVX-512 runs the portable kernels as its own: the same bits, said so.
+    assert _verdict(True, "LAMARCKCTL_ARITHMETIC=native") == (
+        "portable (LAMARCKCTL_ARITHMETIC=native, but this CPU's own kernels are the portable ones)"
+    )
