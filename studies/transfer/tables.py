@@ -149,7 +149,7 @@ def _bins_table(
             sub = [r for r in rows if stratum(float(r["distance"]), tuple(edges)) == k]
             vals, donors = _diffs(sub, a, b)
             e = _mean(f"{a}-{b}-bin{k}", vals, donors)
-            cells.append(f"{_cell(e, 3)} (n {e.n}, {e.g} donors)" if e else "—")
+            cells.append(f"{_cell(e, 3)} (n {e.n}, {_n(e.g, 'donor')})" if e else "—")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
