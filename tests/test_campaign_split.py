@@ -6,6 +6,7 @@ Run at the `test` preset (seconds per lifetime), two seeds: about two minutes, s
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import subprocess
@@ -59,6 +60,15 @@ def test_a_campaign_split_by_seed_gives_the_files_of_one_store(tmp_path):
     summary = _lamarckctl(whole, "stats", "summary", "--experiment", "test", "--conditions",
                           "all", "--json")  # fmt: skip
     assert json.loads((out / "summary.json").read_text()) == json.loads(summary)
+    # Novelty rescored from the imported archive, as from the store's own.
+    sign = tmp_path / "novelty_sign.csv"
+    subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "novelty_sign.py"), str(whole), "--experiment",
+         "test", "--csv", str(sign)],
+        check=True, env=_env(), cwd=ROOT,
+    )  # fmt: skip
+    assert (out / "novelty_sign.csv").read_text() == sign.read_text()
+    assert any(int(r["learned"]) > 0 for r in csv.DictReader(sign.open()))
 
     # A seed folder that exists is not run again, even without its store.
     (stores / "seed-1.db").unlink()

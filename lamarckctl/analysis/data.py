@@ -250,7 +250,7 @@ CONDITION_COLUMNS: tuple[str, ...] = ("experiment", "condition", "inheritance", 
 #: What ``lamarckctl export`` writes unless told otherwise (learning curves are large).
 DEFAULT_TABLES: tuple[str, ...] = (
     "experiment", "run", "individual", "parent_link", "population", "generation_stats",
-    "fingerprint", "worker",
+    "archive", "fingerprint", "worker",
 )  # fmt: skip
 # SQLite returns booleans as 0/1; pandas users expect True/False.
 _BOOLEAN_COLUMNS = {"run": {"novelty"}, "individual": {"viable"}, "parent_link": {"donor"}}

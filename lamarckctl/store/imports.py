@@ -49,8 +49,8 @@ __all__ = ["IMPORTED_TABLES", "Export", "ImportMixin", "ImportResult", "read_exp
 
 #: The tables an export folder must hold, then the ones it may hold, in insertion order.
 REQUIRED_TABLES: tuple[str, ...] = ("experiment", "run", "individual", "parent_link", "population")
-#: ``fingerprint`` and ``worker`` (exported since revision 0006's tables) keep where each
-#: lifetime was computed; ``archive`` and ``learning_curve`` are exported on request.
+#: ``fingerprint`` and ``worker`` keep where each lifetime was computed and ``archive`` what
+#: novelty was scored against (all three exported by default); ``learning_curve`` on request.
 OPTIONAL_TABLES: tuple[str, ...] = ("fingerprint", "worker", "archive", "learning_curve")
 IMPORTED_TABLES: tuple[str, ...] = REQUIRED_TABLES + OPTIONAL_TABLES
 
