@@ -20,10 +20,10 @@
 #   inherited.csv     what each Lamarckian child started from (read from the CMA states, which
 #                     the export leaves out)
 #   machine.json      the floating-point fingerprint of the machine that computed the seed
-# With COMMIT=1 each seed's folder is committed the moment it is written. A seed whose folder
-# exists is not run again. Rerunning the script continues a seed where it stopped (`run`
-# continues interrupted runs and skips finished ones), so a kill loses only the lifetimes in
-# flight.
+# With COMMIT=1 each seed's folder is committed the moment it is written (one a kill left
+# uncommitted, on the next call). A seed whose folder exists is not run again. Rerunning the
+# script continues a seed where it stopped (`run` continues interrupted runs and skips
+# finished ones), so a kill loses only the lifetimes in flight.
 #
 # Then, from every seed folder in OUT/seeds/ (this call's and earlier ones'), the study's files:
 # the seeds' exports imported into one analysis store (STORES/analysis.db, made anew with
@@ -51,14 +51,15 @@ seeds() {
     local part lo hi
     for part in ${1//,/ }; do
         if [[ "$part" =~ ^([0-9]+)-([0-9]+)$ ]]; then
-            lo="${BASH_REMATCH[1]}" hi="${BASH_REMATCH[2]}"
+            lo="$((10#${BASH_REMATCH[1]}))" hi="$((10#${BASH_REMATCH[2]}))"
             if ((lo > hi)); then
                 echo "error: SEEDS: $part runs backwards; give LOW-HIGH" >&2
                 exit 2
             fi
             seq "$lo" "$hi"
         elif [[ "$part" =~ ^[0-9]+$ ]]; then
-            echo "$part"
+            part="${part#"${part%%[!0]*}"}" # 07 is seed 7, in seed-7/
+            echo "${part:-0}"
         else
             echo "error: SEEDS: $part is not a seed or a range (give e.g. 1-5, 4 or 2,4-5)" >&2
             exit 2
@@ -67,12 +68,28 @@ seeds() {
 }
 SEED_LIST="$(seeds "$SEEDS")"
 
+# With COMMIT=1, a seed folder not committed yet (a kill between its move and its commit).
+commit_seed() {
+    local changes
+    [ "${COMMIT:-0}" = "1" ] || return 0
+    changes="$(git status --porcelain -- "$1")" # outside a repository: the script stops here
+    [ -n "$changes" ] || return 0
+    git add -- "$1"
+    git commit -q -m "$EXPERIMENT campaign: seed $2" -- "$1"
+}
+
 mkdir -p "$STORES" "$OUT/seeds"
 for seed in $SEED_LIST; do
     FOLDER="$OUT/seeds/seed-$seed"
     if [ -e "$FOLDER/$EXPERIMENT/run.csv" ]; then
         echo "campaign: seed $seed is in $FOLDER already; not run again" >&2
+        commit_seed "$FOLDER" "$seed"
         continue
+    fi
+    if [ -e "$FOLDER" ]; then # mv would put the new folder inside it
+        echo "error: $FOLDER exists but has no $EXPERIMENT/run.csv; remove it to run seed" \
+            "$seed again" >&2
+        exit 1
     fi
     DB="$STORES/seed-$seed.db"
     if [ ! -e "$DB" ]; then
@@ -99,9 +116,7 @@ for seed in $SEED_LIST; do
     L fingerprint --json > "$PART/machine.json"
     mv "$PART" "$FOLDER"
     echo "campaign: seed $seed done; its files are in $FOLDER" >&2
-    if [ "${COMMIT:-0}" = "1" ]; then
-        git add "$FOLDER" && git commit -q -m "$EXPERIMENT campaign: seed $seed" -- "$FOLDER"
-    fi
+    commit_seed "$FOLDER" "$seed"
 done
 
 # The study's files, from every seed folder there is.
@@ -110,8 +125,9 @@ EXPORTS=("$OUT"/seeds/seed-*/"$EXPERIMENT")
 INHERITED=("$OUT"/seeds/seed-*/inherited.csv)
 MACHINES=("$OUT"/seeds/seed-*/machine.json)
 shopt -u nullglob
-if [ "${#EXPORTS[@]}" -eq 0 ]; then
-    echo "error: no seed folder in $OUT/seeds/ yet; nothing to tabulate" >&2
+if [ "${#EXPORTS[@]}" -eq 0 ] || [ "${#MACHINES[@]}" -ne "${#EXPORTS[@]}" ]; then
+    echo "error: $OUT/seeds/ holds ${#EXPORTS[@]} seed exports and ${#MACHINES[@]}" \
+        "machine.json files; each seed folder needs both (none yet: nothing to tabulate)" >&2
     exit 1
 fi
 DB="$STORES/analysis.db"

@@ -60,6 +60,18 @@ def test_a_campaign_split_by_seed_gives_the_files_of_one_store(tmp_path):
     summary = _lamarckctl(whole, "stats", "summary", "--experiment", "test", "--conditions",
                           "all", "--json")  # fmt: skip
     assert json.loads((out / "summary.json").read_text()) == json.loads(summary)
+    runs_sql = (ROOT / "scripts" / "runs.sql").read_text()
+    rows = _lamarckctl(whole, "query", "--csv", "--param", "experiment=test", "--param",
+                       "paper_only=1", "--", runs_sql)  # fmt: skip
+    untimed = ("core_s", "elapsed_s")
+
+    def _untimed(rows_csv: str) -> list[dict[str, str]]:
+        return [
+            {k: v for k, v in r.items() if k not in untimed}
+            for r in csv.DictReader(rows_csv.splitlines())
+        ]
+
+    assert _untimed((out / "runs.csv").read_text()) == _untimed(rows)
     # Novelty rescored from the imported archive, as from the store's own.
     sign = tmp_path / "novelty_sign.csv"
     subprocess.run(

@@ -247,9 +247,21 @@ def import_(
     from lamarckctl.store.imports import read_export
 
     exports = [read_export(f) for f in folders]  # a folder that is not an export makes no store
-    with Store.open(db_path(ctx), create=True) as store:
-        results = store.import_exports(exports, finished_only=finished_only)
-        label = store.label
+    path = db_path(ctx)
+    new_store = not path.exists()
+    try:
+        with Store.open(path, create=True) as store:
+            results = store.import_exports(exports, finished_only=finished_only)
+            label = store.label
+    except Exception:
+        if new_store:  # a refused import into a new store leaves no empty store behind
+            for leftover in (
+                path,
+                path.with_name(path.name + "-wal"),
+                path.with_name(path.name + "-shm"),
+            ):
+                leftover.unlink(missing_ok=True)
+        raise
     if as_json:
         print_json(
             [

@@ -189,6 +189,15 @@ def extend(
     ids = list(dict.fromkeys(run_ids))
     with _writable(ctx) as store:
         runs = [store.get_run(i) for i in ids]
+        from lamarckctl.errors import RunStateError
+        from lamarckctl.store.runrecords import IMPORTED
+
+        for r in runs:  # before --dry-run says it would, and before any run is changed
+            if (r.message or "").startswith(IMPORTED):
+                raise RunStateError(
+                    f"run {r.id} was imported from an export and has no CMA states or "
+                    "controllers to go on from; extend it in the store it was computed in"
+                )
         configs: dict[int, Any] = {}
         for r in runs:
             if r.experiment_id not in configs:

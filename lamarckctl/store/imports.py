@@ -120,9 +120,31 @@ def read_export(folder: Path) -> Export:
                     f"(it needs {', '.join(REQUIRED_TABLES)})"
                 )
             continue
+        tables[name] = _read_table(path, name)
+    if len(tables["experiment"]) != 1:
+        raise ConfigError(
+            f"{folder / 'experiment.csv'} holds {len(tables['experiment'])} experiments; an "
+            "export folder holds exactly one"
+        )
+    return Export(folder, tables)
+
+
+def _read_table(path: Path, name: str) -> list[dict[str, str]]:
+    """One table's rows, as text; a file cut short (a row with fewer or more fields than the
+    header, or no line end after the last row: an export killed while writing) is refused."""
+    if path.stat().st_size:
+        with path.open("rb") as raw:
+            raw.seek(-1, 2)
+            if raw.read(1) != b"\n":
+                raise ConfigError(
+                    f"{path} ends in the middle of a row: the file is cut short; export again"
+                )
+    try:
         with path.open(newline="", encoding="utf-8") as fh:
             reader = csv.DictReader(fh)
-            have = set(reader.fieldnames or ())
+            if reader.fieldnames is None:
+                raise ConfigError(f"{path} is empty (not even a header row); export again")
+            have = set(reader.fieldnames)
             want = {c.name for c in Base.metadata.tables[name].columns}
             missing = sorted(want - have - _NULLED.get(name, set()))
             if missing:
@@ -130,13 +152,17 @@ def read_export(folder: Path) -> Export:
                     f"{path} has no column {missing[0]!r}: it was exported by an older "
                     "lamarckctl; upgrade that store (`lamarckctl db upgrade`) and export again"
                 )
-            tables[name] = list(reader)
-    if len(tables["experiment"]) != 1:
-        raise ConfigError(
-            f"{folder / 'experiment.csv'} holds {len(tables['experiment'])} experiments; an "
-            "export folder holds exactly one"
-        )
-    return Export(folder, tables)
+            rows = []
+            for row in reader:
+                if None in row or None in row.values():
+                    raise ConfigError(
+                        f"{path}, line {reader.line_num}: not the {len(have)} fields of the "
+                        "header: the file is damaged or cut short; export again"
+                    )
+                rows.append(row)
+    except (csv.Error, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path} is not a CSV file `lamarckctl export` wrote: {exc}") from None
+    return rows
 
 
 def _converter(table: Table, column: str) -> Any:
@@ -233,7 +259,10 @@ class ImportMixin(StoreBase):
                 "store and export again, or pass --finished-only to leave it out"
             )
         runs = [r for r in runs if r["status"] == RunStatus.DONE.value]
-        keep_runs = {r["id"] for r in runs}
+        # Rows of a left-out run are left out with it; a row that refers to a run, worker or
+        # individual the export does not have is a damaged export, never dropped quietly.
+        left_runs = {r["id"] for r in unfinished}
+        left_inds: set[int] = set()
 
         existing = s.execute(select(Experiment).where(Experiment.name == exp["name"])).scalar()
         created = existing is None
@@ -241,8 +270,8 @@ class ImportMixin(StoreBase):
             if existing.config != exp["config"]:
                 raise ConfigError(
                     f"{where}: this store's experiment {exp['name']!r} (id {existing.id}) has "
-                    "another config; import into another store, or compare them with "
-                    "`lamarckctl experiment diff`"
+                    f"another config ({_first_difference(existing.config, exp['config'])}); "
+                    "import into another store"
                 )
             experiment_id = existing.id
             have = {
@@ -259,6 +288,9 @@ class ImportMixin(StoreBase):
             experiment_id = _next_id(s, meta["experiment"])
             s.execute(meta["experiment"].insert(), [{**exp, "id": experiment_id}])
 
+        # The folder and its parent (seed-3/replication): the experiment's folder alone is the
+        # same for every part of a split campaign.
+        source = f"{where.parent.name}/{where.name}" if where.parent.name else where.name
         rows: dict[str, int] = {}
         run_ids: dict[int, int] = {}
         first = _next_id(s, meta["run"])
@@ -272,7 +304,7 @@ class ImportMixin(StoreBase):
                         **r,
                         "id": run_ids[r["id"]],
                         "experiment_id": experiment_id,
-                        "message": f"{IMPORTED} (run {r['id']} of {where.name}): analysis only, "
+                        "message": f"{IMPORTED} (run {r['id']} of {source}): analysis only, "
                         "no CMA states or controllers",
                     }
                     for r in runs
@@ -291,11 +323,10 @@ class ImportMixin(StoreBase):
         worker_ids: dict[int, int] = {}
         if "worker" in export.tables:
             table = meta["worker"]
-            workers = [
-                w
-                for w in _typed(table, export.tables["worker"], where / "worker.csv")
-                if w["run_id"] in keep_runs
-            ]
+            workers = _owned_by(
+                _typed(table, export.tables["worker"], where / "worker.csv"),
+                "run_id", run_ids, left_runs, where / "worker.csv", "run",
+            )  # fmt: skip
             first = _next_id(s, table)
             for n, w in enumerate(workers):
                 worker_ids[w["id"]] = first + n
@@ -310,11 +341,19 @@ class ImportMixin(StoreBase):
             rows["worker"] = len(workers)
 
         table = meta["individual"]
-        individuals = [
-            i
-            for i in _typed(table, export.tables["individual"], where / "individual.csv")
-            if i["run_id"] in keep_runs
-        ]
+        typed_inds = _typed(table, export.tables["individual"], where / "individual.csv")
+        left_inds = {i["id"] for i in typed_inds if i["run_id"] in left_runs}
+        individuals = _owned_by(
+            typed_inds, "run_id", run_ids, left_runs, where / "individual.csv", "run"
+        )
+        if "worker" in export.tables:
+            for i in individuals:
+                if i.get("worker_id") is not None and i["worker_id"] not in worker_ids:
+                    raise ConfigError(
+                        f"{where / 'individual.csv'}: individual {i['id']} was learned by "
+                        f"worker {i['worker_id']}, which worker.csv does not have: the export "
+                        "is damaged; export again"
+                    )
         ind_ids: dict[int, int] = {}
         first = _next_id(s, table)
         for n, i in enumerate(individuals):
@@ -343,7 +382,18 @@ class ImportMixin(StoreBase):
             table = meta[name]
             keys = [c for c in mapped if c in table.c]
             typed = _typed(table, export.tables[name], where / f"{name}.csv")
-            kept = [t for t in typed if all(t[k] in mapped[k] for k in keys)]
+            left = {"run_id": left_runs, "individual_id": left_inds, "child_id": left_inds}
+            left["parent_id"] = left_inds
+            kept = [t for t in typed if not any(t[k] in left[k] for k in keys)]
+            for t in kept:
+                for k in keys:
+                    if t[k] not in mapped[k]:
+                        what = "run" if k == "run_id" else "individual"
+                        raise ConfigError(
+                            f"{where / f'{name}.csv'}: a row refers to {what} {t[k]} "
+                            f"({k}), which {what}.csv does not have: the export is damaged; "
+                            "export again"
+                        )
             if kept:
                 s.execute(
                     table.insert(), [{**t, **{k: mapped[k][t[k]] for k in keys}} for t in kept]
@@ -358,6 +408,43 @@ class ImportMixin(StoreBase):
             left_out=tuple(r["id"] for r in unfinished),
             rows=rows,
         )
+
+
+def _owned_by(
+    rows: list[dict[str, Any]],
+    key: str,
+    kept: dict[int, int],
+    left: set[int],
+    path: Path,
+    owner: str,
+) -> list[dict[str, Any]]:
+    """The rows whose ``key`` is a kept owner; a left-out owner's rows are left out, and a row
+    whose owner the export does not have refuses the import."""
+    out = []
+    for row in rows:
+        if row[key] in kept:
+            out.append(row)
+        elif row[key] not in left:
+            raise ConfigError(
+                f"{path}: a row refers to {owner} {row[key]} ({key}), which {owner}.csv does "
+                "not have: the export is damaged; export again"
+            )
+    return out
+
+
+def _first_difference(a: dict[str, Any], b: dict[str, Any]) -> str:
+    """The first key in which two stored configs differ, as ``key: A here, B in the export``."""
+    from lamarckctl.config import config_differences
+
+    try:
+        rows = config_differences(a, b)
+    except Exception:  # a config today's rules cannot read: say no more than that they differ
+        return "they differ"
+    if not rows:
+        return "they read alike but are written differently: keys at their defaults"
+    key, here, there = rows[0]
+    more = f", and {len(rows) - 1} more" if len(rows) > 1 else ""
+    return f"{key}: {here!r} here, {there!r} in the export{more}"
 
 
 def _condition(run: dict[str, Any]) -> str:

@@ -137,7 +137,8 @@ def test_an_experiment_of_the_same_name_with_another_config_is_refused(campaign,
     before = _counts(other)
     res = _cli(other, "db", "import", str(campaign["exports"][0]))
     assert res.exit_code == 2
-    assert "has another config" in res.output and "experiment diff" in res.output
+    assert "has another config" in res.output
+    assert "here," in res.output and "in the export" in res.output  # the first key that differs
     assert _counts(other) == before
 
 
@@ -149,7 +150,7 @@ def test_an_unfinished_run_is_refused_unless_left_out(store_truth, tmp_path):
     res = _cli(db, "db", "import", str(folder))
     assert res.exit_code == 2
     assert "is interrupted" in res.output and "--finished-only" in res.output
-    assert _counts(db)["run"] == 0
+    assert not db.exists()  # the refused import made no store
     res = _cli(db, "db", "import", str(folder), "--finished-only")
     assert res.exit_code == 0, res.output
     assert "left out 1 unfinished run" in res.output
@@ -170,12 +171,25 @@ def test_an_imported_run_analyses_but_does_not_extend(campaign, tmp_path):
     assert res.exit_code == 0 and "imported from an export" in res.output
 
 
+def test_extending_an_imported_run_with_a_computed_one_changes_neither(campaign, tmp_path):
+    # Every run is checked before any is changed: the computed run is not left extended.
+    mixed = tmp_path / "mixed.db"
+    shutil.copy(campaign["parts"][0], mixed)  # seed 1, computed here
+    _ok(mixed, "db", "import", str(campaign["exports"][1]))  # seed 2, imported
+    res = _cli(mixed, "run", "extend", "1", "2", "--generations", "5")
+    assert res.exit_code != 0 and "run 2 was imported" in res.output
+    with Store.open(mixed, readonly=True) as st:
+        assert [(r.status.value, r.generations) for r in st.list_runs()] == [("done", None)] * 2
+
+
 @pytest.mark.parametrize(
     ("damage", "says"),
     [
         (lambda d: (d / "population.csv").unlink(), "has no population.csv"),
         (lambda d: _edit(d / "individual.csv", "fitness", "fast"), "individual.csv, line 2"),
         (lambda d: _drop_column(d / "run.csv", "seed"), "has no column 'seed'"),
+        (lambda d: _cut(d / "population.csv", 30), "population.csv ends in the middle of a row"),
+        (lambda d: _drop_last_row(d / "individual.csv"), "which individual.csv does not have"),
     ],
 )
 def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
@@ -190,8 +204,7 @@ def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
     assert res.exit_code == 2
     assert says in res.output
     assert len(res.output.strip().splitlines()) == 1
-    if db.exists():  # a value that does not fit is found while importing, in the transaction
-        assert _counts(db)["run"] == 0
+    assert not db.exists()  # a refused import into a new store leaves no store behind
     # Into a store that has runs: none is added, none is lost.
     kept = tmp_path / "kept.db"
     _ok(kept, "db", "import", str(good))
@@ -224,3 +237,11 @@ def _write(path: Path, rows: list[dict[str, str]]) -> None:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
+
+
+def _cut(path: Path, n: int) -> None:
+    path.write_bytes(path.read_bytes()[:-n])
+
+
+def _drop_last_row(path: Path) -> None:
+    _write(path, list(csv.DictReader(path.open()))[:-1])
