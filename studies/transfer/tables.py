@@ -43,6 +43,13 @@ LONG_STARTS = [
     ("initial_mean_long", "final mean of the long donor, mapped"),
     ("initial_best_long", "best of the long donor, mapped"),
 ]
+#: The inherited starts against a random one, same child: the authors' code starts a Darwinian
+#: child's first candidate from its lineage's U(−1, 1) weights (SPEC §12.1), so this is the
+#: head start a Lamarckian child has over a Darwinian one *in the code*.
+AGAINST_RANDOM = [
+    ("initial_best", "initial_random", "donor's best, mapped − U(−1, 1) (the code's two firsts)"),
+    ("initial_mean", "initial_random", "donor's final mean, mapped − U(−1, 1)"),
+]
 #: What survives learning: (a, b, label), a − b of the same child.
 LEARNED = [
     ("learned_lamarck", "learned_darwin", "text's Lamarckian − Darwinian"),
@@ -277,6 +284,14 @@ def render(d: Path) -> str:
         _bins_table(heads + heads_long, rows, design.edges),
         "",
         _slopes_table(heads + heads_long, rows),
+        "",
+        "### Against a random start: the code's Darwinian first candidate, same child",
+        "",
+        _estimate_table(AGAINST_RANDOM, rows, "difference"),
+        "",
+        _bins_table(AGAINST_RANDOM, rows, design.edges),
+        "",
+        _slopes_table(AGAINST_RANDOM, rows),
         "",
         "### After learning: learned fitness, same child",
         "",

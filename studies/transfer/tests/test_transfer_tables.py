@@ -81,6 +81,10 @@ def test_the_known_effects_come_out(tmp_path):
     assert _line(learned, "| code's pair − Darwinian").split("|")[3].startswith(" +0.0050")
     # The random start's head start is −0.05 everywhere.
     assert "-0.0500 [-0.0500, -0.0500]" in _line(text, "| U(−1, 1) random | 24")
+    # Against the random start: the best is 0.02 + 0.01 − 0.04·D − (−0.05) = 0.08 − 0.04·D.
+    against = text.split("### Against a random start")[1].split("### After learning")[0]
+    slope = _line(against.split("per unit D")[1], "| donor's best, mapped − U(−1, 1)")
+    assert "-0.0400 [-0.0400, -0.0400]" in slope and "+0.0800 |" in slope
     # The long donor: only its 8 children, + 0.002 on the mean's start, 0 on the best's.
     budget = text.split("### The donor's longer lifetime")[1]
     assert "| 8 (2) | +0.0020 [+0.0020, +0.0020]" in _line(budget, "| initial: mapped final")
