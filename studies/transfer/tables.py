@@ -245,6 +245,101 @@ def _sample_text(rows: Sequence[Row], design: Design) -> str:
     )
 
 
+def _verdict(e: Estimate | None, what: str, digits: int = 4) -> str:
+    """A sentence part for one estimate, worded within its interval: a direction only where
+    the 95 % CI excludes 0, else what the sample could have detected."""
+    if e is None or not all(math.isfinite(x) for x in (e.value, e.lo, e.hi)):
+        return f"{what}: no data"
+    f = f"+.{digits}f"
+    ci = f"{e.value:{f}} [{e.lo:{f}}, {e.hi:{f}}]"
+    if e.g < 2:
+        return f"{what}: {e.value:{f}} (one donor, no interval)"
+    if e.lo > 0:
+        return f"{what}: {ci}, above 0"
+    if e.hi < 0:
+        return f"{what}: {ci}, below 0"
+    mde = (
+        f"; the sample could detect ±{e.mde:.{digits}f}"
+        if e.mde is not None and math.isfinite(e.mde)
+        else ""
+    )
+    return f"{what}: {ci}, an interval that spans 0 (no difference shown{mde})"
+
+
+def _findings(rows: Sequence[Row], design: Design) -> str:
+    """The answers in short, each generated from the same estimates as the tables below."""
+
+    def mean(a: str, b: str, sub: Sequence[Row] = rows) -> Estimate | None:
+        vals, donors = _diffs(sub, a, b)
+        return _mean(f"{a}-{b}", vals, donors)
+
+    def near_far(a: str, b: str) -> str:
+        first = [r for r in rows if stratum(float(r["distance"]), tuple(design.edges)) == 0]
+        last_k = len(design.edges)
+        last = [r for r in rows if stratum(float(r["distance"]), tuple(design.edges)) == last_k]
+        vn, dn = _diffs(first, a, b)
+        vf, df = _diffs(last, a, b)
+        en = _mean(f"{a}-{b}-bin0", vn, dn)
+        ef = _mean(f"{a}-{b}-bin{last_k}", vf, df)
+        labels = _bin_labels(design.edges)
+        got = _slope(f"slope-{a}-{b}", rows, a, b)
+        slope = _verdict(got[0], "slope per unit D") if got else "slope: no data"
+        return f"{_verdict(en, f'D {labels[0]}', 3)}; {_verdict(ef, f'D {labels[-1]}', 3)}; {slope}"
+
+    long_rows = [r for r in rows if r["long"] == "1"]
+    n_long = _n(len({r["donor"] for r in long_rows}), "donor")
+    flags = [1.0 if r["code_best_generation"] == "0" else 0.0 for r in rows]
+    first = _mean("first", flags, [r["donor"] for r in rows])
+    beats = []
+    for a, b, label in (
+        ("learned_darwin", "donor_fitness", "Darwinian"),
+        ("learned_lamarck", "donor_fitness", "text's Lamarckian"),
+        ("learned_code", "donor_fitness", "code's pair"),
+    ):
+        vals, donors = _diffs(rows, a, b)
+        e = _mean(f"beats-{a}-{b}", [1.0 if v > 0 else 0.0 for v in vals], donors)
+        beats.append(f"{label} {_cell(e, 2, sign='')}")
+    items = [
+        "**Head start over the Darwinian (zero-mean) start**, same child — "
+        + _verdict(mean("initial_mean", "initial_zero"), "the text's Lamarckian start")
+        + "; "
+        + _verdict(mean("initial_best", "initial_zero"), "the code's first candidate")
+        + ".",
+        "**As a function of D**, the text's Lamarckian start over the zero mean — "
+        + near_far("initial_mean", "initial_zero")
+        + ".",
+        "**Over a random U(−1, 1) start** (the code's Darwinian first candidate) — "
+        + _verdict(mean("initial_best", "initial_random"), "the code's first candidate")
+        + "; by D: "
+        + near_far("initial_best", "initial_random")
+        + ". The random start itself, over the zero mean: "
+        + near_far("initial_random", "initial_zero")
+        + ".",
+        "**After learning**, same child — "
+        + _verdict(mean("learned_lamarck", "learned_darwin"), "text's Lamarckian − Darwinian")
+        + "; "
+        + _verdict(mean("learned_code", "learned_darwin"), "code's pair − Darwinian")
+        + ".",
+        f"**A donor that learned {design.long_budget} episodes** ({n_long}), "
+        "long minus short, same child — "
+        + _verdict(mean("initial_mean_long", "initial_mean", long_rows), "initial, mapped mean")
+        + "; "
+        + _verdict(
+            mean("learned_lamarck_long", "learned_lamarck", long_rows), "learned, text's start"
+        )
+        + ".",
+        "**A child beats its donor's fitness** after learning, share [95 % CI]: "
+        + "; ".join(beats)
+        + ".",
+        "**The code's pair**: the first candidate is the lifetime's best in a share of "
+        + _cell(first, 2, sign="")
+        + " of children; "
+        + _verdict(mean("learned_code", "code_first"), "learning's part (learned − first)")
+        + " (the inherited part is the first candidate's head start, above).",
+    ]
+    return "\n".join(f"- {x}" for x in items)
+
+
 def _n(k: int, noun: str, plural: str | None = None) -> str:
     return f"{k} {noun if k == 1 else plural or noun + 's'}"
 
@@ -268,6 +363,14 @@ def render(d: Path) -> str:
     long_rows = [r for r in rows if r["long"] == "1"]
     failed = [r for r in read_rows(d, failed=True) if r.get("failed")]
     parts = [
+        "### In short",
+        "",
+        "Generated from the files with the tables below; every interval is a 95 % cluster "
+        "bootstrap over donors, and one that spans 0 is absence of evidence, said with what the "
+        "sample could have detected (80 % power).",
+        "",
+        _findings(rows, design),
+        "",
         "### The sample",
         "",
         _sample_text(rows, design)

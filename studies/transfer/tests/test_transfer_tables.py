@@ -73,7 +73,7 @@ def test_the_known_effects_come_out(tmp_path):
     text = tables.render(_campaign(tmp_path))
     assert "24 child pairs from 6 donors (2 of them also learned 1000 episodes)" in text
     # The slope of the mean's head start is exactly −0.04 per unit D, 0.02 at D = 0.
-    slope = _line(text.split("per unit D")[1], "| donor's final mean")
+    slope = _line(text.split("### Head start")[1].split("per unit D")[1], "| donor's final mean")
     assert "-0.0400 [-0.0400, -0.0400]" in slope and "+0.0200 |" in slope
     # Learning: +0.003 on every child; the code's pair + 0.005 on average.
     learned = text.split("### After learning")[1]
@@ -148,9 +148,33 @@ def test_a_failed_episode_is_left_out_of_the_slopes_not_turned_into_a_p_value(tm
         w.writeheader()
         w.writerows(rows)
     text = tables.render(out)
-    slopes = text.split("per unit D")[1]
+    slopes = text.split("### Head start")[1].split("per unit D")[1]
     random_row = _line(slopes, "| U(−1, 1) random")
     assert "nan" not in random_row.lower(), random_row
     assert "| U(−1, 1) random | 23" in text  # the failed child left out of the mean too
     nan = float("nan")
     assert tables._p(tables.Estimate(0.0, 0.0, 0.0, se=nan, p=nan, mde=nan, n=6, g=6)) == "—"
+
+
+def test_the_findings_say_a_direction_only_where_the_interval_excludes_zero(tmp_path):
+    text = tables.render(_campaign(tmp_path))
+    short = text.split("### In short")[1].split("### The sample")[0]
+    # Learning: the text's start is exactly +0.003 on every child, an interval of one point.
+    assert "text's Lamarckian − Darwinian: +0.0030 [+0.0030, +0.0030], above 0" in short
+    # The random start is −0.05 everywhere: the first candidate (0.03 − 0.04·D over zero) is
+    # above it in the nearest bin and the slope is −0.04 exactly.
+    assert "slope per unit D: -0.0400 [-0.0400, -0.0400], below 0" in short
+    # The code's pair: +0.01 on odd children only; its share of first-candidate bests is 1/4.
+    assert "a share of 0.25 [0.25, 0.25] of children" in short
+
+
+def test_an_interval_that_spans_zero_is_no_direction():
+    from studies.transfer.stats import Estimate
+
+    e = Estimate(value=0.001, lo=-0.002, hi=0.004, se=0.0015, p=0.5, mde=0.0042, n=40, g=10)
+    said = tables._verdict(e, "x")
+    assert "above" not in said and "below" not in said
+    assert "spans 0" in said and "could detect ±0.0042" in said
+    assert tables._verdict(Estimate(0.01, 0.005, 0.02, 0.003, 0.01, 0.008, 40, 10), "x").endswith(
+        "above 0"
+    )
