@@ -269,9 +269,9 @@ def _verdict(e: Estimate | None, what: str, digits: int = 4) -> str:
 def _findings(rows: Sequence[Row], design: Design) -> str:
     """The answers in short, each generated from the same estimates as the tables below."""
 
-    def mean(a: str, b: str, sub: Sequence[Row] = rows) -> Estimate | None:
+    def mean(a: str, b: str, sub: Sequence[Row] = rows, prefix: str = "") -> Estimate | None:
         vals, donors = _diffs(sub, a, b)
-        return _mean(f"{a}-{b}", vals, donors)
+        return _mean(f"{prefix}{a}-{b}", vals, donors)  # the tables' names: the same intervals
 
     def near_far(a: str, b: str) -> str:
         first = [r for r in rows if stratum(float(r["distance"]), tuple(design.edges)) == 0]
@@ -334,7 +334,9 @@ def _findings(rows: Sequence[Row], design: Design) -> str:
         "**The code's pair**: the first candidate is the lifetime's best in a share of "
         + _cell(first, 2, sign="")
         + " of children; "
-        + _verdict(mean("learned_code", "code_first"), "learning's part (learned − first)")
+        + _verdict(
+            mean("learned_code", "code_first", prefix="part-"), "learning's part (learned − first)"
+        )
         + " (the inherited part is the first candidate's head start, above).",
     ]
     return "\n".join(f"- {x}" for x in items)
