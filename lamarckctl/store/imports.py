@@ -220,6 +220,12 @@ def _next_id(s: Session, table: Table) -> int:
     return int(s.scalar(select(func.max(table.c.id))) or 0) + 1
 
 
+def _new_ids(s: Session, table: Table, rows: Sequence[dict[str, Any]]) -> dict[int, int]:
+    """Each exported row's id → its id in this store: the next free ids, in the export's order."""
+    first = _next_id(s, table)
+    return {r["id"]: first + n for n, r in enumerate(rows)}
+
+
 class ImportMixin(StoreBase):
     """:meth:`import_exports`: export folders read back into this store."""
 
@@ -292,10 +298,7 @@ class ImportMixin(StoreBase):
         # same for every part of a split campaign.
         source = f"{where.parent.name}/{where.name}" if where.parent.name else where.name
         rows: dict[str, int] = {}
-        run_ids: dict[int, int] = {}
-        first = _next_id(s, meta["run"])
-        for n, r in enumerate(runs):
-            run_ids[r["id"]] = first + n
+        run_ids = _new_ids(s, meta["run"], runs)
         if runs:
             s.execute(
                 meta["run"].insert(),
@@ -327,9 +330,7 @@ class ImportMixin(StoreBase):
                 _typed(table, export.tables["worker"], where / "worker.csv"),
                 "run_id", run_ids, left_runs, where / "worker.csv", "run",
             )  # fmt: skip
-            first = _next_id(s, table)
-            for n, w in enumerate(workers):
-                worker_ids[w["id"]] = first + n
+            worker_ids = _new_ids(s, table, workers)
             if workers:
                 s.execute(
                     table.insert(),
@@ -354,10 +355,7 @@ class ImportMixin(StoreBase):
                         f"worker {i['worker_id']}, which worker.csv does not have: the export "
                         "is damaged; export again"
                     )
-        ind_ids: dict[int, int] = {}
-        first = _next_id(s, table)
-        for n, i in enumerate(individuals):
-            ind_ids[i["id"]] = first + n
+        ind_ids = _new_ids(s, table, individuals)
         if individuals:
             s.execute(
                 table.insert(),
