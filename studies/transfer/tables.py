@@ -176,6 +176,20 @@ def _slopes_table(pairs: Sequence[tuple[str, str, str]], rows: Sequence[Row]) ->
     return "\n".join(lines)
 
 
+def _by_distance(
+    pairs: Sequence[tuple[str, str, str]],
+    rows: Sequence[Row],
+    edges: Sequence[float],
+    what: str = "difference",
+) -> list[str]:
+    """A section's three tables: overall, by bin of D, and the slope on D (blank-separated)."""
+    return [
+        _estimate_table(pairs, rows, what), "",
+        _bins_table(pairs, rows, edges), "",
+        _slopes_table(pairs, rows), "",
+    ]  # fmt: skip
+
+
 def _beats_table(rows: Sequence[Row]) -> str:
     lines = [
         "| the child's | beats its donor's fitness [95 % CI] | children (donors) |",
@@ -384,28 +398,13 @@ def render(d: Path) -> str:
         "",
         "### Head start: a start's initial fitness minus the zero mean's, same child",
         "",
-        _estimate_table(heads + heads_long, rows, "start"),
-        "",
-        _bins_table(heads + heads_long, rows, design.edges),
-        "",
-        _slopes_table(heads + heads_long, rows),
-        "",
+        *_by_distance(heads + heads_long, rows, design.edges, "start"),
         "### Against a random start: the code's Darwinian first candidate, same child",
         "",
-        _estimate_table(AGAINST_RANDOM, rows, "difference"),
-        "",
-        _bins_table(AGAINST_RANDOM, rows, design.edges),
-        "",
-        _slopes_table(AGAINST_RANDOM, rows),
-        "",
+        *_by_distance(AGAINST_RANDOM, rows, design.edges),
         "### After learning: learned fitness, same child",
         "",
-        _estimate_table(LEARNED, rows, "difference"),
-        "",
-        _bins_table(LEARNED, rows, design.edges),
-        "",
-        _slopes_table(LEARNED, rows),
-        "",
+        *_by_distance(LEARNED, rows, design.edges),
         "### The donor's longer lifetime: long minus short donor, same child",
         "",
         _estimate_table(BUDGET, long_rows, "difference"),
