@@ -9,7 +9,7 @@ arithmetic*: the BLAS kernels numpy picks for the CPU (and their SIMD width) rou
 and a few hundred CMA-ES episodes amplify a difference in the 17th digit into a different
 lifetime (docs/reproducing.md). A committed row reproduces bit for bit only on a machine whose
 arithmetic matches the one that made it. The fingerprint is cheap to compare: the pilot's
-gecko lifetime at 60 episodes of 250 + 2500 steps (scripts/pilot.py, its first row; about 5 s),
+gecko lifetime at 60 episodes of 250 + 2500 steps (studies/replication/pilot.py, its first row; about 5 s),
 whose best and final-mean fitness differ in their last digits between such machines.
 
     .venv/bin/python scripts/fingerprint.py [-o machine.json]
@@ -76,7 +76,7 @@ def fingerprint() -> dict[str, Any]:
         "cpu": _cpu(),
         "blas": _blas(),
         "mujoco": mujoco.__version__,
-        "lifetime": "gecko, 60 episodes of 250 + 2500 steps, root seed 7 (scripts/pilot.py)",
+        "lifetime": "gecko, 60 episodes of 250 + 2500 steps, root seed 7 (studies/replication/pilot.py)",
         "best": repr(float(row["best"])),
         "final_mean": repr(float(row["final_mean"])),
     }

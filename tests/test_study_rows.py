@@ -1,12 +1,12 @@
 """The studies' committed rows reproduce: rerunning one run gives its final fitness.
 
 docs/replication/runs.csv and docs/inheritance/runs.csv hold one row per run of the replication
-campaign (scripts/replicate.sh) and of the inheritance study (scripts/inheritance.sh). Any row
-must be reproducible by rerunning that single run in a fresh store; these tests rerun one of
-each (the first Darwinian run without novelty, whose lifetimes do not depend on stored states,
-and the first `lamarck-scaled` run, whose starts are the most derived ones) and compare the
-final mean and max locomotion fitness to 1e-9. Each takes about seven minutes on two cores, so
-they are slow-marked (`make test-slow`).
+campaign (studies/replication/replicate.sh) and of the inheritance study
+(studies/inheritance/inheritance.sh). Any row must be reproducible by rerunning that single run in
+a fresh store; these tests rerun one of each (the first Darwinian run without novelty, whose
+lifetimes do not depend on stored states, and the first `lamarck-scaled` run, whose starts are the
+most derived ones) and compare the final mean and max locomotion fitness to 1e-9. Each takes about
+seven minutes on two cores, so they are slow-marked (`make test-slow`).
 
 A run is also a function of the floating-point arithmetic (docs/reproducing.md), so a row can
 only be checked where the fingerprint recorded beside the rows (docs/STUDY/machine.json) matches

@@ -1,10 +1,9 @@
-"""Novelty's sign, measured: scripts/novelty_sign.py and the tables that show it."""
+"""Novelty's sign, measured: studies/replication/novelty_sign.py and the tables that show it."""
 
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
+import importlib
 from pathlib import Path
 
 import pytest
@@ -14,15 +13,16 @@ from lamarckctl.store.api import Store
 ROOT = Path(__file__).resolve().parents[2]
 
 
+#: The studies' modules these tests read, by their former script names.
+MODULES = {
+    "novelty_sign": "studies.replication.novelty_sign",
+    "replication_tables": "studies.replication.tables",
+    "inheritance_tables": "studies.inheritance.tables",
+}
+
+
 def _script(name: str):
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
-    finally:
-        sys.path.remove(str(ROOT / "scripts"))
+    return importlib.import_module(MODULES[name])
 
 
 def test_the_negative_share_counts_the_learned_individuals_born_each_generation(code_store):

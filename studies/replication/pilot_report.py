@@ -1,6 +1,6 @@
-"""Summarise a pilot CSV (scripts/pilot.py): a Markdown table and a figure.
+"""Summarise a pilot CSV (studies/replication/pilot.py): a Markdown table and a figure.
 
-    .venv/bin/python scripts/pilot_report.py docs/replication/pilot.csv \\
+    .venv/bin/python studies/replication/pilot_report.py docs/replication/pilot.csv \\
         --figure docs/replication/pilot.png > table.md
 
 Per (active steps, budget): the bodies, the mean initial fitness, best fitness and final-mean

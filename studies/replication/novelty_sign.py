@@ -17,7 +17,7 @@ row per condition and generation, the runs of its seeds pooled:
 Novelty is each individual's at birth, recomputed from the run's archive as the run's config
 scores it (``novelty.k``, ``novelty.archive``): against every entry of generations ≤ g.
 
-    .venv/bin/python scripts/novelty_sign.py STORE --experiment NAME --csv OUT.csv
+    .venv/bin/python studies/replication/novelty_sign.py STORE --experiment NAME --csv OUT.csv
 """
 
 from __future__ import annotations
@@ -99,7 +99,7 @@ def rows(store_path: Path, experiment: str) -> list[dict[str, Any]]:
                     if r.status.value == "ok" and r.fitness is not None and r.id in novelty
                 ]
                 cell = pooled.setdefault((condition, g), {"loc": [], "nov": [], "kept": []})
-                cell["loc"] += [float(r.fitness) for r in born]
+                cell["loc"] += [float(r.fitness) for r in born if r.fitness is not None]
                 cell["nov"] += [novelty[r.id] for r in born]
                 cell["kept"] += [1.0 if r.id in members else 0.0 for r in born]
     out = []

@@ -19,12 +19,14 @@ learned, the start of its lifetime against the Darwinian default (mean 0, σ₀,
 Reads the store only (start covariances are rebuilt from the donors' kept finals, so the
 experiment's covariance retention must keep them: ``parents`` or ``all``).
 
-    .venv/bin/python scripts/inherited.py STORE --experiment NAME --csv OUT.csv --json OUT.json
+    .venv/bin/python studies/replication/inherited.py STORE --experiment NAME \
+        --csv OUT.csv --json OUT.json
 
-A campaign split by seed (scripts/replicate.sh) writes each seed's rows with ``--csv``; the
-summary of all of them is read back from those files:
+A campaign split by seed (studies/replication/replicate.sh) writes each seed's rows with
+``--csv``; the summary of all of them is read back from those files:
 
-    .venv/bin/python scripts/inherited.py --from-csv SEED1.csv SEED2.csv ... --json OUT.json
+    .venv/bin/python studies/replication/inherited.py --from-csv SEED1.csv SEED2.csv ... \
+        --json OUT.json
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The replication under the authors' code's rules (SPEC §12.1, docs/reproducing.md): the
 # paper's four conditions at `--preset replication-code`, with the same outputs as the
-# paper-text campaign (scripts/replicate.sh) in their own folder — compared with it, never
+# paper-text campaign (studies/replication/replicate.sh) in their own folder — compared with it, never
 # pooled.
 #
-#   scripts/replicate-code.sh [STORES] [SEEDS] [OUT]
+#   studies/replication/replicate-code.sh [STORES] [SEEDS] [OUT]
 #
 #   STORES  a folder for the campaign's stores, one per seed (default: replication-code/)
 #   SEEDS   the seeds (default: 1-5; as replicate.sh: "1-5", "4", "2,4-5")
@@ -13,7 +13,7 @@
 # Split by seed as replicate.sh is: each finished seed's files go into OUT/seeds/seed-N/ (with
 # COMMIT=1, committed as it ends), a seed whose folder exists is not run again, and the files
 # in OUT cover every seed folder there is, so the campaign survives a new machine. The tables:
-#   .venv/bin/python scripts/replication_tables.py OUT
+#   .venv/bin/python -m studies.replication.tables OUT
 set -euo pipefail
 
 STORES="${1:-replication-code}"

@@ -10,7 +10,7 @@ body. One CSV row per lifetime:
 
 Usage (each lifetime's seed is fixed by the body and the grid point, so rows reproduce):
 
-    .venv/bin/python scripts/pilot.py -o pilot.csv [--random 5] [--workers 2]
+    .venv/bin/python studies/replication/pilot.py -o pilot.csv [--random 5] [--workers 2]
         [--active 1500,3000,5000] [--budgets 40,100,200] [--settle 250]
 """
 

@@ -1,5 +1,5 @@
-"""scripts/replicate.sh split by seed: a store per seed, each seed's export committed, and the
-study's files from the seed folders equal to those of one store that ran every seed.
+"""studies/replication/replicate.sh split by seed: a store per seed, each seed's export committed,
+and the study's files from the seed folders equal to those of one store that ran every seed.
 
 Run at the `test` preset (seconds per lifetime), two seeds: about two minutes, so slow-marked.
 """
@@ -15,8 +15,9 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-SCRIPT = ROOT / "scripts" / "replicate.sh"
+ROOT = Path(__file__).resolve().parents[3]
+HERE = ROOT / "studies" / "replication"
+SCRIPT = HERE / "replicate.sh"
 
 
 def _env() -> dict[str, str]:
@@ -60,7 +61,7 @@ def test_a_campaign_split_by_seed_gives_the_files_of_one_store(tmp_path):
     summary = _lamarckctl(whole, "stats", "summary", "--experiment", "test", "--conditions",
                           "all", "--json")  # fmt: skip
     assert json.loads((out / "summary.json").read_text()) == json.loads(summary)
-    runs_sql = (ROOT / "scripts" / "runs.sql").read_text()
+    runs_sql = (HERE / "runs.sql").read_text()
     rows = _lamarckctl(whole, "query", "--csv", "--param", "experiment=test", "--param",
                        "paper_only=1", "--", runs_sql)  # fmt: skip
     untimed = ("core_s", "elapsed_s")
@@ -75,7 +76,7 @@ def test_a_campaign_split_by_seed_gives_the_files_of_one_store(tmp_path):
     # Novelty rescored from the imported archive, as from the store's own.
     sign = tmp_path / "novelty_sign.csv"
     subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "novelty_sign.py"), str(whole), "--experiment",
+        [sys.executable, str(HERE / "novelty_sign.py"), str(whole), "--experiment",
          "test", "--csv", str(sign)],
         check=True, env=_env(), cwd=ROOT,
     )  # fmt: skip

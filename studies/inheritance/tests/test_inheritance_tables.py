@@ -1,32 +1,24 @@
-"""scripts/inheritance_tables.py: the study's tables come from its files, paired as documented."""
+"""studies/inheritance/tables.py: the study's tables come from its files, paired as documented."""
 
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
-import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 from scipy import stats as sps
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")
 def tables():
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        spec = importlib.util.spec_from_file_location(
-            "inheritance_tables", ROOT / "scripts" / "inheritance_tables.py"
-        )
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        yield module
-    finally:
-        sys.path.remove(str(ROOT / "scripts"))
+    from studies.inheritance import tables as module
+
+    return module
 
 
 def _write_csv(path: Path, rows: list[dict[str, object]]) -> None:
@@ -36,7 +28,7 @@ def _write_csv(path: Path, rows: list[dict[str, object]]) -> None:
         w.writerows(rows)
 
 
-def _runs(rng: np.random.Generator) -> list[dict[str, object]]:
+def _runs(rng: np.random.Generator) -> list[dict[str, Any]]:
     rows = []
     for c in ["darwin,novelty", "lamarck,novelty", "lamarck-mean,novelty", "lamarck-best,novelty",
               "lamarck-gated,novelty", "lamarck-scaled,novelty", "lamarck,no-novelty",
@@ -53,7 +45,7 @@ def _runs(rng: np.random.Generator) -> list[dict[str, object]]:
     return rows
 
 
-def _offspring(rng: np.random.Generator) -> list[dict[str, object]]:
+def _offspring(rng: np.random.Generator) -> list[dict[str, Any]]:
     rows = []
     for c in ["lamarck,novelty", "lamarck-mean,novelty", "lamarck-best,novelty"]:
         for seed in (1, 2):

@@ -4,7 +4,7 @@
 # `lamarck` without, at the `replication` preset, all in one store on one machine, so that every
 # comparison is paired by seed. Then its results as small files for the repository.
 #
-#   scripts/inheritance.sh [DB] [SEEDS] [OUT]
+#   studies/inheritance/inheritance.sh [DB] [SEEDS] [OUT]
 #
 #   DB     the study's own store (default: inheritance/lamarckctl.db), created when missing;
 #          rerunning the script on it continues the study (it is first upgraded to this
@@ -33,8 +33,8 @@ PRESET="${PRESET:-replication}"
 EXPERIMENT="${EXPERIMENT:-replication}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 # shellcheck source=tools.sh
-source "$HERE/tools.sh"
-BASELINE="${BASELINE:-$HERE/../docs/replication/runs.csv}"
+source "$HERE/../replication/tools.sh"
+BASELINE="${BASELINE:-$HERE/../../docs/replication/runs.csv}"
 
 mkdir -p "$(dirname "$DB")" "$OUT"
 if [ -e "$DB" ]; then
@@ -57,16 +57,16 @@ done
 echo "inheritance study: this call ran ${SECONDS} s" >&2
 
 L query --csv --param experiment="$EXPERIMENT" --param paper_only=0 \
-    -- "$(cat "$HERE/runs.sql")" > "$OUT/runs.csv"
+    -- "$(cat "$HERE/../replication/runs.sql")" > "$OUT/runs.csv"
 L stats summary --experiment "$EXPERIMENT" "${SHOWN[@]}" --json > "$OUT/summary.json"
 L query --csv --param experiment="$EXPERIMENT" -- "$(cat "$HERE/offspring.sql")" \
     > "$OUT/offspring.csv"
-"$PYTHON" "$HERE/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
-"$PYTHON" "$HERE/novelty_sign.py" "$DB" --experiment "$EXPERIMENT" --csv "$OUT/novelty_sign.csv"
+"$PYTHON" "$HERE/../replication/inherited.py" "$DB" --experiment "$EXPERIMENT" --json "$OUT/inherited.json"
+"$PYTHON" "$HERE/../replication/novelty_sign.py" "$DB" --experiment "$EXPERIMENT" --csv "$OUT/novelty_sign.csv"
 L fingerprint --json > "$OUT/machine.json"
 for figure in fitness initial; do
     L plot "$figure" --experiment "$EXPERIMENT" "${SHOWN[@]}" -o "$OUT" --force >/dev/null
 done
-"$PYTHON" "$HERE/inheritance_tables.py" "$OUT" --figures --baseline "$BASELINE"
+PYTHONPATH="$HERE/../..${PYTHONPATH:+:$PYTHONPATH}" "$PYTHON" -m studies.inheritance.tables "$OUT" --figures --baseline "$BASELINE"
 echo "wrote $OUT/runs.csv, $OUT/summary.json, $OUT/offspring.csv, $OUT/inherited.json," \
     "$OUT/machine.json and the figures" >&2

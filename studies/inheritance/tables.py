@@ -1,14 +1,14 @@
 """The result tables and figures of docs/inheritance.md, from the study's committed files.
 
-Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by scripts/inheritance.sh,
-beside DIR/summary.json, the full ``stats summary``) and the replication campaign's runs.csv
-(``--baseline``, default docs/replication/runs.csv; compared, never pooled) and prints the
-tables as Markdown; with ``--update FILE`` it replaces the part of FILE between
-``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead; with ``--figures`` it writes
-DIR/initial_by_distance.png and DIR/twins.png. Every number in the marked part comes from the
-files and can be regenerated:
+Reads DIR/runs.csv, DIR/offspring.csv and DIR/inherited.json (written by
+studies/inheritance/inheritance.sh, beside DIR/summary.json, the full ``stats summary``) and the
+replication campaign's runs.csv (``--baseline``, default docs/replication/runs.csv; compared, never
+pooled) and prints the tables as Markdown; with ``--update FILE`` it replaces the part of FILE
+between ``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead; with ``--figures`` it writes
+DIR/initial_by_distance.png and DIR/twins.png. Every number in the marked part comes from the files
+and can be regenerated:
 
-    .venv/bin/python scripts/inheritance_tables.py docs/inheritance --figures \\
+    .venv/bin/python -m studies.inheritance.tables docs/inheritance --figures \\
         --update docs/inheritance.md
 
 Comparisons of final fitness are paired by seed (the conditions of a seed share their initial
@@ -38,13 +38,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import replication_tables as rt  # noqa: E402
+from studies.replication import tables as rt
 
 BEGIN = rt.BEGIN
 END = rt.END
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 BASELINE = ROOT / "docs" / "replication" / "runs.csv"
 
 #: The study's conditions, in the order of its tables.
@@ -461,8 +459,9 @@ def negative_table(offspring: list[dict[str, str]], d: Path) -> str:
         "locomotion fitness, from `offspring.csv`. For them the combined fitness "
         "f_loc × novelty is lower the more novel the body: a novelty condition selects *against* "
         "novelty among them. `offspring.csv` has no novelty per individual, so what selection "
-        "then did among the negative ones is not measured here; `scripts/novelty_sign.py` "
-        "measures it from the store (`novelty_sign.csv`, written by the study script)."
+        "then did among the negative ones is not measured here; "
+        "`studies/replication/novelty_sign.py` measures it from the store (`novelty_sign.csv`, "
+        "written by the study script)."
     )
     sign = rt.load_novelty_sign(d)
     if sign is not None:

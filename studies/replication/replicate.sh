@@ -2,7 +2,7 @@
 # The replication campaign (docs/replication.md): all four conditions × SEEDS seeds at the
 # `replication` preset, one store per seed, then its results as small files for the repository.
 #
-#   scripts/replicate.sh [STORES] [SEEDS] [OUT]
+#   studies/replication/replicate.sh [STORES] [SEEDS] [OUT]
 #
 #   STORES  a folder for the campaign's stores, one per seed (default: replication/); kept
 #           between calls, never committed
@@ -10,7 +10,7 @@
 #   OUT     where the results go (default: docs/replication)
 #
 # PRESET (default: replication) and EXPERIMENT (default: the preset's name) choose another
-# preset at the same counts: scripts/replicate-code.sh runs `replication-code` this way.
+# preset at the same counts: studies/replication/replicate-code.sh runs `replication-code` this way.
 #
 # Split by seed, so that a campaign can go on on another machine, or in another session that
 # has only the repository: each seed runs in a store of its own (STORES/seed-N.db), and when

@@ -1,12 +1,12 @@
 """The result tables of docs/replication.md, written from the campaign's committed files.
 
-Reads DIR/summary.json (``stats summary --json``), DIR/runs.csv, DIR/costs.json,
-DIR/nonviable.csv and DIR/inherited.json (all written by scripts/replicate.sh) and prints the
-tables as Markdown; with ``--update FILE`` it replaces the part of FILE between the markers
-``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead, so every number in that part
-comes from the files and can be regenerated:
+Reads DIR/summary.json (``stats summary --json``), DIR/runs.csv, DIR/costs.json, DIR/nonviable.csv
+and DIR/inherited.json (all written by studies/replication/replicate.sh) and prints the tables as
+Markdown; with ``--update FILE`` it replaces the part of FILE between the markers
+``<!-- tables:begin -->`` and ``<!-- tables:end -->`` instead, so every number in that part comes
+from the files and can be regenerated:
 
-    .venv/bin/python scripts/replication_tables.py docs/replication --update docs/replication.md
+    .venv/bin/python -m studies.replication.tables docs/replication --update docs/replication.md
 """
 
 from __future__ import annotations
@@ -313,12 +313,12 @@ def costs_text(costs: list[dict[str, Any]] | dict[str, Any], runs: list[dict[str
 
 
 def novelty_sign_table(rows: list[dict[str, str]] | None, conditions: list[str]) -> str:
-    """Novelty's sign per generation (DIR/novelty_sign.csv of scripts/novelty_sign.py)."""
+    """Novelty's sign per generation (DIR/novelty_sign.csv of novelty_sign.py)."""
     if rows is None:
         return (
             "Not measured for these files: they hold no fitness per individual. "
-            "`scripts/novelty_sign.py` writes `novelty_sign.csv` from the store (the campaign "
-            "script runs it), and this table then shows it."
+            "`studies/replication/novelty_sign.py` writes `novelty_sign.csv` from the store "
+            "(the campaign script runs it), and this table then shows it."
         )
     gens = sorted({int(r["generation"]) for r in rows})
     out = [
