@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 DB     ?= demo/lamarckctl.db
 
 .DEFAULT_GOAL := help
-.PHONY: help venv demo test test-slow test-slurm test-machines lint format bench clean docs
+.PHONY: help venv demo test test-slow test-slurm test-machines lint format bench clean docs tables
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  %-11s %s\n", $$1, $$2}'
@@ -55,6 +55,14 @@ bench: $(STAMP)  ## speed benchmarks (ratios measured side by side)
 
 docs: $(STAMP)  ## regenerate docs/cli.md from the CLI
 	$(BIN)/python -m lamarckctl.cli.docgen > docs/cli.md
+
+tables: $(STAMP)  ## regenerate the studies' tables and figures in docs/ from their committed files
+	$(BIN)/python -m studies.replication.tables docs/replication --update docs/replication.md
+	$(BIN)/python -m studies.replication.regimes docs/replication/portable docs/replication-code \
+		--update docs/replication-code.md
+	$(BIN)/python -m studies.inheritance.tables docs/inheritance --figures --update docs/inheritance.md
+	$(BIN)/python -m studies.transfer.tables docs/transfer --figures --update docs/transfer.md
+	$(BIN)/python -m studies.transfer.tables docs/transfer/pilot --pilot --update docs/transfer.md
 
 clean:  ## remove the virtual environment and caches
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache demo

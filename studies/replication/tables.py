@@ -20,8 +20,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-BEGIN = "<!-- tables:begin -->"
-END = "<!-- tables:end -->"
+from studies.blocks import markers, write_block
+
+BEGIN, END = markers("tables")
 
 #: The paper's four comparisons of final-generation mean fitness (20 runs per condition,
 #: Welch's t-test): (a, b, the direction the paper reports, its p).
@@ -401,19 +402,6 @@ def render(d: Path) -> str:
         costs_text(costs, runs),
     ]
     return "\n".join(parts) + "\n"
-
-
-def write_block(path: Path, text: str) -> int:
-    """Replace the part of the file between BEGIN and END by text; 2 (and nothing written)
-    when the file has no such block, else 0."""
-    doc = path.read_text()
-    if BEGIN not in doc or END not in doc:
-        print(f"error: {path} has no {BEGIN} … {END} block", file=sys.stderr)
-        return 2
-    head, rest = doc.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    path.write_text(head + BEGIN + "\n" + text + END + tail)
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

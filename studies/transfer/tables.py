@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from studies.blocks import write_block
 from studies.transfer.campaign import read_rows
 from studies.transfer.design import Design, stratum
 from studies.transfer.stats import Estimate, cluster_mean, cluster_slope
@@ -535,19 +536,6 @@ def render_pilot(d: Path, full: Design) -> str:
         + costs_text(d, full)
         + "\n"
     )
-
-
-def write_block(path: Path, text: str, name: str = "tables") -> int:
-    """Replace the part of ``path`` between the ``name`` markers by ``text``; 2 if none."""
-    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
-    doc = path.read_text()
-    if begin not in doc or end not in doc:
-        print(f"error: {path} has no {begin} … {end} block", file=sys.stderr)
-        return 2
-    head, rest = doc.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    path.write_text(head + begin + "\n" + text + end + tail)
-    return 0
 
 
 def figures(d: Path) -> list[Path]:

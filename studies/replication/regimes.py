@@ -1,0 +1,381 @@
+"""The two regimes side by side: the paper text's replication and the authors' code's.
+
+    python -m studies.replication.regimes docs/replication docs/replication-code \\
+        --update docs/replication-code.md
+
+Reads, from each campaign's folder (written by ``replicate.sh`` / ``replicate-code.sh``),
+``summary.json``, ``runs.csv``, ``novelty_sign.csv`` and the seeds' exports
+(``seeds/seed-N/EXPERIMENT/individual.csv``), and prints Markdown; with ``--update FILE`` it
+replaces the part of FILE between ``<!-- regimes:begin -->`` and ``<!-- regimes:end -->``.
+The two campaigns are compared, never pooled: every number is one regime's.
+
+- The paper's four comparisons of final mean fitness in both regimes, next to the paper's.
+- The first lifetime: generation-1 *twins* (one offspring of the Lamarckian and one of the
+  Darwinian run of the same seed and objective, in the same slot with the same body and so
+  the same donor: every condition of a seed with one objective breeds the same generation-1
+  bodies). Lamarckian − Darwinian initial fitness (the first candidate's, before learning) and
+  learned fitness, per regime; this is where the code's first-candidate rules act.
+- Novelty's sign in both regimes: the share of learned offspring with negative locomotion
+  fitness, and what the combined fitness rewards among them.
+
+Twins of one seed share their initial population and lineages, so every interval here is a
+cluster bootstrap over **seeds** (the p is the cluster-robust t-test with seeds − 1 degrees of
+freedom, :mod:`studies.transfer.stats`); its generator is seeded by the estimate's name, so the
+numbers regenerate exactly. With 5 seeds these intervals are rough; each row says how many
+seeds and twins it has.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import statistics
+import sys
+import zlib
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from studies.blocks import write_block
+from studies.inheritance.tables import twins
+from studies.replication import tables as rt
+from studies.transfer.stats import Estimate, cluster_mean
+
+__all__ = ["Campaign", "load", "render", "twin_estimates", "main"]
+
+Row = dict[str, str]
+#: The markers of the part of the write-up these tables fill.
+BLOCK = "regimes"
+#: The regimes, in the order the tables show them: (key, label).
+REGIMES = [("text", "paper text"), ("code", "authors' code")]
+OBJECTIVES = ["no-novelty", "novelty"]
+#: Individual columns the twin tables read, from the seeds' ``individual.csv``.
+FIELDS = ["condition", "seed", "birth_generation", "slot", "genotype_hash", "status"]
+
+
+class Campaign:
+    """One campaign's committed files (any of them may be missing: a campaign in progress).
+
+    Attributes:
+        folder: the campaign's output folder.
+        summary: ``summary.json`` or None.
+        runs: ``runs.csv`` rows or None.
+        novelty_sign: ``novelty_sign.csv`` rows or None.
+        offspring: the seeds' individuals born in generation ≥ 1, as rows with ``condition``,
+            ``seed``, ``generation``, ``slot``, ``genotype_hash``, ``status``,
+            ``initial_fitness`` and ``fitness`` (empty when no seed folder is in).
+        seeds: the seeds whose folders are in.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.summary = _json(folder / "summary.json")
+        self.runs = _rows(folder / "runs.csv")
+        self.novelty_sign = _rows(folder / "novelty_sign.csv")
+        self.offspring, self.seeds = _offspring(folder / "seeds")
+
+
+def _json(path: Path) -> Any:
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def _rows(path: Path) -> list[Row] | None:
+    if not path.exists():
+        return None
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _offspring(seeds: Path) -> tuple[list[Row], list[int]]:
+    rows: list[Row] = []
+    done: list[int] = []
+    for folder in sorted(seeds.glob("seed-*")) if seeds.is_dir() else []:
+        exports = sorted(folder.glob("*/individual.csv"))
+        if not exports:
+            continue
+        done.append(int(folder.name.removeprefix("seed-")))
+        with exports[0].open(newline="") as fh:
+            for r in csv.DictReader(fh):
+                if r["birth_generation"] == "0":
+                    continue
+                row = {k: r[k] for k in FIELDS}
+                row["generation"] = row.pop("birth_generation")
+                row["initial_fitness"] = r["initial_fitness"]
+                row["fitness"] = r["fitness"]
+                rows.append(row)
+    return rows, sorted(done)
+
+
+def load(text: Path, code: Path) -> dict[str, Campaign]:
+    """The two campaigns by regime key."""
+    return {"text": Campaign(text), "code": Campaign(code)}
+
+
+def _rng(name: str) -> np.random.Generator:
+    return np.random.default_rng(zlib.crc32(name.encode()))
+
+
+def _est(e: Estimate | None, digits: int = 4) -> str:
+    if e is None:
+        return "n/a"
+    return f"{rt._f(e.value, digits)} [{rt._f(e.lo, digits)}, {rt._f(e.hi, digits)}]"
+
+
+def _n_seeds(c: Campaign) -> str:
+    return f"{len(c.seeds)} seed{'s' if len(c.seeds) != 1 else ''}"
+
+
+def comparisons_table(campaigns: dict[str, Campaign]) -> str:
+    """The paper's four comparisons (final-generation mean fitness) in both regimes."""
+    head = "| a vs b | paper: direction, p (20 + 20) |"
+    rule = "| --- | --- |"
+    for _key, label in REGIMES:
+        head += f" {label}: a − b [95 % CI] (n) | Welch p | paired p |"
+        rule += " --- | --- | --- |"
+    out = [head, rule]
+    for a, b, direction, p in rt.PAPER:
+        line = f"| {a} vs {b} | {direction}, {p} |"
+        for key, _label in REGIMES:
+            s = campaigns[key].summary
+            w = rt._find(s["tests"], "welch", a, b) if s else None
+            pt = rt._find(s["tests"], "paired-t", a, b) if s else None
+            if w is None:
+                line += " not yet | | |"
+                continue
+            line += (
+                f" {rt._f(w.get('difference'))} {rt._ci(w, 'difference')} "
+                f"({w['n_a']} + {w['n_b']}) | {rt._p(w['p'])} "
+                f"| {rt._p(pt['p']) if pt else 'n/a'} |"
+            )
+        out.append(line)
+    out.append("")
+    out.append(
+        "Welch's t-test over runs (the paper's test) and the paired t-test over seeds (runs of "
+        "one seed share their initial population); a − b with the Welch interval. A regime "
+        "marked *not yet* has no finished seed in its folder."
+    )
+    return "\n".join(out)
+
+
+def finals_table(campaigns: dict[str, Campaign]) -> str:
+    """Final-generation mean fitness per condition: mean (sd) over runs, in both regimes."""
+    head = "| condition |" + "".join(f" {label}: mean (sd), runs |" for _k, label in REGIMES)
+    out = [head, "| --- |" + " --- |" * len(REGIMES)]
+    for c in rt.CONDITIONS:
+        line = f"| {c} |"
+        for key, _label in REGIMES:
+            runs = campaigns[key].runs or []
+            means = [float(r["final_mean_fitness"]) for r in runs if r["condition"] == c]
+            if not means:
+                line += " not yet |"
+                continue
+            sd = statistics.stdev(means) if len(means) > 1 else math.nan
+            line += f" {rt._f(statistics.fmean(means))} ({rt._f(sd)}), {len(means)} |"
+        out.append(line)
+    return "\n".join(out)
+
+
+def twin_estimates(offspring: list[Row], regime: str, objective: str) -> dict[str, Any] | None:
+    """Lamarckian − Darwinian generation-1 twins of one objective: initial and learned fitness.
+
+    Returns None without twins; else ``twins``, ``seeds``, ``better`` (the share of twins whose
+    Lamarckian start is the better one), ``initial`` and ``learned`` (:class:`Estimate` of the
+    mean difference, clustered by seed; None with fewer than 2 seeds).
+    """
+    pairs = twins(offspring, f"lamarck,{objective}", f"darwin,{objective}")
+    if not pairs:
+        return None
+    seeds = [x["seed"] for x, _ in pairs]
+    out: dict[str, Any] = {"twins": len(pairs), "seeds": len(set(seeds))}
+    ini = [float(x["initial_fitness"]) - float(y["initial_fitness"]) for x, y in pairs]
+    fit = [float(x["fitness"]) - float(y["fitness"]) for x, y in pairs]
+    out["better"] = sum(1 for d in ini if d > 0) / len(ini)
+    for name, values in (("initial", ini), ("learned", fit)):
+        out[name] = (
+            cluster_mean(values, seeds, _rng(f"{regime}:{objective}:{name}"))
+            if out["seeds"] >= 2
+            else None
+        )
+        out[f"{name}_mean"] = statistics.fmean(values)
+    return out
+
+
+def twins_table(campaigns: dict[str, Campaign]) -> str:
+    """Generation-1 twins, Lamarckian − Darwinian, per regime and objective."""
+    out = [
+        "| regime | objective | twins (seeds) | Lamarckian starts better | initial L − D "
+        "[95 % CI] | p | learned L − D [95 % CI] | p |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for key, label in REGIMES:
+        for objective in OBJECTIVES:
+            t = twin_estimates(campaigns[key].offspring, key, objective)
+            if t is None:
+                out.append(f"| {label} | {objective} | not yet | | | | | |")
+                continue
+            i, f = t["initial"], t["learned"]
+            out.append(
+                f"| {label} | {objective} | {t['twins']} ({t['seeds']}) | {t['better']:.0%} "
+                f"| {_est(i) if i else rt._f(t['initial_mean'], 4)} | {_p(i)} "
+                f"| {_est(f) if f else rt._f(t['learned_mean'], 4)} | {_p(f)} |"
+            )
+    out.append("")
+    out.append(
+        "A twin pair: the generation-1 offspring of the Lamarckian and the Darwinian run of one "
+        "seed and objective in the same slot, with the same body and so the same donor, both "
+        "learned. Initial fitness is the first candidate's (paper text: the start mean; the "
+        "code: the donor's best parameters mapped for the Lamarckian child, the lineage's "
+        "initial random weights mapped for the Darwinian one), learned fitness the lifetime's "
+        "best episode. Intervals: cluster bootstrap over seeds; p: cluster-robust t-test."
+    )
+    return "\n".join(out)
+
+
+def _p(e: Estimate | None) -> str:
+    return rt._p(e.p) if e is not None and e.p is not None else "n/a"
+
+
+def sign_summary(rows: list[Row]) -> dict[str, dict[str, Any]]:
+    """Per condition, over the generations ≥ 1: the pooled share of negative locomotion fitness
+    among the learned offspring, and the median over generations of ρ(novelty, combined) and
+    ρ(novelty, survived) among the negative ones (None where never measured)."""
+
+    def median(values: list[str]) -> float | None:
+        got = [float(v) for v in values if v not in ("", None)]
+        return statistics.median(got) if got else None
+
+    out: dict[str, dict[str, Any]] = {}
+    for c in rt.CONDITIONS:
+        mine = [r for r in rows if r["condition"] == c and int(r["generation"]) >= 1]
+        learned = sum(int(r["learned"] or 0) for r in mine)
+        if not learned:
+            continue
+        out[c] = {
+            "learned": learned,
+            "negative_share": sum(int(r["negative"] or 0) for r in mine) / learned,
+            "rho_combined": median([r["rho_novelty_combined"] for r in mine]),
+            "rho_survived": median([r["rho_novelty_survived"] for r in mine]),
+        }
+    return out
+
+
+def sign_table(campaigns: dict[str, Campaign]) -> str:
+    """Novelty's sign in both regimes (from each campaign's ``novelty_sign.csv``)."""
+    out = [
+        "| regime | condition | learned offspring | negative locomotion fitness "
+        "| median ρ(novelty, combined) | median ρ(novelty, survived) |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for key, label in REGIMES:
+        rows = campaigns[key].novelty_sign
+        summary = sign_summary(rows) if rows else {}
+        if not summary:
+            out.append(f"| {label} | all | not yet | | | |")
+            continue
+        for c, s in summary.items():
+            out.append(
+                f"| {label} | {c} | {s['learned']} | {s['negative_share']:.0%} "
+                f"| {rt._f(s['rho_combined'], 2)} | {rt._f(s['rho_survived'], 2)} |"
+            )
+    out.append("")
+    out.append(
+        "Offspring born in generations ≥ 1 that learned, seeds pooled; ρ: Spearman's, among the "
+        "offspring with negative locomotion fitness, per generation, then the median over "
+        "generations (−1 for the combined fitness: the more novel, the lower it ranks; "
+        "survived: into the next population, novelty conditions only)."
+    )
+    return "\n".join(out)
+
+
+def in_short(campaigns: dict[str, Campaign]) -> str:
+    """The findings in words, from the same estimates as the tables: a direction is stated
+    only where the interval excludes 0."""
+    lines = []
+    for key, label in REGIMES:
+        c = campaigns[key]
+        if not c.seeds and c.summary is None:
+            lines.append(f"- **{label}:** no seed folder in yet.")
+            continue
+        parts = [f"{_n_seeds(c)} in"]
+        s = c.summary
+        w = rt._find(s["tests"], "welch", *rt.PAPER[0][:2]) if s else None
+        if w is not None and w.get("difference_low") is not None:
+            lo, hi = float(w["difference_low"]), float(w["difference_high"])
+            verdict = (
+                "Lamarckian above Darwinian"
+                if lo > 0
+                else "Lamarckian below Darwinian"
+                if hi < 0
+                else "no difference shown"
+            )
+            parts.append(
+                f"final mean fitness without novelty, Lamarckian − Darwinian "
+                f"{rt._f(w['difference'])} {rt._ci(w, 'difference')}: {verdict} "
+                f"(the paper: Lamarckian above, p = 0.039)"
+            )
+        t = twin_estimates(c.offspring, key, "no-novelty")
+        if t is not None and t["initial"] is not None:
+            e = t["initial"]
+            verdict = (
+                "the Lamarckian child starts better"
+                if e.lo > 0
+                else "the Lamarckian child starts worse"
+                if e.hi < 0
+                else "no difference shown"
+            )
+            parts.append(
+                f"generation-1 twins without novelty start {_est(e)} apart "
+                f"(Lamarckian − Darwinian): {verdict}"
+            )
+        lines.append(f"- **{label}:** " + "; ".join(parts) + ".")
+    return "\n".join(lines)
+
+
+def render(campaigns: dict[str, Campaign]) -> str:
+    parts = [
+        in_short(campaigns),
+        "",
+        "### The paper's four comparisons in both regimes",
+        "",
+        comparisons_table(campaigns),
+        "",
+        "### Final fitness per condition",
+        "",
+        finals_table(campaigns),
+        "",
+        "### The first lifetime: generation-1 twins",
+        "",
+        twins_table(campaigns),
+        "",
+        "### Novelty's sign in both regimes",
+        "",
+        sign_table(campaigns),
+    ]
+    return "\n".join(parts) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
+    ap.add_argument("text", type=Path, help="the paper-text campaign's folder")
+    ap.add_argument("code", type=Path, help="the code-regime campaign's folder")
+    ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
+    args = ap.parse_args(argv)
+    for folder in (args.text, args.code):
+        if not folder.is_dir():
+            print(
+                f"error: {folder} is not a folder (give a campaign's output folder)",
+                file=sys.stderr,
+            )
+            return 2
+    text = render(load(args.text, args.code))
+    if args.update is None:
+        sys.stdout.write(text)
+        return 0
+    return write_block(args.update, text, BLOCK)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

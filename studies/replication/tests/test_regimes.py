@@ -1,0 +1,145 @@
+"""studies/replication/regimes.py: the two regimes side by side, from synthetic campaign files."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from studies.replication import regimes
+
+INDIVIDUAL = [
+    "id", "run_id", "birth_generation", "slot", "genotype_hash", "status", "initial_fitness",
+    "fitness", "condition", "seed",
+]  # fmt: skip
+
+
+def _write(path: Path, fields: list[str], rows: list[dict[str, object]]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def _seed(folder: Path, seed: int, experiment: str, gap: float) -> None:
+    """Seed ``seed``'s export: generation-1 twins whose Lamarckian start is ``gap * seed``
+    above the Darwinian one and whose learned fitness is 0.002 below, plus rows the twin
+    tables must leave out."""
+    rows: list[dict[str, object]] = []
+    for objective in ("no-novelty", "novelty"):
+        for inheritance in ("darwin", "lamarck"):
+            lamarck = inheritance == "lamarck"
+            condition = f"{inheritance},{objective}"
+            base = {"condition": condition, "seed": seed, "run_id": 1}
+            # generation 0 is never a twin, even with equal slot and body
+            rows.append({**base, "birth_generation": 0, "slot": 0, "genotype_hash": "g0",
+                         "status": "ok", "initial_fitness": 5.0, "fitness": 5.0})  # fmt: skip
+            for slot in range(3):
+                rows.append({
+                    **base, "birth_generation": 1, "slot": slot,
+                    "genotype_hash": f"b{seed}{slot}", "status": "ok",
+                    "initial_fitness": -0.05 + slot * 0.01 + (gap * seed if lamarck else 0.0),
+                    "fitness": 0.03 + slot * 0.01 - (0.002 if lamarck else 0.0),
+                })  # fmt: skip
+            # slot 3: another body in the Lamarckian run (not a twin); slot 4: non-viable
+            rows.append({**base, "birth_generation": 1, "slot": 3,
+                         "genotype_hash": "L" if lamarck else "D", "status": "ok",
+                         "initial_fitness": 9.0, "fitness": 9.0})  # fmt: skip
+            rows.append({**base, "birth_generation": 1, "slot": 4, "genotype_hash": "n",
+                         "status": "nonviable", "initial_fitness": "", "fitness": 0.0})  # fmt: skip
+    for i, r in enumerate(rows):
+        r["id"] = i + 1
+    _write(folder / "seeds" / f"seed-{seed}" / experiment / "individual.csv", INDIVIDUAL, rows)
+
+
+def _welch(a: str, b: str, diff: float, lo: float, hi: float, n: int) -> dict[str, object]:
+    return {"test": "welch", "section": "fitness", "a": a, "b": b, "difference": diff,
+            "difference_low": lo, "difference_high": hi, "n_a": n, "n_b": n, "p": 0.5,
+            "center_a": 0.0, "center_b": 0.0}  # fmt: skip
+
+
+@pytest.fixture
+def folders(tmp_path: Path) -> tuple[Path, Path]:
+    text, code = tmp_path / "text", tmp_path / "code"
+    for seed in (1, 2, 3):
+        _seed(text, seed, "replication", gap=0.0)
+        _seed(code, seed, "replication-code", gap=0.01)
+    lnn, dnn = "lamarck,no-novelty", "darwin,no-novelty"
+    (text / "summary.json").write_text(
+        json.dumps({"tests": [_welch(lnn, dnn, -0.004, -0.02, 0.012, 3)]})
+    )
+    (code / "summary.json").write_text(
+        json.dumps({"tests": [_welch(lnn, dnn, 0.03, 0.01, 0.05, 3)]})
+    )
+    return text, code
+
+
+def test_twins_pair_generation_one_by_slot_and_body_and_cluster_by_seed(folders):
+    text, code = folders
+    campaigns = regimes.load(text, code)
+    assert campaigns["code"].seeds == [1, 2, 3]
+    t = regimes.twin_estimates(campaigns["code"].offspring, "code", "no-novelty")
+    assert t is not None
+    # 3 twins per seed: generation 0, the other body and the non-viable one are left out
+    assert (t["twins"], t["seeds"]) == (9, 3)
+    assert t["initial"].value == pytest.approx(0.01 * (1 + 2 + 3) / 3)
+    assert t["initial"].lo > 0  # every seed's gap is positive
+    assert t["learned"].value == pytest.approx(-0.002)
+    assert t["better"] == 1.0
+    same = regimes.twin_estimates(campaigns["text"].offspring, "text", "no-novelty")
+    assert same is not None and same["initial"].value == pytest.approx(0.0)
+    assert same["better"] == 0.0
+
+
+def test_the_tables_put_each_regime_in_its_own_column_and_say_what_is_missing(folders, tmp_path):
+    text, code = folders
+    md = regimes.render(regimes.load(text, code))
+    row = next(x for x in md.splitlines() if x.startswith("| lamarck,no-novelty vs darwin,no"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    # paper, then text's a − b, Welch p, paired p, then code's
+    assert cells[2].startswith("-0.004 [-0.020, 0.012] (3 + 3)")
+    assert cells[5].startswith("0.030 [0.010, 0.050] (3 + 3)")
+    other = next(x for x in md.splitlines() if x.startswith("| lamarck,novelty vs darwin,nov"))
+    assert other.count("not yet") == 2  # neither summary has that comparison
+    # the words follow the intervals: the code's excludes 0, the text's does not
+    short = md.split("###")[0]
+    assert "**authors' code:** 3 seeds in; final mean" in short
+    assert "Lamarckian above Darwinian" in short.split("**authors' code:**")[1]
+    assert "no difference shown" in short.split("**authors' code:**")[0]
+    assert "the Lamarckian child starts better" in short
+    empty = regimes.render(regimes.load(tmp_path / "none", code))
+    assert "**paper text:** no seed folder in yet." in empty
+
+
+def test_novelty_sign_pools_generations_after_the_first_and_takes_medians():
+    rows = [
+        {"condition": "darwin,novelty", "generation": "0", "learned": "10", "negative": "10",
+         "rho_novelty_combined": "-1.0", "rho_novelty_survived": ""},
+        {"condition": "darwin,novelty", "generation": "1", "learned": "4", "negative": "3",
+         "rho_novelty_combined": "-0.8", "rho_novelty_survived": "0.1"},
+        {"condition": "darwin,novelty", "generation": "2", "learned": "6", "negative": "3",
+         "rho_novelty_combined": "-0.4", "rho_novelty_survived": ""},
+    ]  # fmt: skip
+    s = regimes.sign_summary(rows)["darwin,novelty"]
+    assert s["learned"] == 10
+    assert s["negative_share"] == pytest.approx(6 / 10)
+    assert s["rho_combined"] == pytest.approx(-0.6)
+    assert s["rho_survived"] == pytest.approx(0.1)
+
+
+def test_update_rewrites_only_the_marked_block_and_refuses_a_file_without_it(folders, tmp_path):
+    text, code = folders
+    doc = tmp_path / "doc.md"
+    doc.write_text("head\n<!-- regimes:begin -->\nSTALE\n<!-- regimes:end -->\ntail\n")
+    assert regimes.main([str(text), str(code), "--update", str(doc)]) == 0
+    new = doc.read_text()
+    assert new.startswith("head\n<!-- regimes:begin -->\n- **paper text:**")
+    assert new.endswith("<!-- regimes:end -->\ntail\n") and "STALE" not in new
+    bare = tmp_path / "bare.md"
+    bare.write_text("no block\n")
+    assert regimes.main([str(text), str(code), "--update", str(bare)]) == 2
+    assert bare.read_text() == "no block\n"
+    assert regimes.main([str(tmp_path / "missing"), str(code)]) == 2

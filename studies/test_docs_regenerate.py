@@ -1,0 +1,63 @@
+"""Every generated part of the studies' write-ups equals what its tables code makes from the
+committed files: a number in docs/ that no longer follows from its files fails here."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from studies.blocks import read_block
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def _replication() -> str:
+    from studies.replication import tables
+
+    return tables.render(DOCS / "replication")
+
+
+def _inheritance() -> str:
+    from studies.inheritance import tables
+
+    return tables.render(DOCS / "inheritance")
+
+
+def _transfer() -> str:
+    from studies.transfer import tables
+
+    return tables.render(DOCS / "transfer")
+
+
+def _transfer_pilot() -> str:
+    from studies.transfer import tables
+    from studies.transfer.design import Design
+
+    return tables.render_pilot(DOCS / "transfer" / "pilot", Design())
+
+
+def _regimes() -> str:
+    from studies.replication import regimes
+
+    return regimes.render(regimes.load(DOCS / "replication" / "portable", DOCS / "replication-code"))
+
+
+CASES: list[tuple[str, str, Callable[[], str]]] = [
+    ("replication.md", "tables", _replication),
+    ("inheritance.md", "tables", _inheritance),
+    ("transfer.md", "tables", _transfer),
+    ("transfer.md", "pilot", _transfer_pilot),
+    ("replication-code.md", "regimes", _regimes),
+]
+
+
+@pytest.mark.parametrize(("doc", "block", "make"), CASES, ids=[f"{d}:{b}" for d, b, _ in CASES])
+def test_the_generated_block_follows_from_the_committed_files(doc, block, make):
+    committed = read_block(DOCS / doc, block)
+    assert committed is not None, f"docs/{doc} has no {block} block"
+    assert make() == committed, (
+        f"docs/{doc}'s {block} block differs from its files: regenerate it (the command is "
+        "in the doc)"
+    )
