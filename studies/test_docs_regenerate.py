@@ -41,7 +41,8 @@ def _transfer_pilot() -> str:
 def _regimes() -> str:
     from studies.replication import regimes
 
-    return regimes.render(regimes.load(DOCS / "replication" / "portable", DOCS / "replication-code"))
+    text, code = DOCS / "replication" / "portable", DOCS / "replication-code"
+    return regimes.render(regimes.load(text, code))
 
 
 CASES: list[tuple[str, str, Callable[[], str]]] = [

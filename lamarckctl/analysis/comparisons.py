@@ -79,6 +79,7 @@ __all__ = [
     "paired_test",
     "paper_paired",
     "similarity_median",
+    "group_mask",
     "initial_fitness",
     "mann_whitney_test",
     "PAPER_SIMILARITY",
@@ -240,7 +241,8 @@ def similarity_median(data: AnalysisData, *more: AnalysisData) -> float | None:
     return median_split(distance[paper] if paper.any() else distance)[0]
 
 
-def _group_mask(data: AnalysisData, group: Group, median: float | None) -> np.ndarray:
+def group_mask(data: AnalysisData, group: Group, median: float | None) -> np.ndarray:
+    """Which analysed offspring of ``data`` are in ``group`` (halves split at ``median``)."""
     off = data.offspring
     mask = off.condition == ALL_CONDITIONS.index(group.condition)
     if group.similarity == "all" or median is None:
@@ -251,7 +253,7 @@ def _group_mask(data: AnalysisData, group: Group, median: float | None) -> np.nd
 
 def initial_fitness(data: AnalysisData, group: Group) -> np.ndarray:
     """Initial fitness of the offspring in ``group``."""
-    return data.offspring.initial_fitness[_group_mask(data, group, similarity_median(data))]
+    return data.offspring.initial_fitness[group_mask(data, group, similarity_median(data))]
 
 
 def mann_whitney_test(
@@ -264,8 +266,8 @@ def mann_whitney_test(
     """
     median = similarity_median(data) if other is None else similarity_median(data, other)
     data_b = other or data
-    xa = data.offspring.initial_fitness[_group_mask(data, a, median)]
-    xb = data_b.offspring.initial_fitness[_group_mask(data_b, b, median)]
+    xa = data.offspring.initial_fitness[group_mask(data, a, median)]
+    xb = data_b.offspring.initial_fitness[group_mask(data_b, b, median)]
     result = mann_whitney(xa, xb)
     return MannWhitneyComparison(a, b, median, result, _rank_effect(result))
 

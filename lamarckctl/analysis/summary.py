@@ -1,14 +1,16 @@
 """The paper's results section as one table: every test with its groups, n and p.
 
-Rows, in the paper's order: the four Welch tests on final-generation mean locomotion fitness
-(§V), the similarity tests on initial fitness (Fig. 4) and the capped comparison (Fig. 5); then,
-beyond the paper, the paired t-test and the Wilcoxon signed-rank test of the four Welch
-comparisons, pairing runs by seed; and, when the data shows inheritance modes beyond the paper,
-their comparisons (:func:`~lamarckctl.analysis.comparisons.mode_pairs`): Welch, Mann–Whitney on
-initial fitness and the paired tests (sections ``modes-fitness``, ``modes-initial``,
-``modes-paired``); :func:`across_experiments` compares each condition across experiments
-(section ``experiments``). Every row has an effect size with its 95 % interval. A test that
-cannot be computed keeps its row, with its n and "n/a".
+Rows, in the paper's order: the four Welch tests on final-generation mean locomotion fitness (§V),
+the similarity tests on initial fitness (Fig. 4) and the capped comparison (Fig. 5); then, beyond
+the paper, the paired t-test and the Wilcoxon signed-rank test of the four Welch comparisons,
+pairing runs by seed, and the similarity tests with the run as the unit
+(:mod:`~lamarckctl.analysis.clustered`, section ``similarity-runs``); and, when the data shows
+inheritance modes beyond the paper, their comparisons
+(:func:`~lamarckctl.analysis.comparisons.mode_pairs`): Welch, Mann–Whitney on initial fitness and
+the paired tests (sections ``modes-fitness``, ``modes-initial``, ``modes-paired``);
+:func:`across_experiments` compares each condition across experiments (section ``experiments``).
+Every row has an effect size with its 95 % interval. A test that cannot be computed keeps its row,
+with its n and "n/a".
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from lamarckctl.analysis.clustered import RunMeansComparison, paper_similarity_by_run
 from lamarckctl.analysis.comparisons import (
     CappedComparison,
     MannWhitneyComparison,
@@ -44,6 +47,7 @@ __all__ = [
     "mann_whitney_row",
     "capped_row",
     "paired_rows",
+    "run_means_row",
     "TEST_NAMES",
     "EFFECT_SYMBOLS",
     "fmt",
@@ -72,7 +76,8 @@ class SummaryRow:
 
     Attributes:
         section: ``fitness``, ``similarity``, ``capped`` or ``paired`` (the paper's, and the
-            paired tests of its comparisons); ``modes-fitness``, ``modes-initial`` or
+            paired tests of its comparisons); ``similarity-runs`` (the similarity tests over
+            runs' mean initial fitness); ``modes-fitness``, ``modes-initial`` or
             ``modes-paired`` (the modes beyond the paper); ``experiments`` (a condition of one
             experiment against the same condition of another).
         test: ``welch``, ``mann-whitney``, ``paired-t`` or ``wilcoxon``.
@@ -80,7 +85,7 @@ class SummaryRow:
         a: label of the first group.
         b: label of the second group.
         n_a: size of the first group (runs for Welch, offspring for Mann–Whitney, pairs of runs
-            for the paired tests).
+            for the paired tests and the paired ``similarity-runs`` rows).
         n_b: size of the second group (equal to n_a for the paired tests).
         center_a: mean (t-tests) or median (rank tests) of a; None when a is empty.
         center_b: same for b.
@@ -212,6 +217,32 @@ def paired_rows(c: PairedComparison, section: str = "paired") -> tuple[SummaryRo
     return t_row, w_row
 
 
+#: What a ``similarity-runs`` row compares: each run's mean initial fitness over its offspring
+#: in the group.
+RUN_MEANS = "initial-fitness-run-mean"
+
+
+def run_means_row(c: RunMeansComparison) -> SummaryRow:
+    """A summary row for a similarity comparison over runs (paired t or Welch)."""
+    unit = "runs paired, one value per run and half" if c.paired else "one value per run"
+    if c.t is not None:
+        t = c.t
+        return SummaryRow(
+            "similarity-runs", "paired-t", RUN_MEANS, c.a.label, c.b.label, t.n, t.n,
+            t.mean_a, t.mean_b, t.t, t.df, c.effect.value, t.p,
+            _note(t.reason, unit, effects=(c.difference, c.effect)),
+            **_effect_fields(c.effect, c.difference),
+        )  # fmt: skip
+    assert c.welch is not None
+    w = c.welch
+    return SummaryRow(
+        "similarity-runs", "welch", RUN_MEANS, c.a.label, c.b.label, w.n_a, w.n_b,
+        w.mean_a, w.mean_b, w.t, w.df, c.effect.value, w.p,
+        _note(w.reason, unit, effects=(c.difference, c.effect)),
+        **_effect_fields(c.effect, c.difference),
+    )  # fmt: skip
+
+
 def summarize(data: AnalysisData, metric: str = "final-mean-fitness") -> tuple[SummaryRow, ...]:
     """Every test of the paper's results section, in the paper's order, then the paired tests;
     then the comparisons of the modes beyond the paper that ``data`` shows."""
@@ -219,6 +250,7 @@ def summarize(data: AnalysisData, metric: str = "final-mean-fitness") -> tuple[S
     rows += [mann_whitney_row(c) for c in paper_similarity(data)]
     rows += [capped_row(c) for c in paper_capped(data)]
     rows += [row for c in paper_paired(data, metric) for row in paired_rows(c)]
+    rows += [run_means_row(c) for c in paper_similarity_by_run(data)]
     rows += [welch_row(c, "modes-fitness") for c in mode_welch(data, metric)]
     rows += [mann_whitney_row(c, "modes-initial") for c in mode_initial(data)]
     rows += [row for c in mode_paired(data, metric) for row in paired_rows(c, "modes-paired")]

@@ -135,28 +135,60 @@ POOLED = (
 )
 
 
+#: The same, where the summary has the tests over runs (``stats summary``'s
+#: ``similarity-runs`` rows).
+BY_RUN = (
+    "Mann–Whitney treats every offspring as independent, but the offspring of one run share "
+    "lineages and a population, so its p-values overstate the evidence. The *by run* columns "
+    "take the run as the unit: each run's mean initial fitness in the group, the two halves "
+    "of a condition paired by run (paired t), the same half of two conditions compared over "
+    "their {n} runs each (Welch); a − b is the mean of the per-run means' difference."
+)
+
+
 def _runs_per_condition(summary: dict[str, Any]) -> str:
     """Runs per condition of the paper's four (``runs_analysed`` counts them all)."""
     n = summary.get("runs_analysed")
     return str(n // len(CONDITIONS)) if isinstance(n, int) and n else "the"
 
 
+def _by_run(t: dict[str, Any] | None) -> str:
+    """A ``similarity-runs`` row's cells: a − b over runs with its CI (n), and its p."""
+    if t is None:
+        return "| n/a | n/a |"
+    n = f"{t['n_a']} pairs" if t["test"] == "paired-t" else f"{t['n_a']} + {t['n_b']} runs"
+    return f"| {_f(t.get('difference'))} {_ci(t, 'difference')} ({n}) | {_p(t['p'])} |"
+
+
 def similarity_table(summary: dict[str, Any]) -> str:
-    out = [
+    by_run = [t for t in summary["tests"] if t["section"] == "similarity-runs"]
+    head = (
         "| group a vs group b | paper (in words) | median a | median b | n a, n b | "
-        "Mann–Whitney p | rank-biserial r [95 % CI] |",
-        "| --- | --- | --- | --- | --- | --- | --- |",
-    ]
+        "Mann–Whitney p | rank-biserial r [95 % CI] |"
+    )
+    rule = "| --- | --- | --- | --- | --- | --- | --- |"
+    if by_run:
+        head += " by run: a − b [95 % CI] | by run: p |"
+        rule += " --- | --- |"
+    out = [head, rule]
     for t in summary["tests"]:
         if t["section"] != "similarity":
             continue
-        out.append(_rank_row(t, PAPER_SIMILARITY.get((t["a"], t["b"]), "")))
+        row = _rank_row(t, PAPER_SIMILARITY.get((t["a"], t["b"]), ""))
+        if by_run:
+            match = next((r for r in by_run if (r["a"], r["b"]) == (t["a"], t["b"])), None)
+            row += _by_run(match)[1:]
+        out.append(row)
     out.append("")
-    out.append(
+    note = (
         f"Groups split at the median parent–offspring descriptor distance of all offspring "
         f"({_f(summary.get('median_distance'))}); `more` = at most the median (more similar). "
-        + POOLED.format(n=_runs_per_condition(summary))
     )
+    if by_run:
+        note += BY_RUN.format(n=_runs_per_condition(summary))
+    else:
+        note += POOLED.format(n=_runs_per_condition(summary))
+    out.append(note)
     return "\n".join(out)
 
 

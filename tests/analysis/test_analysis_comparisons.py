@@ -269,7 +269,11 @@ def test_distance_bands_skip_generation_zero(data):
 def test_summary_has_every_test_in_the_papers_order(data):
     rows = summarize(data)
     assert [r.section for r in rows] == (
-        ["fitness"] * 4 + ["similarity"] * 8 + ["capped"] * 2 + ["paired"] * 8
+        ["fitness"] * 4
+        + ["similarity"] * 8
+        + ["capped"] * 2
+        + ["paired"] * 8
+        + ["similarity-runs"] * 8
     )
     assert rows[0].a == "lamarck,no-novelty" and rows[0].b == "darwin,no-novelty"
     assert rows[0].p == pytest.approx(welch_test(data, L, D).result.p)

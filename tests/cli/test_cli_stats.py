@@ -151,7 +151,7 @@ def test_summary_lists_every_test(store_truth):
     doc = json.loads(res.stdout)
     assert [t["section"] for t in doc["tests"]] == ["fitness"] * 4 + ["similarity"] * 8 + [
         "capped"
-    ] * 2 + ["paired"] * 8
+    ] * 2 + ["paired"] * 8 + ["similarity-runs"] * 8
     table = _run(store_truth, "summary")
     assert table.exit_code == 0
     assert "lamarck,no-novelty (capped)" in table.stdout  # not cut to 80 columns
@@ -210,7 +210,14 @@ def test_paired_without_arguments_runs_both_tests_of_the_four_comparisons(store_
 def test_summary_json_has_effects_for_every_row(store_truth):
     doc = json.loads(_run(store_truth, "summary", "--json").stdout)
     names = [t["effect_name"] for t in doc["tests"]]
-    assert names == ["hedges-g"] * 4 + ["rank-biserial"] * 10 + ["cohens-dz", "rank-biserial"] * 4
+    assert names == (
+        ["hedges-g"] * 4
+        + ["rank-biserial"] * 10
+        + ["cohens-dz", "rank-biserial"] * 4
+        # over runs: the halves of each condition paired, then the same half across conditions
+        + ["cohens-dz"] * 4
+        + ["hedges-g"] * 4
+    )
     table = _run(store_truth, "summary").stdout
     assert "effect [95% CI]" in table and "paired t" in table and "Wilcoxon W+" in table
 

@@ -1,0 +1,37 @@
+"""studies/replication/tables.py: the similarity table shows the tests over runs when the
+summary has them, and says what the pooled test assumes."""
+
+from __future__ import annotations
+
+from studies.replication import tables
+
+A, B = "lamarck,no-novelty:more", "lamarck,no-novelty:less"
+
+
+def _mw() -> dict[str, object]:
+    return {"section": "similarity", "test": "mann-whitney", "a": A, "b": B, "center_a": 0.1,
+            "center_b": 0.05, "n_a": 40, "n_b": 38, "p": 0.004, "effect": 0.3,
+            "effect_low": 0.1, "effect_high": 0.5}  # fmt: skip
+
+
+def _runs() -> dict[str, object]:
+    return {"section": "similarity-runs", "test": "paired-t", "a": A, "b": B, "n_a": 5,
+            "n_b": 5, "p": 0.21, "difference": 0.012, "difference_low": -0.009,
+            "difference_high": 0.033}  # fmt: skip
+
+
+def test_pooled_only_summaries_keep_the_old_table_and_say_what_it_assumes():
+    text = tables.similarity_table({"tests": [_mw()], "runs_analysed": 20, "median_distance": 0.2})
+    assert "by run" not in text.splitlines()[0]
+    assert "overstate the evidence (a test clustered by run" in text
+
+
+def test_the_tests_over_runs_stand_beside_the_pooled_one():
+    summary = {"tests": [_mw(), _runs()], "runs_analysed": 20, "median_distance": 0.2}
+    lines = tables.similarity_table(summary).splitlines()
+    assert lines[0].endswith("| by run: a − b [95 % CI] | by run: p |")
+    row = next(x for x in lines if x.startswith(f"| {A} vs {B}"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[-2:] == ["0.012 [-0.009, 0.033] (5 pairs)", "0.210"]
+    assert cells[5] == "0.004"  # the pooled p stays where it was
+    assert "take the run as the unit" in lines[-1] and "5 runs each" in lines[-1]
