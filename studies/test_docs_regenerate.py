@@ -62,3 +62,14 @@ def test_the_generated_block_follows_from_the_committed_files(doc, block, make):
         f"docs/{doc}'s {block} block differs from its files: regenerate it (the command is "
         "in the doc)"
     )
+
+
+def test_every_generated_block_of_the_docs_is_checked_here():
+    import re
+
+    found = {
+        (path.name, m.group(1))
+        for path in DOCS.glob("*.md")
+        for m in re.finditer(r"<!-- ([a-z-]+):begin -->", path.read_text())
+    }
+    assert found == {(doc, block) for doc, block, _ in CASES}

@@ -156,6 +156,10 @@ _SECTIONS = {
     "paired": "Paired over seeds (not in the paper): paired t-test and Wilcoxon signed-rank test "
     "(two-sided) on each run's final mean locomotion fitness, the runs of the two conditions "
     "with the same seed forming a pair.",
+    "similarity-runs": "Initial fitness by similarity, the run as the unit (not in the paper): "
+    "each run's mean initial fitness over its offspring in the group; the two halves of one "
+    "condition paired by run (paired t-test), the same half of two conditions by Welch's t-test "
+    "over runs. The Mann–Whitney tests above count every offspring as independent.",
     "modes-fitness": "Inheritance modes beyond the paper, final-generation fitness: Welch's "
     "t-test on each run's final mean locomotion fitness, each mode against lamarck with the same "
     "objective, and a mode without novelty against it with novelty.",
@@ -183,7 +187,18 @@ def _results_section(rows: Sequence[SummaryRow], median: float | None) -> str:
             continue
         first = 2
         test = mine[0].test
-        if test == "welch":
+        if section == "similarity-runs":  # paired t and Welch rows: n is pairs, or runs a + b
+            first = 3
+            headers = ["test", "a", "b", "pairs or runs", "mean a", "mean b", "t", "df", "p",
+                       "a − b [95% CI]", "effect [95% CI]"]  # fmt: skip
+            body = [
+                [TEST_NAMES.get(r.test, r.test), r.a, r.b,
+                 str(r.n_a) if r.test == "paired-t" else f"{r.n_a} + {r.n_b}", fmt(r.center_a),
+                 fmt(r.center_b), fmt(r.statistic), fmt(r.df), fmt_p(r.p), fmt_difference(r),
+                 fmt_effect(r)]
+                for r in mine
+            ]  # fmt: skip
+        elif test == "welch":
             headers = ["a", "b", "mean a", "n(a)", "mean b", "n(b)", "t", "df", "p",
                        "a − b [95% CI]", "g [95% CI]"]  # fmt: skip
             body = [

@@ -41,10 +41,17 @@ def export(
     The files go into OUTPUT/EXPERIMENT/ (the experiment's name; made safe for a file name,
     with its id, where it must be). individual, population and generation_stats carry their
     run's condition as columns: experiment, condition, inheritance, objective, seed. Times
-    (the ..._at columns) are UTC: ISO 8601 text in CSV, timestamps in Parquet.
+    (the ..._at columns) are UTC: ISO 8601 text in CSV, timestamps in Parquet. manifest.json,
+    written last, records each file's rows and SHA-256; db import checks it.
     """
     from lamarckctl.analysis.data import DEFAULT_TABLES, TABLE_SQL, read_tables
-    from lamarckctl.analysis.export import FORMATS, experiment_folder, write_tables
+    from lamarckctl.analysis.export import (
+        FORMATS,
+        MANIFEST,
+        experiment_folder,
+        write_manifest,
+        write_tables,
+    )
     from lamarckctl.cli.console import err, out
     from lamarckctl.cli.options import db_path
     from lamarckctl.errors import ConfigError, NotFoundError
@@ -75,9 +82,12 @@ def export(
         exports = [read_tables(store, key, names) for key in keys]
     folders = [output / experiment_folder(exp.name, exp.id) for exp, _ in exports]
     for folder, (_, data) in zip(folders, exports, strict=True):  # all checked before writing
-        checks.output_dir(folder, "--output", [f"{t.name}.{fmt}" for t in data], force)
+        files = [f"{t.name}.{fmt}" for t in data] + [MANIFEST]
+        checks.output_dir(folder, "--output", files, force)
     for folder, (exp, data) in zip(folders, exports, strict=True):
-        for path in write_tables(data, folder, fmt):
+        (folder / MANIFEST).unlink(missing_ok=True)  # never one that describes other files
+        paths = write_tables(data, folder, fmt)
+        for path in [*paths, write_manifest(data, paths, folder)]:
             out.print(str(path), markup=False)
         rows = ", ".join(f"{t.name} {len(t.rows)}" for t in data)
         err.print(

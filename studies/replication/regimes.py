@@ -18,11 +18,12 @@ The two campaigns are compared, never pooled: every number is one regime's.
 - Novelty's sign in both regimes: the share of learned offspring with negative locomotion
   fitness, and what the combined fitness rewards among them.
 
-Twins of one seed share their initial population and lineages, so every interval here is a
-cluster bootstrap over **seeds** (the p is the cluster-robust t-test with seeds − 1 degrees of
-freedom, :mod:`studies.transfer.stats`); its generator is seeded by the estimate's name, so the
-numbers regenerate exactly. With 5 seeds these intervals are rough; each row says how many
-seeds and twins it has.
+Twins of one seed share their initial population and lineages, so the unit is the **seed**:
+each estimate has the cluster-robust (CR1) standard error over seeds and its t interval and
+test with seeds − 1 degrees of freedom (:mod:`studies.transfer.stats`). With 5 seeds or fewer a
+bootstrap over seeds cannot reach beyond the seeds' own means (it excludes 0 whenever they
+share a sign), so the t interval is the one shown; each row says how many seeds and twins it
+has.
 """
 
 from __future__ import annotations
@@ -38,13 +39,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy import stats as st
 
 from studies.blocks import write_block
 from studies.inheritance.tables import twins
 from studies.replication import tables as rt
 from studies.transfer.stats import Estimate, cluster_mean
 
-__all__ = ["Campaign", "load", "render", "twin_estimates", "main"]
+__all__ = ["Campaign", "load", "render", "t_interval", "twin_estimates", "main"]
 
 Row = dict[str, str]
 #: The markers of the part of the write-up these tables fill.
@@ -61,6 +63,7 @@ class Campaign:
 
     Attributes:
         folder: the campaign's output folder.
+        experiment: the experiment's name, the folder of each seed's export.
         summary: ``summary.json`` or None.
         runs: ``runs.csv`` rows or None.
         novelty_sign: ``novelty_sign.csv`` rows or None.
@@ -70,12 +73,13 @@ class Campaign:
         seeds: the seeds whose folders are in.
     """
 
-    def __init__(self, folder: Path) -> None:
+    def __init__(self, folder: Path, experiment: str) -> None:
         self.folder = folder
+        self.experiment = experiment
         self.summary = _json(folder / "summary.json")
         self.runs = _rows(folder / "runs.csv")
         self.novelty_sign = _rows(folder / "novelty_sign.csv")
-        self.offspring, self.seeds = _offspring(folder / "seeds")
+        self.offspring, self.seeds = _offspring(folder / "seeds", experiment)
 
 
 def _json(path: Path) -> Any:
@@ -89,15 +93,18 @@ def _rows(path: Path) -> list[Row] | None:
         return list(csv.DictReader(fh))
 
 
-def _offspring(seeds: Path) -> tuple[list[Row], list[int]]:
+def _offspring(seeds: Path, experiment: str) -> tuple[list[Row], list[int]]:
     rows: list[Row] = []
     done: list[int] = []
     for folder in sorted(seeds.glob("seed-*")) if seeds.is_dir() else []:
-        exports = sorted(folder.glob("*/individual.csv"))
-        if not exports:
-            continue
+        export = folder / experiment / "individual.csv"
+        if not export.exists():
+            raise ValueError(
+                f"{folder} has no {experiment}/individual.csv: not a seed of experiment "
+                f"{experiment!r} (give the campaign's experiment name)"
+            )
         done.append(int(folder.name.removeprefix("seed-")))
-        with exports[0].open(newline="") as fh:
+        with export.open(newline="") as fh:
             for r in csv.DictReader(fh):
                 if r["birth_generation"] == "0":
                     continue
@@ -109,19 +116,28 @@ def _offspring(seeds: Path) -> tuple[list[Row], list[int]]:
     return rows, sorted(done)
 
 
-def load(text: Path, code: Path) -> dict[str, Campaign]:
-    """The two campaigns by regime key."""
-    return {"text": Campaign(text), "code": Campaign(code)}
+def load(
+    text: Path, code: Path, experiments: tuple[str, str] = ("replication", "replication-code")
+) -> dict[str, Campaign]:
+    """The two campaigns by regime key (``experiments``: their experiments' names)."""
+    return {"text": Campaign(text, experiments[0]), "code": Campaign(code, experiments[1])}
 
 
 def _rng(name: str) -> np.random.Generator:
     return np.random.default_rng(zlib.crc32(name.encode()))
 
 
+def t_interval(e: Estimate, level: float = 0.95) -> tuple[float, float]:
+    """The estimate ± the t quantile with G − 1 degrees of freedom times its CR1 error."""
+    half = float(st.t.ppf(1 - (1 - level) / 2, e.g - 1)) * e.se
+    return e.value - half, e.value + half
+
+
 def _est(e: Estimate | None, digits: int = 4) -> str:
     if e is None:
         return "n/a"
-    return f"{rt._f(e.value, digits)} [{rt._f(e.lo, digits)}, {rt._f(e.hi, digits)}]"
+    lo, hi = t_interval(e)
+    return f"{rt._f(e.value, digits)} [{rt._f(lo, digits)}, {rt._f(hi, digits)}]"
 
 
 def _n_seeds(c: Campaign) -> str:
@@ -155,7 +171,7 @@ def comparisons_table(campaigns: dict[str, Campaign]) -> str:
     out.append(
         "Welch's t-test over runs (the paper's test) and the paired t-test over seeds (runs of "
         "one seed share their initial population); a − b with the Welch interval. A regime "
-        "marked *not yet* has no finished seed in its folder."
+        "marked *not yet* has no `summary.json` yet (no seed exports)."
     )
     return "\n".join(out)
 
@@ -168,7 +184,11 @@ def finals_table(campaigns: dict[str, Campaign]) -> str:
         line = f"| {c} |"
         for key, _label in REGIMES:
             runs = campaigns[key].runs or []
-            means = [float(r["final_mean_fitness"]) for r in runs if r["condition"] == c]
+            means = [
+                float(r["final_mean_fitness"])
+                for r in runs
+                if r["condition"] == c and r["status"] == "done" and r["final_mean_fitness"]
+            ]
             if not means:
                 line += " not yet |"
                 continue
@@ -183,7 +203,8 @@ def twin_estimates(offspring: list[Row], regime: str, objective: str) -> dict[st
 
     Returns None without twins; else ``twins``, ``seeds``, ``better`` (the share of twins whose
     Lamarckian start is the better one), ``initial`` and ``learned`` (:class:`Estimate` of the
-    mean difference, clustered by seed; None with fewer than 2 seeds).
+    mean difference, clustered by seed, whose :func:`t_interval` the tables show; None with
+    fewer than 2 seeds).
     """
     pairs = twins(offspring, f"lamarck,{objective}", f"darwin,{objective}")
     if not pairs:
@@ -229,7 +250,8 @@ def twins_table(campaigns: dict[str, Campaign]) -> str:
         "learned. Initial fitness is the first candidate's (paper text: the start mean; the "
         "code: the donor's best parameters mapped for the Lamarckian child, the lineage's "
         "initial random weights mapped for the Darwinian one), learned fitness the lifetime's "
-        "best episode. Intervals: cluster bootstrap over seeds; p: cluster-robust t-test."
+        "best episode. Intervals and p: the cluster-robust t over seeds (seeds − 1 degrees of "
+        "freedom); with one seed, the mean alone."
     )
     return "\n".join(out)
 
@@ -297,9 +319,16 @@ def in_short(campaigns: dict[str, Campaign]) -> str:
     for key, label in REGIMES:
         c = campaigns[key]
         if not c.seeds and c.summary is None:
-            lines.append(f"- **{label}:** no seed folder in yet.")
+            runs = [r for r in c.runs or [] if r["status"] == "done"]
+            earlier = (
+                f" (its runs.csv has {len(runs)} runs of an earlier form, without the seeds' "
+                "exports: the final fitness table shows them)"
+                if runs
+                else ""
+            )
+            lines.append(f"- **{label}:** no seed export in yet{earlier}.")
             continue
-        parts = [f"{_n_seeds(c)} in"]
+        parts = [f"{_n_seeds(c)} exported"]
         s = c.summary
         w = rt._find(s["tests"], "welch", *rt.PAPER[0][:2]) if s else None
         if w is not None and w.get("difference_low") is not None:
@@ -319,11 +348,12 @@ def in_short(campaigns: dict[str, Campaign]) -> str:
         t = twin_estimates(c.offspring, key, "no-novelty")
         if t is not None and t["initial"] is not None:
             e = t["initial"]
+            lo, hi = t_interval(e)
             verdict = (
                 "the Lamarckian child starts better"
-                if e.lo > 0
+                if lo > 0
                 else "the Lamarckian child starts worse"
-                if e.hi < 0
+                if hi < 0
                 else "no difference shown"
             )
             parts.append(
@@ -362,6 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("text", type=Path, help="the paper-text campaign's folder")
     ap.add_argument("code", type=Path, help="the code-regime campaign's folder")
     ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
+    ap.add_argument("--text-experiment", default="replication", help="the text campaign's name")
+    ap.add_argument("--code-experiment", default="replication-code", help="the code's name")
     args = ap.parse_args(argv)
     for folder in (args.text, args.code):
         if not folder.is_dir():
@@ -370,7 +402,12 @@ def main(argv: list[str] | None = None) -> int:
                 file=sys.stderr,
             )
             return 2
-    text = render(load(args.text, args.code))
+    try:
+        campaigns = load(args.text, args.code, (args.text_experiment, args.code_experiment))
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    text = render(campaigns)
     if args.update is None:
         sys.stdout.write(text)
         return 0

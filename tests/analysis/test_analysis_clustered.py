@@ -33,6 +33,11 @@ def _by_hand(data, group: Group) -> dict[int, float]:
     return {r: float(np.mean(v)) for r, v in sums.items()}
 
 
+def _group(label: str) -> Group:
+    condition, _, half = label.partition(":")
+    return Group(parse_condition(condition), half or "all")
+
+
 def test_run_means_average_each_runs_offspring_in_the_group(data):
     more = Group(L, "more")
     assert run_means(data, more, similarity_median(data)) == pytest.approx(_by_hand(data, more))
@@ -52,6 +57,21 @@ def test_halves_of_one_condition_are_paired_by_run(data):
     assert c.t.df == 2.0
 
 
+def test_a_run_with_one_half_only_has_no_pair(data):
+    from dataclasses import replace
+
+    off = data.offspring
+    lone = int(off.run_id[off.condition == ALL_CONDITIONS.index(L)][0])
+    distance = np.where(off.run_id == lone, 0.0, off.distance)  # all its offspring "more"
+    moved = replace(data, offspring=replace(off, distance=distance))
+    c = run_means_test(moved, Group(L, "more"), Group(L, "less"))
+    assert lone not in c.runs_a and c.runs_a == c.runs_b and c.t.n == 2
+    more, less = _by_hand(moved, Group(L, "more")), _by_hand(moved, Group(L, "less"))
+    assert lone in more and lone not in less
+    pairs = [(more[r], less[r]) for r in sorted(less)]
+    assert c.t.t == pytest.approx(sps.ttest_rel(*zip(*pairs, strict=True)).statistic)
+
+
 def test_the_same_half_of_two_conditions_is_compared_over_runs_by_welch(data):
     c = run_means_test(data, Group(L, "more"), Group(LN, "more"))
     a, b = _by_hand(data, Group(L, "more")), _by_hand(data, Group(LN, "more"))
@@ -69,5 +89,10 @@ def test_summary_carries_the_run_level_rows_after_the_paired_ones(data):
         assert row.test == ("paired-t" if comp.paired else "welch")
         assert row.measure == "initial-fitness-run-mean"
         assert row.n_a == (comp.t.n if comp.t else comp.welch.n_a)
-        assert row.difference == comp.difference.value
+        a, b = _by_hand(data, _group(row.a)), _by_hand(data, _group(row.b))
+        if comp.paired:
+            want = np.mean([a[r] - b[r] for r in sorted(a.keys() & b.keys())])
+        else:
+            want = np.mean(list(a.values())) - np.mean(list(b.values()))
+        assert row.difference == pytest.approx(want)
         assert row.p is not None

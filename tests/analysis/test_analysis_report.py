@@ -31,7 +31,11 @@ def test_report_results_have_effects_and_the_paired_tests(data):
     for header in ("a − b [95% CI]", "g [95% CI]", "r 95% CI", "effect [95% CI]"):
         assert f"<th>{header}</th>" in text
     assert "Paired over seeds" in text
-    assert page.cells.count("paired t") == 4 and page.cells.count("Wilcoxon W+") == 4
+    # 4 paired t over seeds, then 4 over runs (the halves of each condition) and 4 Welch
+    assert page.cells.count("paired t") == 8 and page.cells.count("Wilcoxon W+") == 4
+    assert "the run as the unit" in text and page.cells.count("Welch t") == 4
+    over_runs = [r for r in rows if r.section == "similarity-runs" and r.test == "welch"]
+    assert f"{over_runs[0].n_a} + {over_runs[0].n_b}" in page.cells
     welch_row = rows[0]
     g = f"{welch_row.effect:.3g} [{welch_row.effect_low:.3g}, {welch_row.effect_high:.3g}]"
     assert g in page.cells

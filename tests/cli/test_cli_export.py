@@ -34,8 +34,10 @@ def _csv(path):
 def test_csv_export_writes_every_row_of_the_main_tables(store_truth, tmp_path):
     res = _export(store_truth, "-o", str(tmp_path))
     assert res.exit_code == 0, res.output
-    assert res.stdout.split() == [str(tmp_path / "synthetic" / f"{t}.csv") for t in DEFAULT_TABLES]
-    tmp_path = tmp_path / "synthetic"
+    folder = tmp_path / "synthetic"
+    written = [str(folder / f"{t}.csv") for t in DEFAULT_TABLES] + [str(folder / "manifest.json")]
+    assert res.stdout.split() == written
+    tmp_path = folder
     with Store.open(store_truth.path, readonly=True) as store:
         counts = store.count_rows()
     for table in ("experiment", "run", "individual", "parent_link", "population"):
@@ -146,7 +148,7 @@ def test_a_second_experiments_export_into_the_same_folder_never_collides(store_t
     assert {r["name"] for r in _csv(out / "synthetic" / "experiment.csv")} == {"synthetic"}
     again = runner.invoke(app, ["--db", str(path), "export", "-o", str(out), "--all", "--force"])
     assert again.exit_code == 0, again.output
-    assert len(again.stdout.split()) == 2 * len(DEFAULT_TABLES)
+    assert len(again.stdout.split()) == 2 * (len(DEFAULT_TABLES) + 1)  # each with its manifest
 
 
 @pytest.mark.parametrize(
@@ -187,3 +189,21 @@ def test_the_pandas_example_of_the_docs_runs_on_an_export(store_truth, tmp_path)
 def test_export_rejects_bad_options(store_truth, tmp_path, args, message):
     res = _export(store_truth, "-o", str(tmp_path), *args)
     assert res.exit_code == 2 and res.stderr.startswith(message)
+
+
+def test_the_manifest_records_each_files_rows_and_digest(store_truth, tmp_path):
+    import hashlib
+    import json
+
+    assert _export(store_truth, "-o", str(tmp_path)).exit_code == 0
+    folder = tmp_path / "synthetic"
+    files = json.loads((folder / "manifest.json").read_text())["files"]
+    assert sorted(files) == sorted(f"{t}.csv" for t in DEFAULT_TABLES)
+    for name, entry in files.items():
+        assert entry["rows"] == len(_csv(folder / name))
+        text = (folder / name).read_bytes().replace(b"\r\n", b"\n")  # line ends aside
+        assert entry["sha256"] == hashlib.sha256(text).hexdigest()
+    # a second export of fewer tables (with --force) leaves no manifest of the first one's
+    res = _export(store_truth, "-o", str(tmp_path), "--tables", "run", "--force")
+    assert res.exit_code == 0, res.output
+    assert list(json.loads((folder / "manifest.json").read_text())["files"]) == ["run.csv"]

@@ -182,14 +182,38 @@ def test_extending_an_imported_run_with_a_computed_one_changes_neither(campaign,
         assert [(r.status.value, r.generations) for r in st.list_runs()] == [("done", None)] * 2
 
 
+def _old(damage):
+    """The damage done to an export without a manifest (as exports were before it), so the
+    checks of the rows themselves are what refuses it."""
+
+    def old(d: Path) -> None:
+        (d / "manifest.json").unlink()
+        damage(d)
+
+    return old
+
+
+def _manifest_entry(d: Path, name: str, key: str, value: object) -> None:
+    path = d / "manifest.json"
+    doc = json.loads(path.read_text())
+    doc["files"][name][key] = value
+    path.write_text(json.dumps(doc))
+
+
 @pytest.mark.parametrize(
     ("damage", "says"),
     [
         (lambda d: (d / "population.csv").unlink(), "has no population.csv"),
-        (lambda d: _edit(d / "individual.csv", "fitness", "fast"), "individual.csv, line 2"),
-        (lambda d: _drop_column(d / "run.csv", "seed"), "has no column 'seed'"),
+        # with the manifest: a file cut at a line end, which the rows alone cannot show
+        (lambda d: _drop_last_row(d / "individual.csv"), "individual.csv is not the file the"),
         (lambda d: _cut(d / "population.csv", 30), "population.csv ends in the middle of a row"),
-        (lambda d: _drop_last_row(d / "individual.csv"), "which individual.csv does not have"),
+        (lambda d: _manifest_entry(d, "run.csv", "sha256", "0" * 64), "run.csv is not the file"),
+        (lambda d: (d / "manifest.json").write_text("{}"), "manifest.json is damaged"),
+        (lambda d: _manifest_drop(d, "archive.csv"), "archive.csv is not in"),
+        # without one (an older export): the rows' own checks
+        (_old(lambda d: _edit(d / "individual.csv", "fitness", "fast")), "individual.csv, line 2"),
+        (_old(lambda d: _drop_column(d / "run.csv", "seed")), "has no column 'seed'"),
+        (_old(lambda d: _drop_last_row(d / "individual.csv")), "which individual.csv does not"),
     ],
 )
 def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
@@ -211,6 +235,16 @@ def test_a_broken_export_is_refused_in_one_line_and_writes_nothing(
     before = _counts(kept)
     assert _cli(kept, "db", "import", str(folder)).exit_code == 2
     assert _counts(kept) == before
+
+
+def test_line_ends_changed_by_a_repository_do_not_count(campaign, tmp_path):
+    folder = tmp_path / "lf"
+    shutil.copytree(campaign["exports"][0], folder)
+    for path in folder.glob("*.csv"):  # as git with core.autocrlf = input stores them
+        path.write_bytes(path.read_bytes().replace(b"\r\n", b"\n"))
+    _ok(tmp_path / "lf.db", "db", "import", str(folder))
+    _ok(tmp_path / "crlf.db", "db", "import", str(campaign["exports"][0]))
+    assert _counts(tmp_path / "lf.db") == _counts(tmp_path / "crlf.db")
 
 
 def test_a_folder_that_is_not_an_export_makes_no_store(tmp_path):
@@ -241,6 +275,13 @@ def _write(path: Path, rows: list[dict[str, str]]) -> None:
 
 def _cut(path: Path, n: int) -> None:
     path.write_bytes(path.read_bytes()[:-n])
+
+
+def _manifest_drop(d: Path, name: str) -> None:
+    path = d / "manifest.json"
+    doc = json.loads(path.read_text())
+    del doc["files"][name]
+    path.write_text(json.dumps(doc))
 
 
 def _drop_last_row(path: Path) -> None:

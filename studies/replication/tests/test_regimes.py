@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+from scipy import stats as sps
 
 from studies.replication import regimes
 
@@ -25,9 +26,9 @@ def _write(path: Path, fields: list[str], rows: list[dict[str, object]]) -> None
 
 
 def _seed(folder: Path, seed: int, experiment: str, gap: float) -> None:
-    """Seed ``seed``'s export: generation-1 twins whose Lamarckian start is ``gap * seed``
-    above the Darwinian one and whose learned fitness is 0.002 below, plus rows the twin
-    tables must leave out."""
+    """Seed ``seed``'s export: generation-1 twins whose Lamarckian start is ``gap`` above the
+    Darwinian one and whose learned fitness is 0.002 below, plus rows the twin tables must
+    leave out."""
     rows: list[dict[str, object]] = []
     for objective in ("no-novelty", "novelty"):
         for inheritance in ("darwin", "lamarck"):
@@ -41,7 +42,7 @@ def _seed(folder: Path, seed: int, experiment: str, gap: float) -> None:
                 rows.append({
                     **base, "birth_generation": 1, "slot": slot,
                     "genotype_hash": f"b{seed}{slot}", "status": "ok",
-                    "initial_fitness": -0.05 + slot * 0.01 + (gap * seed if lamarck else 0.0),
+                    "initial_fitness": -0.05 + slot * 0.01 + (gap if lamarck else 0.0),
                     "fitness": 0.03 + slot * 0.01 - (0.002 if lamarck else 0.0),
                 })  # fmt: skip
             # slot 3: another body in the Lamarckian run (not a twin); slot 4: non-viable
@@ -50,9 +51,15 @@ def _seed(folder: Path, seed: int, experiment: str, gap: float) -> None:
                          "initial_fitness": 9.0, "fitness": 9.0})  # fmt: skip
             rows.append({**base, "birth_generation": 1, "slot": 4, "genotype_hash": "n",
                          "status": "nonviable", "initial_fitness": "", "fitness": 0.0})  # fmt: skip
+            # slot 5: learned, but without an initial fitness (a failed first episode)
+            rows.append({**base, "birth_generation": 1, "slot": 5, "genotype_hash": f"e{seed}",
+                         "status": "ok", "initial_fitness": "", "fitness": 0.01})  # fmt: skip
     for i, r in enumerate(rows):
         r["id"] = i + 1
     _write(folder / "seeds" / f"seed-{seed}" / experiment / "individual.csv", INDIVIDUAL, rows)
+    # another experiment's export beside it (e.g. a pilot's), with the opposite gap: never read
+    other = [{**r, "initial_fitness": -float(r["initial_fitness"] or 0)} for r in rows]
+    _write(folder / "seeds" / f"seed-{seed}" / "a-pilot" / "individual.csv", INDIVIDUAL, other)
 
 
 def _welch(a: str, b: str, diff: float, lo: float, hi: float, n: int) -> dict[str, object]:
@@ -66,7 +73,7 @@ def folders(tmp_path: Path) -> tuple[Path, Path]:
     text, code = tmp_path / "text", tmp_path / "code"
     for seed in (1, 2, 3):
         _seed(text, seed, "replication", gap=0.0)
-        _seed(code, seed, "replication-code", gap=0.01)
+        _seed(code, seed, "replication-code", gap=0.01 * (1 + seed / 10))
     lnn, dnn = "lamarck,no-novelty", "darwin,no-novelty"
     (text / "summary.json").write_text(
         json.dumps({"tests": [_welch(lnn, dnn, -0.004, -0.02, 0.012, 3)]})
@@ -85,8 +92,14 @@ def test_twins_pair_generation_one_by_slot_and_body_and_cluster_by_seed(folders)
     assert t is not None
     # 3 twins per seed: generation 0, the other body and the non-viable one are left out
     assert (t["twins"], t["seeds"]) == (9, 3)
-    assert t["initial"].value == pytest.approx(0.01 * (1 + 2 + 3) / 3)
-    assert t["initial"].lo > 0  # every seed's gap is positive
+    e = t["initial"]
+    assert (e.n, e.g) == (9, 3)  # 9 twins, 3 clusters: the seeds
+    assert e.value == pytest.approx(0.012)
+    # equal twins per seed: the CR1 test is the one-sample t-test of the seeds' means
+    ref = sps.ttest_1samp([0.011, 0.012, 0.013], 0.0)
+    assert e.p == pytest.approx(ref.pvalue)
+    ci = ref.confidence_interval()
+    assert regimes.t_interval(e) == pytest.approx((ci.low, ci.high))
     assert t["learned"].value == pytest.approx(-0.002)
     assert t["better"] == 1.0
     same = regimes.twin_estimates(campaigns["text"].offspring, "text", "no-novelty")
@@ -106,12 +119,33 @@ def test_the_tables_put_each_regime_in_its_own_column_and_say_what_is_missing(fo
     assert other.count("not yet") == 2  # neither summary has that comparison
     # the words follow the intervals: the code's excludes 0, the text's does not
     short = md.split("###")[0]
-    assert "**authors' code:** 3 seeds in; final mean" in short
+    assert "**authors' code:** 3 seeds exported; final mean" in short
     assert "Lamarckian above Darwinian" in short.split("**authors' code:**")[1]
     assert "no difference shown" in short.split("**authors' code:**")[0]
-    assert "the Lamarckian child starts better" in short
+    assert "the Lamarckian child starts better" in short.split("**authors' code:**")[1]
     empty = regimes.render(regimes.load(tmp_path / "none", code))
-    assert "**paper text:** no seed folder in yet." in empty
+    assert "**paper text:** no seed export in yet." in empty
+
+
+def test_a_seed_without_the_named_experiment_is_refused(folders, tmp_path):
+    text, code = folders
+    assert regimes.main([str(text), str(code), "--code-experiment", "other"]) == 2
+    with pytest.raises(ValueError, match="has no other/individual.csv"):
+        regimes.load(text, code, ("replication", "other"))
+
+
+def test_final_fitness_counts_finished_runs_only(folders):
+    text, code = folders
+    rows = [
+        {"condition": "darwin,no-novelty", "status": "done", "final_mean_fitness": "0.01"},
+        {"condition": "darwin,no-novelty", "status": "done", "final_mean_fitness": "0.03"},
+        {"condition": "darwin,no-novelty", "status": "interrupted", "final_mean_fitness": "9"},
+        {"condition": "darwin,no-novelty", "status": "done", "final_mean_fitness": ""},
+    ]
+    _write(code / "runs.csv", list(rows[0]), rows)
+    table = regimes.finals_table(regimes.load(text, code))
+    row = next(x for x in table.splitlines() if x.startswith("| darwin,no-novelty"))
+    assert row.endswith("| not yet | 0.020 (0.014), 2 |")
 
 
 def test_novelty_sign_pools_generations_after_the_first_and_takes_medians():
@@ -143,3 +177,17 @@ def test_update_rewrites_only_the_marked_block_and_refuses_a_file_without_it(fol
     assert regimes.main([str(text), str(code), "--update", str(bare)]) == 2
     assert bare.read_text() == "no block\n"
     assert regimes.main([str(tmp_path / "missing"), str(code)]) == 2
+
+
+def test_no_direction_is_stated_where_the_seeds_agree_in_sign_only(tmp_path):
+    # Gaps 0.002, 0.01, 0.03: every seed positive, so a bootstrap over the 3 seeds would
+    # exclude 0; the t interval over seeds (p = 0.23) does not, and the words follow it.
+    code = tmp_path / "code"
+    for seed, gap in ((1, 0.002), (2, 0.01), (3, 0.03)):
+        _seed(code, seed, "replication-code", gap=gap)
+    campaigns = regimes.load(tmp_path / "none", code)
+    e = regimes.twin_estimates(campaigns["code"].offspring, "code", "no-novelty")["initial"]
+    assert e.lo > 0  # the bootstrap's interval
+    assert e.p == pytest.approx(sps.ttest_1samp([0.002, 0.01, 0.03], 0.0).pvalue)
+    assert regimes.t_interval(e)[0] < 0
+    assert "no difference shown" in regimes.in_short(campaigns)
