@@ -135,6 +135,14 @@ POOLED = (
 )
 
 
+#: The capped comparison's, where the summary has the similarity tests over runs (none is
+#: computed over runs for the capped comparison).
+POOLED_CAPPED = (
+    "Mann–Whitney treats every offspring as independent, but the offspring of one run share "
+    "lineages and a population; pooled over {n} runs per condition, its p-values overstate the "
+    "evidence, and no test over runs is computed for the capped comparison (the similarity "
+    "table's *by run* columns show how much the unit matters there)."
+)
 #: The same, where the summary has the tests over runs (``stats summary``'s
 #: ``similarity-runs`` rows).
 BY_RUN = (
@@ -156,7 +164,8 @@ def _by_run(t: dict[str, Any] | None) -> str:
     """A ``similarity-runs`` row's cells: a − b over runs with its CI (n), and its p."""
     if t is None:
         return "| n/a | n/a |"
-    n = f"{t['n_a']} pairs" if t["test"] == "paired-t" else f"{t['n_a']} + {t['n_b']} runs"
+    pairs = "pair" if t["n_a"] == 1 else "pairs"
+    n = f"{t['n_a']} {pairs}" if t["test"] == "paired-t" else f"{t['n_a']} + {t['n_b']} runs"
     return f"| {_f(t.get('difference'))} {_ci(t, 'difference')} ({n}) | {_p(t['p'])} |"
 
 
@@ -211,7 +220,10 @@ def capped_table(summary: dict[str, Any]) -> str:
             "than the best of its novelty condition), so each row is the uncapped comparison: "
             "it cannot test what the cap was for. "
         )
-    out[-1] += POOLED.format(n=_runs_per_condition(summary))
+    if any(t["section"] == "similarity-runs" for t in summary["tests"]):
+        out[-1] += POOLED_CAPPED.format(n=_runs_per_condition(summary))
+    else:
+        out[-1] += POOLED.format(n=_runs_per_condition(summary))
     return "\n".join(out)
 
 

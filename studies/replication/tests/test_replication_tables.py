@@ -35,3 +35,14 @@ def test_the_tests_over_runs_stand_beside_the_pooled_one():
     assert cells[-2:] == ["0.012 [-0.009, 0.033] (5 pairs)", "0.210"]
     assert cells[5] == "0.004"  # the pooled p stays where it was
     assert "take the run as the unit" in lines[-1] and "5 runs each" in lines[-1]
+
+
+def test_the_capped_note_says_no_test_over_runs_is_computed_for_it():
+    capped = {"section": "capped", "test": "mann-whitney", "a": "darwin,no-novelty (capped)",
+              "b": "darwin,novelty", "center_a": 0.0, "center_b": 0.0, "n_a": 9, "n_b": 9,
+              "p": 0.5, "effect": 0.0, "note": "capped at 0.1, 0 dropped"}  # fmt: skip
+    old = tables.capped_table({"tests": [capped], "runs_analysed": 20})
+    new = tables.capped_table({"tests": [capped, _runs()], "runs_analysed": 20})
+    assert "per-offspring rows are not in these files" in old
+    assert "no test over runs is computed for the capped comparison" in new
+    assert "5 runs per condition" in new
