@@ -7,6 +7,10 @@ Markdown; with ``--update FILE`` it replaces the part of FILE between the marker
 from the files and can be regenerated:
 
     .venv/bin/python -m studies.replication.tables docs/replication --update docs/replication.md
+
+With ``--against OTHER`` (and ``--first-form RUNS.csv``) it writes the ``against`` block instead:
+the campaign next to another computation of the same design, and its rows against an earlier
+computation of the same seeds, bit by bit.
 """
 
 from __future__ import annotations
@@ -448,16 +452,117 @@ def render(d: Path) -> str:
     return "\n".join(parts) + "\n"
 
 
+def _final_rows(runs: list[dict[str, str]]) -> dict[tuple[str, str], dict[str, str]]:
+    return {(r["condition"], r["seed"]): r for r in runs if r["status"] == "done"}
+
+
+def same_bits_table(runs: list[dict[str, str]], earlier: list[dict[str, str]]) -> str:
+    """The campaign's rows against an earlier computation of the same runs (same seeds): the
+    final mean and max locomotion fitness, and whether both are equal as written (repr)."""
+    mine, theirs = _final_rows(runs), _final_rows(earlier)
+    keys = sorted(mine.keys() & theirs.keys(), key=lambda k: (k[0], int(k[1])))
+    same = [
+        k
+        for k in keys
+        if (mine[k]["final_mean_fitness"], mine[k]["final_max_fitness"])
+        == (theirs[k]["final_mean_fitness"], theirs[k]["final_max_fitness"])
+    ]
+    out = [
+        "| condition | seed | final mean: this campaign | earlier | final max: this campaign "
+        "| earlier | same bits |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for k in keys:
+        a, b = mine[k], theirs[k]
+        out.append(
+            f"| {k[0]} | {k[1]} | {a['final_mean_fitness']} | {b['final_mean_fitness']} "
+            f"| {a['final_max_fitness']} | {b['final_max_fitness']} "
+            f"| {'yes' if k in same else 'no'} |"
+        )
+    out.append("")
+    out.append(f"{len(same)} of {len(keys)} runs have the same final mean and max, to the bit.")
+    return "\n".join(out)
+
+
+def against_table(summary: dict[str, Any], other: dict[str, Any], label: str) -> str:
+    """The paper's four comparisons in this campaign and in ``other`` (another computation of
+    the same design): a − b with Welch's interval and p, and the paired p."""
+    out = [
+        f"| a vs b | paper | this campaign: a − b [95 % CI] | Welch p | paired p | {label}: "
+        "a − b [95 % CI] | Welch p | paired p |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for a, b, direction, p in PAPER:
+        line = f"| {a} vs {b} | {direction}, {p} |"
+        for s in (summary, other):
+            w = _find(s["tests"], "welch", a, b)
+            pt = _find(s["tests"], "paired-t", a, b)
+            if w is None:
+                line += " missing | | |"
+                continue
+            line += (
+                f" {_f(w.get('difference'))} {_ci(w, 'difference')} | {_p(w['p'])} "
+                f"| {_p(pt['p']) if pt else 'n/a'} |"
+            )
+        out.append(line)
+    return "\n".join(out)
+
+
+def render_against(d: Path, other: Path, first_form: Path | None) -> str:
+    """The block comparing the campaign in ``d`` with the same design computed otherwise: the
+    four comparisons next to ``other``'s (another campaign's folder), and, with
+    ``first_form``, the rows of an earlier computation of the same seeds, bit by bit."""
+    summary = json.loads((d / "summary.json").read_text())
+    theirs = json.loads((other / "summary.json").read_text())
+    runs = list(csv.DictReader((d / "runs.csv").open()))
+    parts = []
+    if first_form is not None:
+        earlier = list(csv.DictReader(first_form.open()))
+        parts += [
+            "### The same runs computed before, on another machine",
+            "",
+            same_bits_table(runs, earlier),
+            "",
+        ]
+    parts += [
+        "### The same design, computed with the machines' own arithmetic",
+        "",
+        "| condition | this campaign: final mean (sd), runs | unpinned: final mean (sd), runs |",
+        "| --- | --- | --- |",
+    ]
+    other_runs = list(csv.DictReader((other / "runs.csv").open()))
+    for c in CONDITIONS:
+        cells = []
+        for rows in (runs, other_runs):
+            means = [float(r["final_mean_fitness"]) for r in rows if r["condition"] == c]
+            sd = statistics.stdev(means) if len(means) > 1 else float("nan")
+            cells.append(f"{_f(statistics.fmean(means))} ({_f(sd)}), {len(means)}" if means else "")
+        parts.append(f"| {c} | {cells[0]} | {cells[1]} |")
+    parts += ["", against_table(summary, theirs, "unpinned")]
+    return "\n".join(parts) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("dir", type=Path, help="the campaign's output folder")
     ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
+    ap.add_argument(
+        "--against",
+        type=Path,
+        help="another campaign's folder of the same design: write the `against` block instead",
+    )
+    ap.add_argument(
+        "--first-form", type=Path, help="with --against: an earlier runs.csv of the same seeds"
+    )
     args = ap.parse_args(argv)
-    text = render(args.dir)
+    if args.against is not None:
+        text, block = render_against(args.dir, args.against, args.first_form), "against"
+    else:
+        text, block = render(args.dir), "tables"
     if args.update is None:
         sys.stdout.write(text)
         return 0
-    return write_block(args.update, text)
+    return write_block(args.update, text, block)
 
 
 if __name__ == "__main__":

@@ -58,7 +58,7 @@ def _seed(folder: Path, seed: int, experiment: str, gap: float) -> None:
         r["id"] = i + 1
     _write(folder / "seeds" / f"seed-{seed}" / experiment / "individual.csv", INDIVIDUAL, rows)
     # another experiment's export beside it (e.g. a pilot's), with the opposite gap: never read
-    other = [{**r, "initial_fitness": -float(r["initial_fitness"] or 0)} for r in rows]
+    other = [{**r, "initial_fitness": -float(str(r["initial_fitness"] or 0))} for r in rows]
     _write(folder / "seeds" / f"seed-{seed}" / "a-pilot" / "individual.csv", INDIVIDUAL, other)
 
 

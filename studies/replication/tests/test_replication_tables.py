@@ -46,3 +46,15 @@ def test_the_capped_note_says_no_test_over_runs_is_computed_for_it():
     assert "per-offspring rows are not in these files" in old
     assert "no test over runs is computed for the capped comparison" in new
     assert "5 runs per condition" in new
+
+
+def test_same_bits_compares_the_rows_as_written():
+    row = {"condition": "darwin,no-novelty", "seed": "1", "status": "done",
+           "final_mean_fitness": "0.014976402160350831", "final_max_fitness": "0.0375"}  # fmt: skip
+    other = {**row, "seed": "2"}
+    near = {**other, "final_mean_fitness": "0.014976402160350832"}  # the last digit differs
+    text = tables.same_bits_table([row, other], [row, near, {**row, "seed": "3"}])
+    lines = text.splitlines()
+    assert lines[2].endswith("| yes |") and lines[3].endswith("| no |")
+    assert len(lines) == 6  # seed 3 is in the earlier rows only: not compared
+    assert lines[-1] == "1 of 2 runs have the same final mean and max, to the bit."
