@@ -405,6 +405,63 @@ def load_novelty_sign(d: Path) -> list[dict[str, str]] | None:
     return list(csv.DictReader(path.open())) if path.exists() else None
 
 
+def _verdict(t: dict[str, Any], a: str, b: str) -> str:
+    lo, hi = t.get("difference_low"), t.get("difference_high")
+    if lo is None or hi is None:
+        return "not computable"
+    if lo > 0:
+        return f"{a} above {b}"
+    if hi < 0:
+        return f"{a} below {b}"
+    return "no difference shown"
+
+
+def in_short(summary: dict[str, Any], novelty_sign: list[dict[str, str]] | None) -> str:
+    """The findings in words, from the same rows as the tables: a direction only where the 95 %
+    interval excludes 0 (else "no difference shown", which is absence of evidence)."""
+    lines = []
+    for a, b, direction, p in PAPER:
+        w = _find(summary["tests"], "welch", a, b)
+        pt = _find(summary["tests"], "paired-t", a, b)
+        if w is None:
+            continue
+        text = (
+            f"- **{a} − {b}** (final mean fitness): {_f(w.get('difference'))} "
+            f"{_ci(w, 'difference')}, Welch p = {_p(w['p'])}: {_verdict(w, a, b)}"
+        )
+        if pt is not None:
+            text += (
+                f"; paired over seeds {_f(pt.get('difference'))} {_ci(pt, 'difference')}, "
+                f"p = {_p(pt['p'])}: {_verdict(pt, a, b)}"
+            )
+        lines.append(text + f". The paper: {direction}, p = {p}.")
+    for t in summary["tests"]:
+        if t["section"] != "similarity-runs" or t["test"] != "paired-t":
+            continue
+        if not t["a"].startswith("lamarck"):
+            continue
+        paper = PAPER_SIMILARITY.get((t["a"], t["b"]), "")
+        lines.append(
+            f"- **{t['a']} − {t['b']}** (initial fitness, the run as the unit): "
+            f"{_f(t.get('difference'))} {_ci(t, 'difference')} over {t['n_a']} "
+            f"run{'' if t['n_a'] == 1 else 's'}, "
+            f"p = {_p(t['p'])}: {_verdict(t, 'the more similar', 'the less similar')}. "
+            f"The paper: {paper}."
+        )
+    if novelty_sign:
+        for c in ("darwin,novelty", "lamarck,novelty"):
+            mine = [r for r in novelty_sign if r["condition"] == c and int(r["generation"]) >= 1]
+            learned = sum(int(r["learned"] or 0) for r in mine)
+            if not learned:
+                continue
+            share = sum(int(r["negative"] or 0) for r in mine) / learned
+            lines.append(
+                f"- **{c}:** {share:.0%} of its {learned} learned offspring have negative "
+                "locomotion fitness, for which locomotion × novelty ranks the more novel lower."
+            )
+    return "\n".join(lines)
+
+
 def render(d: Path) -> str:
     summary = json.loads((d / "summary.json").read_text())
     runs = list(csv.DictReader((d / "runs.csv").open()))
@@ -413,6 +470,10 @@ def render(d: Path) -> str:
     inherited = json.loads((d / "inherited.json").read_text())
     n = min(sum(1 for r in runs if r["condition"] == c) for c in CONDITIONS if any(runs))
     parts = [
+        "### In short",
+        "",
+        in_short(summary, load_novelty_sign(d)),
+        "",
         "### Final fitness per condition",
         "",
         runs_table(runs),

@@ -58,3 +58,19 @@ def test_same_bits_compares_the_rows_as_written():
     assert lines[2].endswith("| yes |") and lines[3].endswith("| no |")
     assert len(lines) == 6  # seed 3 is in the earlier rows only: not compared
     assert lines[-1] == "1 of 2 runs have the same final mean and max, to the bit."
+
+
+def test_in_short_states_a_direction_only_where_the_interval_excludes_zero():
+    def welch(lo: float, hi: float) -> dict[str, object]:
+        return {"section": "fitness", "test": "welch", "a": "lamarck,no-novelty",
+                "b": "darwin,no-novelty", "difference": (lo + hi) / 2, "difference_low": lo,
+                "difference_high": hi, "p": 0.01}  # fmt: skip
+
+    above = tables.in_short({"tests": [welch(0.01, 0.05)]}, None)
+    assert "lamarck,no-novelty above darwin,no-novelty" in above
+    assert "The paper: a > b, p = 0.039" in above
+    spans = tables.in_short({"tests": [welch(-0.01, 0.05)]}, None)
+    assert "no difference shown" in spans and "above" not in spans
+    sign = [{"condition": "darwin,novelty", "generation": g, "learned": "4", "negative": n}
+            for g, n in (("0", "4"), ("1", "3"), ("2", "1"))]  # fmt: skip
+    assert "50% of its 8 learned offspring" in tables.in_short({"tests": []}, sign)
