@@ -260,30 +260,6 @@ def _p(e: Estimate | None) -> str:
     return rt._p(e.p) if e is not None and e.p is not None else "n/a"
 
 
-def sign_summary(rows: list[Row]) -> dict[str, dict[str, Any]]:
-    """Per condition, over the generations ≥ 1: the pooled share of negative locomotion fitness
-    among the learned offspring, and the median over generations of ρ(novelty, combined) and
-    ρ(novelty, survived) among the negative ones (None where never measured)."""
-
-    def median(values: list[str]) -> float | None:
-        got = [float(v) for v in values if v not in ("", None)]
-        return statistics.median(got) if got else None
-
-    out: dict[str, dict[str, Any]] = {}
-    for c in rt.CONDITIONS:
-        mine = [r for r in rows if r["condition"] == c and int(r["generation"]) >= 1]
-        learned = sum(int(r["learned"] or 0) for r in mine)
-        if not learned:
-            continue
-        out[c] = {
-            "learned": learned,
-            "negative_share": sum(int(r["negative"] or 0) for r in mine) / learned,
-            "rho_combined": median([r["rho_novelty_combined"] for r in mine]),
-            "rho_survived": median([r["rho_novelty_survived"] for r in mine]),
-        }
-    return out
-
-
 def sign_table(campaigns: dict[str, Campaign]) -> str:
     """Novelty's sign in both regimes (from each campaign's ``novelty_sign.csv``)."""
     out = [
@@ -293,7 +269,7 @@ def sign_table(campaigns: dict[str, Campaign]) -> str:
     ]
     for key, label in REGIMES:
         rows = campaigns[key].novelty_sign
-        summary = sign_summary(rows) if rows else {}
+        summary = rt.sign_summary(rows) if rows else {}
         if not summary:
             out.append(f"| {label} | all | not yet | | | |")
             continue

@@ -416,6 +416,30 @@ def _verdict(t: dict[str, Any], a: str, b: str) -> str:
     return "no difference shown"
 
 
+def sign_summary(rows: list[dict[str, str]]) -> dict[str, dict[str, Any]]:
+    """Per condition, over the generations ≥ 1: the pooled share of negative locomotion fitness
+    among the learned offspring, and the median over generations of ρ(novelty, combined) and
+    ρ(novelty, survived) among the negative ones (None where never measured)."""
+
+    def median(values: list[str]) -> float | None:
+        got = [float(v) for v in values if v not in ("", None)]
+        return statistics.median(got) if got else None
+
+    out: dict[str, dict[str, Any]] = {}
+    for c in CONDITIONS:
+        mine = [r for r in rows if r["condition"] == c and int(r["generation"]) >= 1]
+        learned = sum(int(r["learned"] or 0) for r in mine)
+        if not learned:
+            continue
+        out[c] = {
+            "learned": learned,
+            "negative_share": sum(int(r["negative"] or 0) for r in mine) / learned,
+            "rho_combined": median([r.get("rho_novelty_combined", "") for r in mine]),
+            "rho_survived": median([r.get("rho_novelty_survived", "") for r in mine]),
+        }
+    return out
+
+
 def in_short(summary: dict[str, Any], novelty_sign: list[dict[str, str]] | None) -> str:
     """The findings in words, from the same rows as the tables: a direction only where the 95 %
     interval excludes 0 (else "no difference shown", which is absence of evidence)."""
@@ -448,16 +472,13 @@ def in_short(summary: dict[str, Any], novelty_sign: list[dict[str, str]] | None)
             f"p = {_p(t['p'])}: {_verdict(t, 'the more similar', 'the less similar')}. "
             f"The paper: {paper}."
         )
-    if novelty_sign:
-        for c in ("darwin,novelty", "lamarck,novelty"):
-            mine = [r for r in novelty_sign if r["condition"] == c and int(r["generation"]) >= 1]
-            learned = sum(int(r["learned"] or 0) for r in mine)
-            if not learned:
-                continue
-            share = sum(int(r["negative"] or 0) for r in mine) / learned
+    signs = sign_summary(novelty_sign) if novelty_sign else {}
+    for c in ("darwin,novelty", "lamarck,novelty"):
+        if c in signs:
             lines.append(
-                f"- **{c}:** {share:.0%} of its {learned} learned offspring have negative "
-                "locomotion fitness, for which locomotion × novelty ranks the more novel lower."
+                f"- **{c}:** {signs[c]['negative_share']:.0%} of its {signs[c]['learned']} "
+                "learned offspring have negative locomotion fitness, for which locomotion × "
+                "novelty ranks the more novel lower."
             )
     return "\n".join(lines)
 

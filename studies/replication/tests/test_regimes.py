@@ -157,7 +157,7 @@ def test_novelty_sign_pools_generations_after_the_first_and_takes_medians():
         {"condition": "darwin,novelty", "generation": "2", "learned": "6", "negative": "3",
          "rho_novelty_combined": "-0.4", "rho_novelty_survived": ""},
     ]  # fmt: skip
-    s = regimes.sign_summary(rows)["darwin,novelty"]
+    s = regimes.rt.sign_summary(rows)["darwin,novelty"]
     assert s["learned"] == 10
     assert s["negative_share"] == pytest.approx(6 / 10)
     assert s["rho_combined"] == pytest.approx(-0.6)
