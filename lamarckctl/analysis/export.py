@@ -17,8 +17,6 @@ at a line end, where CSV alone cannot tell — is refused.
 from __future__ import annotations
 
 import csv
-import hashlib
-import json
 from collections.abc import Sequence
 from datetime import datetime
 from pathlib import Path
@@ -26,20 +24,19 @@ from typing import Any
 
 from lamarckctl.analysis.data import Table, is_timestamp
 from lamarckctl.errors import ConfigError
+from lamarckctl.store import manifest
+from lamarckctl.store.manifest import MANIFEST
 
 __all__ = [
     "FORMATS",
     "MANIFEST",
     "experiment_folder",
-    "file_digest",
     "write_csv",
     "write_manifest",
     "write_parquet",
     "write_tables",
 ]
 
-#: The file beside an export's tables that records each one's rows and SHA-256.
-MANIFEST = "manifest.json"
 
 _SAFE = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-")
 
@@ -118,32 +115,8 @@ def write_tables(tables: Sequence[Table], out_dir: Path, fmt: str) -> list[Path]
         raise ConfigError(f"cannot write into {out_dir}: {exc.strerror or exc}") from None
 
 
-def file_digest(path: Path) -> str:
-    """The SHA-256 of a file's text with its line ends as ``\\n``, as hex.
-
-    CSV rows end in ``\\r\\n``; a repository may store them with ``\\n`` (git's
-    ``core.autocrlf``), which changes no value, so line ends do not count. A cut file, an
-    edited value or a dropped row does.
-    """
-    return hashlib.sha256(path.read_bytes().replace(b"\r\n", b"\n")).hexdigest()
-
-
 def write_manifest(tables: Sequence[Table], paths: Sequence[Path], out_dir: Path) -> Path:
-    """Write ``out_dir/manifest.json``: each written file's name, rows and SHA-256.
-
-    Written after the tables (a folder whose export was killed has none, or an older one
-    that no longer matches), through a temporary file renamed into place.
-    """
-    files = {
-        path.name: {"table": t.name, "rows": len(t.rows), "sha256": file_digest(path)}
-        for t, path in zip(tables, paths, strict=True)
-    }
-    text = json.dumps({"written_by": "lamarckctl export", "files": files}, indent=2) + "\n"
-    target = out_dir / MANIFEST
-    part = out_dir / f".{MANIFEST}.part"
-    try:
-        part.write_text(text, encoding="utf-8")
-        part.replace(target)
-    except OSError as exc:
-        raise ConfigError(f"cannot write into {out_dir}: {exc.strerror or exc}") from None
-    return target
+    """Write ``out_dir/manifest.json`` for the files ``paths`` of ``tables``
+    (:func:`lamarckctl.store.manifest.write_manifest`)."""
+    entries = [(path, t.name, len(t.rows)) for t, path in zip(tables, paths, strict=True)]
+    return manifest.write_manifest(out_dir, entries)

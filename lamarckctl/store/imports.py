@@ -44,6 +44,7 @@ from sqlalchemy.orm import Session
 
 from lamarckctl.errors import ConfigError
 from lamarckctl.store.base import StoreBase
+from lamarckctl.store.manifest import check_manifest
 from lamarckctl.store.models import Base, Experiment, Run
 from lamarckctl.store.records import RunStatus
 from lamarckctl.store.runrecords import IMPORTED
@@ -124,39 +125,13 @@ def read_export(folder: Path) -> Export:
                 )
             continue
         tables[name] = _read_table(path, name)
-    _check_manifest(folder, list(tables))
+    check_manifest(folder, [f"{name}.csv" for name in tables])
     if len(tables["experiment"]) != 1:
         raise ConfigError(
             f"{folder / 'experiment.csv'} holds {len(tables['experiment'])} experiments; an "
             "export folder holds exactly one"
         )
     return Export(folder, tables)
-
-
-def _check_manifest(folder: Path, tables: Sequence[str]) -> None:
-    """Check the tables read against the folder's ``manifest.json``, where it has one."""
-    from lamarckctl.analysis.export import MANIFEST, file_digest
-
-    path = folder / MANIFEST
-    if not path.exists():
-        return
-    try:
-        files = json.loads(path.read_text(encoding="utf-8"))["files"]
-        recorded = {name: (int(f["rows"]), str(f["sha256"])) for name, f in files.items()}
-    except (ValueError, KeyError, TypeError, AttributeError):
-        raise ConfigError(
-            f"{path} is damaged (not the manifest export writes); export again"
-        ) from None
-    for table in tables:
-        name = f"{table}.csv"
-        if name not in recorded:
-            raise ConfigError(f"{folder / name} is not in {path}: it was added after the export")
-        rows, digest = recorded[name]
-        if file_digest(folder / name) != digest:
-            raise ConfigError(
-                f"{folder / name} is not the file the export wrote ({MANIFEST} records {rows} "
-                "rows and another SHA-256): it was changed or cut since; export again"
-            )
 
 
 def _read_table(path: Path, name: str) -> list[dict[str, str]]:
