@@ -224,10 +224,15 @@ def capped_table(summary: dict[str, Any]) -> str:
             "than the best of its novelty condition), so each row is the uncapped comparison: "
             "it cannot test what the cap was for. "
         )
-    if any(t["section"] == "similarity-runs" for t in summary["tests"]):
-        out[-1] += POOLED_CAPPED.format(n=_runs_per_condition(summary))
-    else:
-        out[-1] += POOLED.format(n=_runs_per_condition(summary))
+    pooled = (
+        POOLED_CAPPED
+        if any(t["section"] == "similarity-runs" for t in summary["tests"])
+        else POOLED
+    ).format(n=_runs_per_condition(summary))
+    if out[-1]:  # after the sentence on the cap
+        out[-1] += pooled
+    else:  # a paragraph of its own, after the table's blank line
+        out.append(pooled)
     return "\n".join(out)
 
 

@@ -46,6 +46,11 @@ def test_the_capped_note_says_no_test_over_runs_is_computed_for_it():
     assert "per-offspring rows are not in these files" in old
     assert "no test over runs is computed for the capped comparison" in new
     assert "5 runs per condition" in new
+    # where the cap drops someone, the note is a paragraph of its own after the table
+    dropped = {**capped, "note": "capped at 0.1, 2 dropped"}
+    lines = tables.capped_table({"tests": [dropped], "runs_analysed": 20}).splitlines()
+    assert lines[-2] == "" and lines[-1].startswith("Mann–Whitney treats")
+    assert "drops nobody" not in lines[-1]
 
 
 def test_same_bits_compares_the_rows_as_written():
