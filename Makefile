@@ -58,7 +58,9 @@ docs: $(STAMP)  ## regenerate docs/cli.md from the CLI
 
 tables: $(STAMP)  ## regenerate the studies' tables and figures in docs/ from their committed files
 	$(BIN)/python -m studies.replication.tables docs/replication --update docs/replication.md
-	$(BIN)/python -m studies.replication.regimes docs/replication/portable docs/replication-code \
+	$(BIN)/python -m studies.replication.tables docs/replication --against docs/replication/unpinned \
+		--first-form docs/replication/first-form-runs.csv --update docs/replication.md
+	$(BIN)/python -m studies.replication.regimes docs/replication docs/replication-code \
 		--update docs/replication-code.md
 	$(BIN)/python -m studies.inheritance.tables docs/inheritance --figures --update docs/inheritance.md
 	$(BIN)/python -m studies.transfer.tables docs/transfer --figures --update docs/transfer.md

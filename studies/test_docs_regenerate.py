@@ -19,6 +19,13 @@ def _replication() -> str:
     return tables.render(DOCS / "replication")
 
 
+def _against() -> str:
+    from studies.replication import tables
+
+    r = DOCS / "replication"
+    return tables.render_against(r, r / "unpinned", r / "first-form-runs.csv")
+
+
 def _inheritance() -> str:
     from studies.inheritance import tables
 
@@ -41,12 +48,13 @@ def _transfer_pilot() -> str:
 def _regimes() -> str:
     from studies.replication import regimes
 
-    text, code = DOCS / "replication" / "portable", DOCS / "replication-code"
+    text, code = DOCS / "replication", DOCS / "replication-code"
     return regimes.render(regimes.load(text, code))
 
 
 CASES: list[tuple[str, str, Callable[[], str]]] = [
     ("replication.md", "tables", _replication),
+    ("replication.md", "against", _against),
     ("inheritance.md", "tables", _inheritance),
     ("transfer.md", "tables", _transfer),
     ("transfer.md", "pilot", _transfer_pilot),

@@ -93,9 +93,6 @@ def _final(db: Path) -> tuple[float, float]:
     [
         ("replication", "darwin,no-novelty"),
         ("inheritance", "lamarck-scaled,novelty"),
-        # The replication rerun under portable arithmetic (docs/replication.md): its key
-        # matches any x86-64 machine with AVX2 and FMA and the `reproducible` versions.
-        ("replication/portable", "darwin,no-novelty"),
     ],
 )
 def test_a_committed_row_is_reproduced_by_rerunning_its_run(tmp_path, study, condition):
