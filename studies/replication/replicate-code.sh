@@ -12,7 +12,11 @@
 #
 # Split by seed as replicate.sh is: each finished seed's files go into OUT/seeds/seed-N/ (with
 # COMMIT=1, committed as it ends), a seed whose folder exists is not run again, and the files
-# in OUT cover every seed folder there is, so the campaign survives a new machine. The tables:
+# in OUT cover every seed folder there is, so the campaign survives a new machine. CONFIG and
+# EXPERIMENT make an ablation (one rule set back, see replicate.sh), e.g. the first candidate:
+#   CONFIG=studies/replication/first-mean.toml EXPERIMENT=replication-code-first-mean \
+#       studies/replication/replicate-code.sh STORES 1-5 docs/replication-code-first-mean
+# The tables:
 #   .venv/bin/python -m studies.replication.tables OUT
 set -euo pipefail
 
@@ -21,4 +25,4 @@ SEEDS="${2:-1-5}"
 OUT="${3:-docs/replication-code}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 
-PRESET=replication-code EXPERIMENT=replication-code "$HERE/replicate.sh" "$STORES" "$SEEDS" "$OUT"
+PRESET=replication-code EXPERIMENT="${EXPERIMENT:-replication-code}" "$HERE/replicate.sh" "$STORES" "$SEEDS" "$OUT"

@@ -11,6 +11,8 @@
 #
 # PRESET (default: replication) and EXPERIMENT (default: the preset's name) choose another
 # preset at the same counts: studies/replication/replicate-code.sh runs `replication-code` this way.
+# CONFIG, a TOML file whose keys override the preset's (`lamarckctl init --config`), makes an
+# ablation: one rule changed against the preset, in an experiment (and OUT) of its own.
 #
 # Split by seed, so that a campaign can go on on another machine, or in another session that
 # has only the repository: each seed runs in a store of its own (STORES/seed-N.db), and when
@@ -42,6 +44,14 @@ OUT="${3:-docs/replication}"
 PRESET="${PRESET:-replication}"
 EXPERIMENT="${EXPERIMENT:-$PRESET}"
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+CONFIG_ARGS=()
+if [ -n "${CONFIG:-}" ]; then
+    if [ ! -f "$CONFIG" ]; then
+        echo "error: CONFIG: $CONFIG is not a file (give a TOML config file, or leave CONFIG unset)" >&2
+        exit 2
+    fi
+    CONFIG_ARGS=(--config "$CONFIG")
+fi
 DB=""
 # shellcheck source=tools.sh
 source "$HERE/tools.sh"
@@ -93,10 +103,11 @@ for seed in $SEED_LIST; do
     fi
     DB="$STORES/seed-$seed.db"
     if [ ! -e "$DB" ]; then
-        L init --preset "$PRESET" --name "$EXPERIMENT"
+        L init --preset "$PRESET" "${CONFIG_ARGS[@]}" --name "$EXPERIMENT"
     fi
     SECONDS=0
-    L run --conditions all --seeds "$seed" --preset "$PRESET" --experiment "$EXPERIMENT"
+    L run --conditions all --seeds "$seed" --preset "$PRESET" "${CONFIG_ARGS[@]}" \
+        --experiment "$EXPERIMENT"
     echo "campaign: seed $seed: this call ran ${SECONDS} s" >&2
     pending="$(L query --csv --param experiment="$EXPERIMENT" -- \
         "SELECT COUNT(*) AS n FROM run AS r JOIN experiment AS e ON e.id = r.experiment_id

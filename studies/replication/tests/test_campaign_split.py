@@ -103,3 +103,35 @@ def test_the_script_refuses_a_seed_list_it_cannot_read(tmp_path):
     assert res.returncode == 2
     assert "x is not a seed or a range" in res.stderr
     assert not (tmp_path / "s").exists()
+
+
+def test_the_script_refuses_a_config_file_that_is_not_there(tmp_path):
+    res = subprocess.run(
+        ["bash", str(SCRIPT), str(tmp_path / "s"), "1", str(tmp_path / "o")],
+        env={**_env(), "CONFIG": str(tmp_path / "missing.toml")},
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 2
+    assert "CONFIG:" in res.stderr and "missing.toml is not a file" in res.stderr
+    assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(600)
+def test_an_ablation_config_reaches_the_seed_store_and_its_export(tmp_path):
+    """CONFIG's keys are the experiment's: init and run both read them (run refuses a config
+    that is not the named experiment's, so a CONFIG dropped from either call would fail)."""
+    config = tmp_path / "ablation.toml"
+    config.write_text('[learning]\nfirst_candidate = "mean"\n')
+    out, stores = tmp_path / "out", tmp_path / "stores"
+    env = {**_env(), "PRESET": "test-code", "EXPERIMENT": "ablation", "CONFIG": str(config)}
+    res = subprocess.run(
+        ["bash", str(SCRIPT), str(stores), "1", str(out)],
+        env=env, cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    with (out / "seeds" / "seed-1" / "ablation" / "experiment.csv").open() as f:
+        (row,) = list(csv.DictReader(f))
+    learning = json.loads(row["config"])["learning"]
+    assert learning["first_candidate"] == "mean"  # the ablation's rule
+    assert learning["popsize_rule"] == "log"  # the preset's other code rules kept
