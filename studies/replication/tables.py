@@ -22,9 +22,12 @@ import math
 import statistics
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from studies.blocks import markers, write_block
+
+if TYPE_CHECKING:
+    from lamarckctl.config import ExperimentConfig
 
 BEGIN, END = markers("tables")
 
@@ -285,8 +288,47 @@ def power_table(n: int, n_pairs: int) -> str:
     return "\n".join(out)
 
 
-def inherited_table(inherited: dict[str, Any], conditions: list[str] | None = None) -> str:
-    """What each condition's inherited starts carried (the paper's two by default)."""
+def darwinian_note(config: ExperimentConfig | None = None) -> str:
+    """What a Darwinian start is under ``config``'s rules (the paper text's by default)."""
+    from lamarckctl.config import ExperimentConfig
+
+    cfg = config or ExperimentConfig()
+    text = (
+        f"Darwinian starts are mean 0, σ₀ = {cfg.learning.sigma0:g}, C = I: abs(μ) = 0 and "
+        "max abs(C − I) = 0"
+    )
+    if cfg.learning.first_candidate == "lineage":
+        text += (
+            "; their first candidate is a vector apart from the mean, the lineage's weights "
+            "(U(−1, 1) in generation 0), and so is a Lamarckian child's (its donor's best)"
+        )
+    if cfg.inheritance.covariance == "identity":
+        text += "; no start inherits C under these rules (C = I)"
+    return text + "."
+
+
+def seed_config(d: Path) -> ExperimentConfig | None:
+    """The experiment config stored with a campaign's first seed export (None without one)."""
+    from lamarckctl.config import config_from_json
+
+    found = sorted(d.glob("seeds/seed-*/*/experiment.csv"))
+    if not found:
+        return None
+    with found[0].open(newline="") as f:
+        row = next(csv.DictReader(f))
+    return config_from_json(json.loads(row["config"]))
+
+
+def inherited_table(
+    inherited: dict[str, Any],
+    conditions: list[str] | None = None,
+    config: ExperimentConfig | None = None,
+) -> str:
+    """What each condition's inherited starts carried (the paper's two by default).
+
+    ``config`` is the campaign's (:func:`seed_config`): the note says what a Darwinian start
+    is under its rules.
+    """
     shown = [c for c in (conditions or CONDITIONS) if c in inherited]
     out = [
         "| condition | inherited starts | mapped share | mean abs(μ) | mean abs(μ) over mapped "
@@ -309,8 +351,8 @@ def inherited_table(inherited: dict[str, Any], conditions: list[str] | None = No
         )
     out.append("")
     out.append(
-        "Darwinian starts are mean 0, σ₀ = 0.5, C = I: abs(μ) = 0 and max abs(C − I) = 0. "
-        "Means over the Lamarckian offspring whose donor learned (median, min–max)."
+        darwinian_note(config)
+        + " Means over the Lamarckian offspring whose donor learned (median, min–max)."
     )
     return "\n".join(out)
 
@@ -518,7 +560,7 @@ def render(d: Path) -> str:
         "",
         "### What Lamarckian inheritance carried",
         "",
-        inherited_table(inherited),
+        inherited_table(inherited, config=seed_config(d)),
         "",
         "### Non-viable bodies per condition and generation",
         "",

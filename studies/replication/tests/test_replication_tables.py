@@ -79,3 +79,27 @@ def test_in_short_states_a_direction_only_where_the_interval_excludes_zero():
     sign = [{"condition": "darwin,novelty", "generation": g, "learned": "4", "negative": n}
             for g, n in (("0", "4"), ("1", "3"), ("2", "1"))]  # fmt: skip
     assert "50% of its 8 learned offspring" in tables.in_short({"tests": []}, sign)
+
+
+def test_the_darwinian_note_follows_the_campaigns_rules(tmp_path):
+    import csv
+    import json
+
+    from lamarckctl.config import load_config
+
+    text = tables.darwinian_note(None)
+    assert "σ₀ = 0.5" in text and "first candidate" not in text and "inherits C" not in text
+    # A campaign's note comes from its first seed export's stored config.
+    assert tables.seed_config(tmp_path) is None
+    export = tmp_path / "seeds" / "seed-1" / "replication-code"
+    export.mkdir(parents=True)
+    with (export / "experiment.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=["id", "name", "config"])
+        w.writeheader()
+        config = load_config(None, "replication-code").to_dict()
+        w.writerow({"id": 1, "name": "replication-code", "config": json.dumps(config)})
+    code = tables.darwinian_note(tables.seed_config(tmp_path))
+    assert "σ₀ = 0.4699" in code
+    assert "U(−1, 1) in generation 0" in code and "C = I" in code.split(";")[-1]
+    table = tables.inherited_table({}, config=tables.seed_config(tmp_path))
+    assert code in table
