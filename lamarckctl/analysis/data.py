@@ -242,6 +242,9 @@ TABLE_SQL: dict[str, str] = {
         f"WHERE w.run_id IN ({_RUNS_OF})) ORDER BY key"
     ),
     "worker": f"SELECT * FROM worker WHERE run_id IN ({_RUNS_OF}) ORDER BY id",
+    # The researcher's labels (revision 0007), so an export carries them into another store.
+    "experiment_tag": "SELECT * FROM experiment_tag WHERE experiment_id = :experiment ORDER BY tag",
+    "run_tag": f"SELECT * FROM run_tag WHERE run_id IN ({_RUNS_OF}) ORDER BY run_id, tag",
 }
 #: The condition columns added to ``individual``, ``population`` and ``generation_stats``:
 #: the experiment's name, the condition's label (``lamarck,novelty``), its inheritance, its
@@ -250,7 +253,7 @@ CONDITION_COLUMNS: tuple[str, ...] = ("experiment", "condition", "inheritance", 
 #: What ``lamarckctl export`` writes unless told otherwise (learning curves are large).
 DEFAULT_TABLES: tuple[str, ...] = (
     "experiment", "run", "individual", "parent_link", "population", "generation_stats",
-    "archive", "fingerprint", "worker",
+    "archive", "fingerprint", "worker", "experiment_tag", "run_tag",
 )  # fmt: skip
 # SQLite returns booleans as 0/1; pandas users expect True/False.
 _BOOLEAN_COLUMNS = {"run": {"novelty"}, "individual": {"viable"}, "parent_link": {"donor"}}

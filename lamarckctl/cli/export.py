@@ -30,7 +30,8 @@ def export(
         None,
         "--tables",
         help="Comma-separated tables (default: experiment, run, individual, parent_link, "
-        "population, generation_stats, archive, fingerprint, worker; also learning_curve).",
+        "population, generation_stats, archive, fingerprint, worker, experiment_tag, run_tag; also "
+        "learning_curve).",
     ),
     experiment: str | None = EXPERIMENT,
     every: bool = typer.Option(False, "--all", help="Export every experiment of the store."),

@@ -18,7 +18,8 @@ The rules:
 - Rows get new ids (runs, workers, individuals), every reference is mapped to them, and every
   value is kept exactly (floats are exported with ``repr``). The fingerprints and workers come
   along, so the store still knows where each lifetime was computed (``inspect run``); an export
-  without them leaves ``individual.worker_id`` NULL.
+  without them leaves ``individual.worker_id`` NULL. Tags come along: run tags with their
+  runs, and an experiment's tags join those it has (each once).
 - The whole import is one transaction: an error leaves the store as it was.
 - A folder with a ``manifest.json`` (every export since it was introduced) must match it: a
   file whose SHA-256 differs from the one recorded — changed, or cut, even at a line end — is
@@ -55,7 +56,9 @@ __all__ = ["IMPORTED_TABLES", "Export", "ImportMixin", "ImportResult", "read_exp
 REQUIRED_TABLES: tuple[str, ...] = ("experiment", "run", "individual", "parent_link", "population")
 #: ``fingerprint`` and ``worker`` keep where each lifetime was computed and ``archive`` what
 #: novelty was scored against (all three exported by default); ``learning_curve`` on request.
-OPTIONAL_TABLES: tuple[str, ...] = ("fingerprint", "worker", "archive", "learning_curve")
+OPTIONAL_TABLES: tuple[str, ...] = (
+    "fingerprint", "worker", "archive", "learning_curve", "experiment_tag", "run_tag",
+)  # fmt: skip
 IMPORTED_TABLES: tuple[str, ...] = REQUIRED_TABLES + OPTIONAL_TABLES
 
 #: Columns an export may lack: an individual's worker (NULL when the export has no workers).
@@ -275,6 +278,7 @@ class ImportMixin(StoreBase):
         left_runs = {r["id"] for r in unfinished}
         left_inds: set[int] = set()
 
+        rows: dict[str, int] = {}
         existing = s.execute(select(Experiment).where(Experiment.name == exp["name"])).scalar()
         created = existing is None
         if existing is not None:
@@ -299,10 +303,32 @@ class ImportMixin(StoreBase):
             experiment_id = _next_id(s, meta["experiment"])
             s.execute(meta["experiment"].insert(), [{**exp, "id": experiment_id}])
 
+        if "experiment_tag" in export.tables:
+            # Tags join the experiment's own: an experiment made of a split campaign's parts
+            # holds every part's tags once.
+            table = meta["experiment_tag"]
+            tag_file = where / "experiment_tag.csv"
+            typed_tags = _typed(table, export.tables["experiment_tag"], tag_file)
+            for t in typed_tags:
+                if t["experiment_id"] != exp["id"]:
+                    raise ConfigError(
+                        f"{tag_file}: a row refers to experiment "
+                        f"{t['experiment_id']}, which experiment.csv is not: the export is "
+                        "damaged; export again"
+                    )
+            have_tags = set(
+                s.scalars(select(table.c.tag).where(table.c.experiment_id == experiment_id))
+            )
+            new_tags = sorted({t["tag"] for t in typed_tags} - have_tags)
+            if new_tags:
+                s.execute(
+                    table.insert(), [{"experiment_id": experiment_id, "tag": t} for t in new_tags]
+                )
+            rows["experiment_tag"] = len(new_tags)
+
         # The folder and its parent (seed-3/replication): the experiment's folder alone is the
         # same for every part of a split campaign.
         source = f"{where.parent.name}/{where.name}" if where.parent.name else where.name
-        rows: dict[str, int] = {}
         run_ids = _new_ids(s, meta["run"], runs)
         if runs:
             s.execute(
@@ -379,7 +405,7 @@ class ImportMixin(StoreBase):
         # The rest refer to runs and individuals only; their own keys are those references.
         mapped = {"run_id": run_ids, "individual_id": ind_ids, "child_id": ind_ids}
         mapped["parent_id"] = ind_ids
-        for name in ("parent_link", "population", "archive", "learning_curve"):
+        for name in ("parent_link", "population", "archive", "learning_curve", "run_tag"):
             if name not in export.tables:
                 continue
             table = meta[name]

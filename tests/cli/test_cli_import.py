@@ -120,6 +120,37 @@ def test_an_export_of_the_import_is_the_export_it_came_from(campaign, tmp_path):
     assert all(r["message"].startswith("imported from an export") for r in runs_after)
 
 
+def test_tags_go_with_their_experiment_and_runs(campaign, tmp_path):
+    """A researcher's tags survive a split campaign: each part's run tags stay on its runs, and
+    the experiment holds every part's tags once."""
+    parts = []
+    for n, db in enumerate(campaign["parts"], start=1):
+        copy = tmp_path / db.name
+        shutil.copy(db, copy)
+        with Store.open(copy) as st:
+            exp = st.find_experiment("split")
+            st.tag_experiment(exp.id, add=["campaign", f"part-{n}"])
+            (run,) = st.list_runs(exp.id)
+            st.tag_run(run.id, add=[f"seed-{run.seed}"])
+        _ok(copy, "export", "-o", str(tmp_path / f"out-{n}"))
+        parts.append(tmp_path / f"out-{n}" / "split")
+    merged = tmp_path / "merged.db"
+    _ok(merged, "db", "import", *map(str, parts))
+    with Store.open(merged, readonly=True) as st:
+        exp = st.find_experiment("split")
+        assert exp.tags == ("campaign", "part-1", "part-2")
+        assert {r.seed: r.tags for r in st.list_runs(exp.id)} == {1: ("seed-1",), 2: ("seed-2",)}
+    # A tag row that names another experiment than its export's is a damaged export.
+    tags = parts[0] / "experiment_tag.csv"
+    rows = list(csv.DictReader(tags.open()))
+    _write(tags, [{**rows[0], "experiment_id": "99"}])
+    (parts[0] / "manifest.json").unlink()  # the row check, not the manifest's
+    res = _cli(tmp_path / "other.db", "db", "import", str(parts[0]))
+    assert res.exit_code != 0
+    assert "experiment_tag.csv: a row refers to experiment 99" in res.output
+    assert not (tmp_path / "other.db").exists()
+
+
 def test_a_run_imported_twice_is_refused_and_changes_nothing(campaign, tmp_path):
     merged = tmp_path / "twice.db"
     _ok(merged, "db", "import", str(campaign["exports"][0]))
