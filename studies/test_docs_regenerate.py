@@ -47,9 +47,10 @@ def _transfer_pilot() -> str:
 
 def _regimes() -> str:
     from studies.replication import regimes
+    from studies.transfer.tables import first_lifetime
 
     text, code = DOCS / "replication", DOCS / "replication-code"
-    return regimes.render(regimes.load(text, code))
+    return regimes.render(regimes.load(text, code), first_lifetime(DOCS / "transfer"))
 
 
 CASES: list[tuple[str, str, Callable[[], str]]] = [

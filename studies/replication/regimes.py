@@ -1,7 +1,7 @@
 """The two regimes side by side: the paper text's replication and the authors' code's.
 
     python -m studies.replication.regimes docs/replication docs/replication-code \\
-        --update docs/replication-code.md
+        --transfer docs/transfer --update docs/replication-code.md
 
 Reads, from each campaign's folder (written by ``replicate.sh`` / ``replicate-code.sh``),
 ``summary.json``, ``runs.csv``, ``novelty_sign.csv`` and the seeds' exports
@@ -17,6 +17,9 @@ The two campaigns are compared, never pooled: every number is one regime's.
   learned fitness, per regime; this is where the code's first-candidate rules act.
 - Novelty's sign in both regimes: the share of learned offspring with negative locomotion
   fitness, and what the combined fitness rewards among them.
+- Which difference of the code could carry an advantage (``--transfer``): each rule where the
+  data take it apart (C from the inherited states; the first candidates from the transfer
+  study's children, each started from every start), then all together in the code campaign.
 
 Twins of one seed share their initial population and lineages, so the unit is the **seed**:
 each estimate has the cluster-robust (CR1) standard error over seeds and its t interval and
@@ -46,7 +49,9 @@ from studies.inheritance.tables import twins
 from studies.replication import tables as rt
 from studies.transfer.stats import Estimate, cluster_mean
 
-__all__ = ["Campaign", "load", "render", "t_interval", "twin_estimates", "main"]
+__all__ = [
+    "Campaign", "attribution_table", "load", "render", "t_interval", "twin_estimates", "main",
+]  # fmt: skip
 
 Row = dict[str, str]
 #: The markers of the part of the write-up these tables fill.
@@ -340,7 +345,107 @@ def in_short(campaigns: dict[str, Campaign]) -> str:
     return "\n".join(lines)
 
 
-def render(campaigns: dict[str, Campaign]) -> str:
+def _shows(lo: float | None, hi: float | None, p: float | None = None) -> str:
+    """What an interval shows; with ``p``, an interval and a test that disagree say so."""
+    if lo is None or hi is None:
+        return "n/a"
+    if lo <= 0 <= hi:
+        return "spans 0 (no difference shown)"
+    side = "above 0" if lo > 0 else "below 0"
+    if p is not None and p >= 0.05:
+        return f"at the edge: the interval is {side}, the test's p is not below 0.05"
+    return side
+
+
+def _largest_c(c: Campaign) -> tuple[float, int] | None:
+    """The largest max abs(C − I) of any inherited start in a campaign, and how many starts."""
+    inherited = _json(c.folder / "inherited.json")
+    if not inherited:
+        return None
+    found = [d for d in inherited.values() if d.get("offspring")]
+    if not found:
+        return None
+    return (
+        max(float(d["max_abs_c_minus_i"]["max"]) for d in found),
+        sum(int(d["offspring"]) for d in found),
+    )
+
+
+def attribution_table(
+    campaigns: dict[str, Campaign], first: dict[str, Estimate | None] | None
+) -> str:
+    """Which difference of the code could carry a Lamarckian advantage: each rule where it can
+    be measured alone (the transfer study's first lifetime, same child), then all of them
+    together in the code campaign (generation-1 twins, final fitness)."""
+    from studies.transfer.tables import FIRST_LIFETIME
+
+    out = [
+        "| the code's difference | measured in | difference [95 % CI] | p | shows | sample |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    got = _largest_c(campaigns["text"])
+    value = "not yet" if got is None else f"largest max abs(C − I): {got[0]:.2e}"
+    sample = "" if got is None else f"{got[1]} inherited starts"
+    out.append(
+        "| C not inherited (C = I): what it withholds, an inherited C's distance from I "
+        f"| paper-text campaign | {value} | | | {sample} |"
+    )
+    for key, _a, _b, what in FIRST_LIFETIME:
+        e = (first or {}).get(key)
+        if e is None:
+            out.append(f"| {what} | transfer study, first lifetime | not yet | | | |")
+            continue
+        out.append(
+            f"| {what} | transfer study, first lifetime | {rt._f(e.value, 4)} "
+            f"[{rt._f(e.lo, 4)}, {rt._f(e.hi, 4)}] | {_p(e)} | {_shows(e.lo, e.hi, e.p)} "
+            f"| {e.n} children ({e.g} donors) |"
+        )
+    code = campaigns["code"]
+    for objective in OBJECTIVES:
+        t = twin_estimates(code.offspring, "code", objective)
+        for name, what in (("initial", "first candidates"), ("learned", "after learning")):
+            row = f"| every rule: {what}, Lamarckian − Darwinian ({objective}) | code campaign, "
+            row += "generation-1 twins |"
+            e = None if t is None else t[name]
+            if e is None:
+                out.append(row + " not yet | | | |")
+                continue
+            lo, hi = t_interval(e)
+            out.append(
+                row + f" {_est(e)} | {_p(e)} | {_shows(lo, hi)} "
+                f"| {t['twins']} twins ({t['seeds']} seeds) |"
+            )
+    for a, b, _direction, _p_paper in rt.PAPER[:2]:
+        objective = a.split(",")[1]
+        row = f"| every rule: final mean fitness, Lamarckian − Darwinian ({objective}) "
+        row += "| code campaign, generation 5 |"
+        w = rt._find(code.summary["tests"], "welch", a, b) if code.summary else None
+        if w is None or w.get("difference_low") is None:
+            out.append(row + " not yet | | | |")
+            continue
+        lo, hi = float(w["difference_low"]), float(w["difference_high"])
+        out.append(
+            row + f" {rt._f(w['difference'])} {rt._ci(w, 'difference')} | {rt._p(w['p'])} "
+            f"| {_shows(lo, hi)} | {w['n_a']} + {w['n_b']} runs |"
+        )
+    out.append("")
+    out.append(
+        "Each rule alone where the data can take it apart: C from the paper-text campaign's "
+        "inherited states (`inherited.json`; the code never inherits C, so its starts have "
+        "C = I); the first candidates from the transfer study ([transfer.md](transfer.md)), "
+        "where each child was started from every start in turn (interval: cluster bootstrap "
+        "over donors; p: the CR1 t-test); then every rule of the code together, in this "
+        "campaign (t over seeds; Welch over runs). The code's two first candidates differ by "
+        "the Lamarckian row minus the Darwinian one (both against mean 0, same child); in "
+        "evolution the two parts can only be taken apart by an ablation "
+        "(`studies/replication/first-mean.toml`)."
+    )
+    return "\n".join(out)
+
+
+def render(
+    campaigns: dict[str, Campaign], first: dict[str, Estimate | None] | None = None
+) -> str:
     parts = [
         in_short(campaigns),
         "",
@@ -359,6 +464,10 @@ def render(campaigns: dict[str, Campaign]) -> str:
         "### Novelty's sign in both regimes",
         "",
         sign_table(campaigns),
+        "",
+        "### Which difference of the code could carry it",
+        "",
+        attribution_table(campaigns, first),
     ]
     return "\n".join(parts) + "\n"
 
@@ -367,11 +476,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("text", type=Path, help="the paper-text campaign's folder")
     ap.add_argument("code", type=Path, help="the code-regime campaign's folder")
+    ap.add_argument(
+        "--transfer", type=Path, help="the transfer study's folder (the first lifetime's rows)"
+    )
     ap.add_argument("--update", type=Path, help="rewrite the marked part of this file")
     ap.add_argument("--text-experiment", default="replication", help="the text campaign's name")
     ap.add_argument("--code-experiment", default="replication-code", help="the code's name")
     args = ap.parse_args(argv)
-    for folder in (args.text, args.code):
+    for folder in (args.text, args.code, *([args.transfer] if args.transfer else [])):
         if not folder.is_dir():
             print(
                 f"error: {folder} is not a folder (give a campaign's output folder)",
@@ -383,7 +495,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    text = render(campaigns)
+    first = None
+    if args.transfer is not None:
+        from studies.transfer.tables import first_lifetime
+
+        first = first_lifetime(args.transfer)
+    text = render(campaigns, first)
     if args.update is None:
         sys.stdout.write(text)
         return 0

@@ -30,7 +30,10 @@ from studies.transfer.campaign import read_rows
 from studies.transfer.design import Design, stratum
 from studies.transfer.stats import Estimate, cluster_mean, cluster_slope
 
-__all__ = ["render", "render_pilot", "costs", "projection", "write_block", "main"]
+__all__ = [
+    "FIRST_LIFETIME", "first_lifetime", "render", "render_pilot", "costs", "projection",
+    "write_block", "main",
+]  # fmt: skip
 
 Row = dict[str, str]
 
@@ -355,6 +358,37 @@ def _findings(rows: Sequence[Row], design: Design) -> str:
         + " (the inherited part is the first candidate's head start, above).",
     ]
     return "\n".join(f"- {x}" for x in items)
+
+
+#: The first lifetime's differences of the authors' code, one rule at a time, same child:
+#: (key, a, b, what a − b measures). The estimates carry the tables' names, so their intervals
+#: are the tables' own.
+FIRST_LIFETIME = [
+    ("elitist", "initial_best", "initial_mean",
+     "Lamarckian first candidate: the donor's best instead of its final mean"),
+    ("lamarck_first", "initial_best", "initial_zero",
+     "Lamarckian first candidate (donor's best) over the text's Darwinian start (mean 0)"),
+    ("darwin_first", "initial_random", "initial_zero",
+     "Darwinian first candidate: U(−1, 1) weights instead of mean 0"),
+    ("code_firsts", "initial_best", "initial_random",
+     "the code's two first candidates, Lamarckian − Darwinian"),
+]  # fmt: skip
+
+
+def first_lifetime(d: Path) -> dict[str, Estimate | None]:
+    """The estimates of :data:`FIRST_LIFETIME` from the campaign in ``d`` (empty without rows).
+
+    Each is the mean difference over children, clustered by donor, with the same generator
+    (named by ``a-b``) as the tables of docs/transfer.md, so an interval here is the one there.
+    """
+    rows = read_rows(d) if (d / "donors").exists() else []
+    if not rows:
+        return {}
+    out: dict[str, Estimate | None] = {}
+    for key, a, b, _what in FIRST_LIFETIME:
+        vals, donors = _diffs(rows, a, b)
+        out[key] = _mean(f"{a}-{b}", vals, donors)
+    return out
 
 
 def _n(k: int, noun: str, plural: str | None = None) -> str:

@@ -191,3 +191,49 @@ def test_no_direction_is_stated_where_the_seeds_agree_in_sign_only(tmp_path):
     assert e.p == pytest.approx(sps.ttest_1samp([0.002, 0.01, 0.03], 0.0).pvalue)
     assert regimes.t_interval(e)[0] < 0
     assert "no difference shown" in regimes.in_short(campaigns)
+
+
+def _transfer_estimate(value: float, lo: float, hi: float, p: float) -> object:
+    from studies.transfer.stats import Estimate
+
+    return Estimate(value=value, lo=lo, hi=hi, se=0.01, p=p, mde=0.02, n=160, g=40)
+
+
+def test_the_attribution_takes_each_rule_from_where_it_is_measured(folders):
+    text, code = folders
+    (text / "inherited.json").write_text(json.dumps({
+        "lamarck,no-novelty": {"offspring": 10, "max_abs_c_minus_i": {"max": 1.2e-4}},
+        "lamarck,novelty": {"offspring": 7, "max_abs_c_minus_i": {"max": 3.4e-4}},
+    }))  # fmt: skip
+    first = {
+        "elitist": _transfer_estimate(-0.0005, -0.006, 0.006, 0.89),
+        "lamarck_first": _transfer_estimate(-0.007, -0.014, -0.0001, 0.061),
+        "darwin_first": _transfer_estimate(-0.06, -0.08, -0.043, 1e-7),
+        "code_firsts": _transfer_estimate(0.053, 0.035, 0.074, 4e-6),
+    }
+    md = regimes.attribution_table(regimes.load(text, code), first)  # type: ignore[arg-type]
+    rows = {r.split("|")[1].strip(): [c.strip() for c in r.strip("|").split("|")]
+            for r in md.splitlines() if r.startswith("| ") and "---" not in r}  # fmt: skip
+
+    def row(start: str) -> list[str]:
+        return next(v for k, v in rows.items() if k.startswith(start))
+
+    c = row("C not inherited")
+    assert c[2] == "largest max abs(C − I): 3.40e-04" and c[5] == "17 inherited starts"
+    assert row("Lamarckian first candidate: the donor's best")[4].startswith("spans 0")
+    # an interval that excludes 0 beside a p above 0.05 is not called a direction
+    edge = row("Lamarckian first candidate (donor's best)")[4]
+    assert edge.startswith("at the edge") and "below 0" in edge
+    assert row("Darwinian first candidate")[4] == "below 0"
+    assert row("the code's two first candidates")[4] == "above 0"
+    # every rule together: the code campaign's twins (gap 0.011–0.013 over 3 seeds) and finals
+    twins = row("every rule: first candidates, Lamarckian − Darwinian (no-novelty)")
+    assert twins[2].startswith("0.0120 [") and twins[4] == "above 0"
+    assert twins[5] == "9 twins (3 seeds)"
+    assert row("every rule: after learning, Lamarckian − Darwinian (no-novelty)")[4] == "below 0"
+    final = row("every rule: final mean fitness, Lamarckian − Darwinian (no-novelty)")
+    assert final[2] == "0.030 [0.010, 0.050]" and final[4] == "above 0"
+    assert row("every rule: final mean fitness, Lamarckian − Darwinian (novelty)")[2] == "not yet"
+    # without the transfer study's rows or the campaigns' files, each row says not yet
+    none = regimes.attribution_table(regimes.load(text / "x", code / "x"), None)
+    assert none.count("not yet") == 1 + 4 + 4 + 2
