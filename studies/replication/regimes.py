@@ -443,9 +443,7 @@ def attribution_table(
     return "\n".join(out)
 
 
-def render(
-    campaigns: dict[str, Campaign], first: dict[str, Estimate | None] | None = None
-) -> str:
+def render(campaigns: dict[str, Campaign], first: dict[str, Estimate | None] | None = None) -> str:
     parts = [
         in_short(campaigns),
         "",
