@@ -407,7 +407,7 @@ def attribution_table(
             row = f"| every rule: {what}, Lamarckian − Darwinian ({objective}) | code campaign, "
             row += "generation-1 twins |"
             e = None if t is None else t[name]
-            if e is None:
+            if t is None or e is None:
                 out.append(row + " not yet | | | |")
                 continue
             lo, hi = t_interval(e)
