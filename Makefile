@@ -60,6 +60,7 @@ tables: $(STAMP)  ## regenerate the studies' tables and figures in docs/ from th
 	$(BIN)/python -m studies.replication.tables docs/replication --update docs/replication.md
 	$(BIN)/python -m studies.replication.tables docs/replication --against docs/replication/unpinned \
 		--first-form docs/replication/first-form-runs.csv --update docs/replication.md
+	$(BIN)/python -m studies.replication.tables docs/replication-code --update docs/replication-code.md
 	$(BIN)/python -m studies.replication.regimes docs/replication docs/replication-code \
 		--transfer docs/transfer --update docs/replication-code.md
 	$(BIN)/python -m studies.inheritance.tables docs/inheritance --figures --update docs/inheritance.md

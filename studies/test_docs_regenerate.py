@@ -26,6 +26,12 @@ def _against() -> str:
     return tables.render_against(r, r / "unpinned", r / "first-form-runs.csv")
 
 
+def _replication_code() -> str:
+    from studies.replication import tables
+
+    return tables.render(DOCS / "replication-code")
+
+
 def _inheritance() -> str:
     from studies.inheritance import tables
 
@@ -60,6 +66,7 @@ CASES: list[tuple[str, str, Callable[[], str]]] = [
     ("transfer.md", "tables", _transfer),
     ("transfer.md", "pilot", _transfer_pilot),
     ("replication-code.md", "regimes", _regimes),
+    ("replication-code.md", "tables", _replication_code),
 ]
 
 

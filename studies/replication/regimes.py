@@ -407,8 +407,14 @@ def attribution_table(
             row = f"| every rule: {what}, Lamarckian − Darwinian ({objective}) | code campaign, "
             row += "generation-1 twins |"
             e = None if t is None else t[name]
-            if t is None or e is None:
+            if t is None:
                 out.append(row + " not yet | | | |")
+                continue
+            if e is None:  # one seed: its mean, no interval
+                out.append(
+                    row + f" {rt._f(t[f'{name}_mean'], 4)} | n/a | one seed: no interval "
+                    f"| {t['twins']} twins (1 seed) |"
+                )
                 continue
             lo, hi = t_interval(e)
             out.append(
@@ -420,8 +426,14 @@ def attribution_table(
         row = f"| every rule: final mean fitness, Lamarckian − Darwinian ({objective}) "
         row += "| code campaign, generation 5 |"
         w = rt._find(code.summary["tests"], "welch", a, b) if code.summary else None
-        if w is None or w.get("difference_low") is None:
+        if w is None:
             out.append(row + " not yet | | | |")
+            continue
+        if w.get("difference_low") is None:  # one run each: the difference, no interval
+            out.append(
+                row + f" {rt._f(w.get('difference'))} | n/a | {w['n_a']} + {w['n_b']} runs: "
+                f"no interval | {w['n_a']} + {w['n_b']} runs |"
+            )
             continue
         lo, hi = float(w["difference_low"]), float(w["difference_high"])
         out.append(

@@ -237,3 +237,20 @@ def test_the_attribution_takes_each_rule_from_where_it_is_measured(folders):
     # without the transfer study's rows or the campaigns' files, each row says not yet
     none = regimes.attribution_table(regimes.load(text / "x", code / "x"), None)
     assert none.count("not yet") == 1 + 4 + 4 + 2
+
+
+def test_with_one_seed_the_attribution_gives_the_mean_and_no_interval(tmp_path):
+    code = tmp_path / "code"
+    _seed(code, 1, "replication-code", gap=0.02)
+    lnn, dnn = "lamarck,no-novelty", "darwin,no-novelty"
+    one = {**_welch(lnn, dnn, 0.03, 0.0, 0.0, 1), "difference_low": None, "difference_high": None}
+    (code / "summary.json").write_text(json.dumps({"tests": [one]}))
+    md = regimes.attribution_table(regimes.load(tmp_path / "text", code), None)
+    twins = next(
+        r for r in md.splitlines() if "first candidates, Lamarckian − Darwinian (no-n" in r
+    )
+    assert "| 0.0200 | n/a | one seed: no interval | 3 twins (1 seed) |" in twins
+    final = next(
+        r for r in md.splitlines() if "final mean fitness, Lamarckian − Darwinian (no-" in r
+    )
+    assert "| 0.030 | n/a | 1 + 1 runs: no interval |" in final
