@@ -371,6 +371,18 @@ def _largest_c(c: Campaign) -> tuple[float, int] | None:
     )
 
 
+def first_kept(offspring: list[Row], condition: str) -> tuple[int, int]:
+    """Of a condition's learned offspring with a first candidate, how many ended with its
+    fitness (the first candidate was the lifetime's best episode), and how many there are."""
+    got = [
+        r
+        for r in offspring
+        if r["condition"] == condition and r["status"] == "ok" and r["initial_fitness"]
+    ]
+    same = sum(1 for r in got if float(r["fitness"]) == float(r["initial_fitness"]))
+    return same, len(got)
+
+
 def attribution_table(
     campaigns: dict[str, Campaign], first: dict[str, Estimate | None] | None
 ) -> str:
@@ -421,6 +433,21 @@ def attribution_table(
                 row + f" {_est(e)} | {_p(e)} | {_shows(lo, hi)} "
                 f"| {t['twins']} twins ({t['seeds']} seeds) |"
             )
+    for objective in OBJECTIVES:
+        kept = {i: first_kept(code.offspring, f"{i},{objective}") for i in ("lamarck", "darwin")}
+        row = (
+            f"| every rule: offspring whose locomotion fitness is their first candidate's "
+            f"(the first candidate kept), Lamarckian vs Darwinian ({objective}) "
+            "| code campaign, generations ≥ 1 |"
+        )
+        if not kept["lamarck"][1] or not kept["darwin"][1]:
+            out.append(row + " not yet | | | |")
+            continue
+        (kl, nl), (kd, nd) = kept["lamarck"], kept["darwin"]
+        out.append(
+            row + f" {kl} of {nl} ({kl / nl:.0%}) vs {kd} of {nd} ({kd / nd:.0%}) | | "
+            f"| {_n_seeds(code)}, pooled |"
+        )
     for a, b, _direction, _p_paper in rt.PAPER[:2]:
         objective = a.split(",")[1]
         row = f"| every rule: final mean fitness, Lamarckian − Darwinian ({objective}) "

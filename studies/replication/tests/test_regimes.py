@@ -234,9 +234,13 @@ def test_the_attribution_takes_each_rule_from_where_it_is_measured(folders):
     final = row("every rule: final mean fitness, Lamarckian − Darwinian (no-novelty)")
     assert final[2] == "0.030 [0.010, 0.050]" and final[4] == "above 0"
     assert row("every rule: final mean fitness, Lamarckian − Darwinian (novelty)")[2] == "not yet"
+    # slot 3 ends with its first candidate's fitness; the non-viable body and the one without
+    # a first candidate are not counted
+    kept = row("every rule: offspring whose locomotion fitness is their first candidate's")
+    assert kept[2] == "3 of 12 (25%) vs 3 of 12 (25%)" and kept[5] == "3 seeds, pooled"
     # without the transfer study's rows or the campaigns' files, each row says not yet
     none = regimes.attribution_table(regimes.load(text / "x", code / "x"), None)
-    assert none.count("not yet") == 1 + 4 + 4 + 2
+    assert none.count("not yet") == 1 + 4 + 4 + 2 + 2
 
 
 def test_with_one_seed_the_attribution_gives_the_mean_and_no_interval(tmp_path):
