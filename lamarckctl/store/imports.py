@@ -45,6 +45,7 @@ from sqlalchemy.orm import Session
 
 from lamarckctl.errors import ConfigError
 from lamarckctl.store.base import StoreBase
+from lamarckctl.store.curation import check_tag
 from lamarckctl.store.manifest import check_manifest
 from lamarckctl.store.models import Base, Experiment, Run
 from lamarckctl.store.records import RunStatus
@@ -309,6 +310,7 @@ class ImportMixin(StoreBase):
             table = meta["experiment_tag"]
             tag_file = where / "experiment_tag.csv"
             typed_tags = _typed(table, export.tables["experiment_tag"], tag_file)
+            _check_tags(typed_tags, tag_file, "experiment_id")
             for t in typed_tags:
                 if t["experiment_id"] != exp["id"]:
                     raise ConfigError(
@@ -413,6 +415,8 @@ class ImportMixin(StoreBase):
             typed = _typed(table, export.tables[name], where / f"{name}.csv")
             left = {"run_id": left_runs, "individual_id": left_inds, "child_id": left_inds}
             left["parent_id"] = left_inds
+            if name == "run_tag":
+                _check_tags(typed, where / "run_tag.csv", "run_id")
             kept = [t for t in typed if not any(t[k] in left[k] for k in keys)]
             for t in kept:
                 for k in keys:
@@ -437,6 +441,22 @@ class ImportMixin(StoreBase):
             left_out=tuple(r["id"] for r in unfinished),
             rows=rows,
         )
+
+
+def _check_tags(rows: list[dict[str, Any]], path: Path, owner: str) -> None:
+    """Refuse a tag ``tag`` would refuse, or one listed twice for the same owner."""
+    seen: set[tuple[Any, str]] = set()
+    for t in rows:
+        try:
+            check_tag(t["tag"])
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: {exc}") from None
+        if (t[owner], t["tag"]) in seen:
+            raise ConfigError(
+                f"{path}: tag {t['tag']!r} is listed twice for {owner} {t[owner]}: the export "
+                "is damaged; export again"
+            )
+        seen.add((t[owner], t["tag"]))
 
 
 def _owned_by(

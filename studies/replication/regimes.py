@@ -117,6 +117,7 @@ def _offspring(seeds: Path, experiment: str) -> tuple[list[Row], list[int]]:
                 row["generation"] = row.pop("birth_generation")
                 row["initial_fitness"] = r["initial_fitness"]
                 row["fitness"] = r["fitness"]
+                row["height_penalty"] = r.get("height_penalty") or ""
                 rows.append(row)
     return rows, sorted(done)
 
@@ -265,30 +266,46 @@ def _p(e: Estimate | None) -> str:
     return rt._p(e.p) if e is not None and e.p is not None else "n/a"
 
 
+def best_fitness(offspring: list[Row], condition: str) -> tuple[float | None, float | None]:
+    """A condition's highest locomotion fitness among learned offspring, and its highest
+    fitness before the height penalty (None where the export has no ``height_penalty``)."""
+    got = [r for r in offspring if r["condition"] == condition and r["status"] == "ok"]
+    if not got:
+        return None, None
+    best = max(float(r["fitness"]) for r in got)
+    before = [float(r["fitness"]) + float(r["height_penalty"]) for r in got if r["height_penalty"]]
+    return best, max(before) if before else None
+
+
 def sign_table(campaigns: dict[str, Campaign]) -> str:
     """Novelty's sign in both regimes (from each campaign's ``novelty_sign.csv``)."""
     out = [
         "| regime | condition | learned offspring | negative locomotion fitness "
-        "| median ρ(novelty, combined) | median ρ(novelty, survived) |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| median ρ(novelty, combined) | median ρ(novelty, survived) | best fitness "
+        "| best before the height penalty |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for key, label in REGIMES:
         rows = campaigns[key].novelty_sign
         summary = rt.sign_summary(rows) if rows else {}
         if not summary:
-            out.append(f"| {label} | all | not yet | | | |")
+            out.append(f"| {label} | all | not yet | | | | | |")
             continue
         for c, s in summary.items():
+            best, before = best_fitness(campaigns[key].offspring, c)
             out.append(
                 f"| {label} | {c} | {s['learned']} | {s['negative_share']:.0%} "
-                f"| {rt._f(s['rho_combined'], 2)} | {rt._f(s['rho_survived'], 2)} |"
+                f"| {rt._f(s['rho_combined'], 2)} | {rt._f(s['rho_survived'], 2)} "
+                f"| {rt._f(best)} | {rt._f(before)} |"
             )
     out.append("")
     out.append(
         "Offspring born in generations ≥ 1 that learned, seeds pooled; ρ: Spearman's, among the "
         "offspring with negative locomotion fitness, per generation, then the median over "
         "generations (−1 for the combined fitness: the more novel, the lower it ranks; "
-        "survived: into the next population, novelty conditions only)."
+        "survived: into the next population, novelty conditions only). Best fitness: the "
+        "highest locomotion fitness of those offspring; before the height penalty: the highest "
+        "fitness plus its height penalty (the distance less the hinge-contact cost)."
     )
     return "\n".join(out)
 
@@ -346,13 +363,17 @@ def in_short(campaigns: dict[str, Campaign]) -> str:
 
 
 def _shows(lo: float | None, hi: float | None, p: float | None = None) -> str:
-    """What an interval shows; with ``p``, an interval and a test that disagree say so."""
-    if lo is None or hi is None:
+    """What an interval shows; with ``p``, an interval and a test that disagree say so (a
+    direction is stated only where both exclude 0)."""
+    if lo is None or hi is None or not (math.isfinite(lo) and math.isfinite(hi)):
         return "n/a"
+    tested = p is not None and math.isfinite(p)
     if lo <= 0 <= hi:
+        if tested and p < 0.05:  # type: ignore[operator]
+            return "at the edge: the interval spans 0, the test's p is below 0.05"
         return "spans 0 (no difference shown)"
     side = "above 0" if lo > 0 else "below 0"
-    if p is not None and p >= 0.05:
+    if tested and p >= 0.05:  # type: ignore[operator]
         return f"at the edge: the interval is {side}, the test's p is not below 0.05"
     return side
 
@@ -404,11 +425,19 @@ def attribution_table(
     )
     for key, _a, _b, what in FIRST_LIFETIME:
         e = (first or {}).get(key)
+        where = "transfer study (the text's other rules), first lifetime"
         if e is None:
-            out.append(f"| {what} | transfer study, first lifetime | not yet | | | |")
+            given = "not yet" if first else "not given (`--transfer`)"
+            out.append(f"| {what} | {where} | {given} | | | |")
+            continue
+        if e.g < 2:  # one donor: its children are one observation
+            out.append(
+                f"| {what} | {where} | {rt._f(e.value, 4)} | n/a | one donor: no interval "
+                f"| {e.n} children (1 donor) |"
+            )
             continue
         out.append(
-            f"| {what} | transfer study, first lifetime | {rt._f(e.value, 4)} "
+            f"| {what} | {where} | {rt._f(e.value, 4)} "
             f"[{rt._f(e.lo, 4)}, {rt._f(e.hi, 4)}] | {_p(e)} | {_shows(e.lo, e.hi, e.p)} "
             f"| {e.n} children ({e.g} donors) |"
         )
@@ -472,8 +501,10 @@ def attribution_table(
         "Each rule alone where the data can take it apart: C from the paper-text campaign's "
         "inherited states (`inherited.json`; the code never inherits C, so its starts have "
         "C = I); the first candidates from the transfer study ([transfer.md](transfer.md)), "
-        "where each child was started from every start in turn (interval: cluster bootstrap "
-        "over donors; p: the CR1 t-test); then every rule of the code together, in this "
+        "where each child was started from every start in turn under the paper text's other "
+        "rules, so a row there is one rule alone (interval: cluster bootstrap over donors; p: "
+        "the CR1 t-test; a direction only where both exclude 0); then every rule of the code "
+        "together, in this "
         "campaign (t over seeds; Welch over runs). The code's two first candidates differ by "
         "the Lamarckian row minus the Darwinian one (both against mean 0, same child); in "
         "evolution the two parts can only be taken apart by an ablation "

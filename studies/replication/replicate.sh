@@ -50,6 +50,11 @@ if [ -n "${CONFIG:-}" ]; then
         echo "error: CONFIG: $CONFIG is not a file (give a TOML config file, or leave CONFIG unset)" >&2
         exit 2
     fi
+    if [ "$EXPERIMENT" = "$PRESET" ]; then
+        echo "error: CONFIG changes the $PRESET preset's rules: give the campaign an" \
+            "EXPERIMENT name (and an OUT folder) of its own" >&2
+        exit 2
+    fi
     CONFIG_ARGS=(--config "$CONFIG")
 fi
 DB=""
@@ -97,16 +102,25 @@ for seed in $SEED_LIST; do
         continue
     fi
     if [ -e "$FOLDER" ]; then # mv would put the new folder inside it
-        echo "error: $FOLDER exists but has no $EXPERIMENT/run.csv; remove it to run seed" \
-            "$seed again" >&2
+        shopt -s nullglob
+        OTHERS=("$FOLDER"/*/run.csv)
+        shopt -u nullglob
+        if [ "${#OTHERS[@]}" -gt 0 ]; then
+            echo "error: $FOLDER holds another experiment's export ($(basename \
+                "$(dirname "${OTHERS[0]}")")), not $EXPERIMENT's: give this campaign an OUT" \
+                "folder of its own" >&2
+        else
+            echo "error: $FOLDER exists but has no $EXPERIMENT/run.csv; remove it to run" \
+                "seed $seed again" >&2
+        fi
         exit 1
     fi
     DB="$STORES/seed-$seed.db"
     if [ ! -e "$DB" ]; then
-        L init --preset "$PRESET" "${CONFIG_ARGS[@]}" --name "$EXPERIMENT"
+        L init --preset "$PRESET" ${CONFIG_ARGS[@]+"${CONFIG_ARGS[@]}"} --name "$EXPERIMENT"
     fi
     SECONDS=0
-    L run --conditions all --seeds "$seed" --preset "$PRESET" "${CONFIG_ARGS[@]}" \
+    L run --conditions all --seeds "$seed" --preset "$PRESET" ${CONFIG_ARGS[@]+"${CONFIG_ARGS[@]}"} \
         --experiment "$EXPERIMENT"
     echo "campaign: seed $seed: this call ran ${SECONDS} s" >&2
     pending="$(L query --csv --param experiment="$EXPERIMENT" -- \

@@ -361,8 +361,8 @@ def _findings(rows: Sequence[Row], design: Design) -> str:
 
 
 #: The first lifetime's differences of the authors' code, one rule at a time, same child:
-#: (key, a, b, what a − b measures). The estimates carry the tables' names, so their intervals
-#: are the tables' own.
+#: (key, a, b, what a − b measures). The estimates carry the tables' names (``a-b``), so an
+#: interval the tables also show is theirs; ``elitist`` (best − final mean) is not in them.
 FIRST_LIFETIME = [
     ("elitist", "initial_best", "initial_mean",
      "Lamarckian first candidate: the donor's best instead of its final mean"),

@@ -149,6 +149,26 @@ def test_tags_go_with_their_experiment_and_runs(campaign, tmp_path):
     assert res.exit_code != 0
     assert "experiment_tag.csv: a row refers to experiment 99" in res.output
     assert not (tmp_path / "other.db").exists()
+    # A run tag listed twice, or one `run tag` would refuse: one line, nothing written.
+    run_tags = parts[1] / "run_tag.csv"
+    (row,) = list(csv.DictReader(run_tags.open()))
+    (parts[1] / "manifest.json").unlink()
+    for rows, said in (
+        ([row, row], "run_tag.csv: tag 'seed-2' is listed twice for run_id"),
+        ([{**row, "tag": "two words"}], "run_tag.csv: tag 'two words': has a space"),
+    ):
+        _write(run_tags, rows)
+        res = _cli(tmp_path / "other.db", "db", "import", str(parts[1]))
+        assert res.exit_code != 0 and said in res.output, res.output
+        assert len(res.output.strip().splitlines()) == 1
+        assert not (tmp_path / "other.db").exists()
+    # An export from before tags were exported (no tag files) imports as before.
+    for name in ("run_tag.csv", "experiment_tag.csv"):
+        (parts[1] / name).unlink()
+    _ok(tmp_path / "old.db", "db", "import", str(parts[1]))
+    with Store.open(tmp_path / "old.db", readonly=True) as st:
+        exp = st.find_experiment("split")
+        assert exp.tags == () and [r.tags for r in st.list_runs(exp.id)] == [()]
 
 
 def test_a_run_imported_twice_is_refused_and_changes_nothing(campaign, tmp_path):

@@ -135,3 +135,29 @@ def test_an_ablation_config_reaches_the_seed_store_and_its_export(tmp_path):
     learning = json.loads(row["config"])["learning"]
     assert learning["first_candidate"] == "mean"  # the ablation's rule
     assert learning["popsize_rule"] == "log"  # the preset's other code rules kept
+
+
+def test_an_ablation_needs_an_experiment_name_of_its_own(tmp_path):
+    config = tmp_path / "ablation.toml"
+    config.write_text("[learning]\n")
+    res = subprocess.run(
+        ["bash", str(SCRIPT), str(tmp_path / "s"), "1", str(tmp_path / "o")],
+        env={**_env(), "CONFIG": str(config)}, cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 2
+    assert "give the campaign an EXPERIMENT name" in res.stderr
+    assert not (tmp_path / "s").exists()
+
+
+def test_a_seed_folder_of_another_experiment_is_not_offered_for_removal(tmp_path):
+    out = tmp_path / "o"
+    (out / "seeds" / "seed-1" / "replication-code").mkdir(parents=True)
+    (out / "seeds" / "seed-1" / "replication-code" / "run.csv").write_text("id\n")
+    res = subprocess.run(
+        ["bash", str(SCRIPT), str(tmp_path / "s"), "1", str(out)],
+        env={**_env(), "EXPERIMENT": "ablation"}, cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 1
+    assert "holds another experiment's export (replication-code), not ablation's" in res.stderr
+    assert "remove it" not in res.stderr
+    assert (out / "seeds" / "seed-1" / "replication-code" / "run.csv").exists()

@@ -240,7 +240,24 @@ def test_the_attribution_takes_each_rule_from_where_it_is_measured(folders):
     assert kept[2] == "3 of 12 (25%) vs 3 of 12 (25%)" and kept[5] == "3 seeds, pooled"
     # without the transfer study's rows or the campaigns' files, each row says not yet
     none = regimes.attribution_table(regimes.load(text / "x", code / "x"), None)
-    assert none.count("not yet") == 1 + 4 + 4 + 2 + 2
+    assert none.count("not yet") == 1 + 4 + 2 + 2  # the campaigns' rows
+    assert none.count("not given (`--transfer`)") == 4  # the transfer study's
+
+
+def test_a_direction_is_stated_only_where_interval_and_test_agree():
+    shows = regimes._shows
+    assert shows(0.01, 0.03, 0.001) == "above 0"
+    assert shows(-0.03, -0.01, None) == "below 0"
+    assert shows(-0.01, 0.02, 0.4).startswith("spans 0")
+    assert shows(-0.0144, -0.0001, 0.061).startswith("at the edge: the interval is below 0")
+    assert shows(-0.001, 0.02, 0.03).startswith("at the edge: the interval spans 0")
+    assert shows(float("nan"), float("nan"), None) == "n/a"
+    assert shows(None, None) == "n/a"
+    one = {"elitist": _transfer_estimate(0.02, 0.02, 0.02, float("nan"))}
+    one["elitist"] = type(one["elitist"])(**{**one["elitist"].__dict__, "g": 1, "p": None})
+    md = regimes.attribution_table(regimes.load(Path("none"), Path("none")), one)  # type: ignore[arg-type]
+    row = next(r for r in md.splitlines() if "the donor's best instead of its final mean" in r)
+    assert "one donor: no interval" in row and "above 0" not in row
 
 
 def test_with_one_seed_the_attribution_gives_the_mean_and_no_interval(tmp_path):
@@ -258,3 +275,22 @@ def test_with_one_seed_the_attribution_gives_the_mean_and_no_interval(tmp_path):
         r for r in md.splitlines() if "final mean fitness, Lamarckian − Darwinian (no-" in r
     )
     assert "| 0.030 | n/a | 1 + 1 runs: no interval |" in final
+
+
+def test_best_fitness_before_the_penalty_adds_each_robots_own_penalty():
+    def row(condition: str, status: str, fitness: str, penalty: str) -> dict[str, str]:
+        return {"condition": condition, "status": status, "fitness": fitness,
+                "height_penalty": penalty}  # fmt: skip
+
+    rows = [
+        row("darwin,novelty", "ok", "-0.30", "0.26"),
+        row("darwin,novelty", "ok", "-0.25", "0.10"),
+        row("darwin,novelty", "nonviable", "0.0", ""),
+        row("lamarck,novelty", "ok", "0.5", "0.0"),
+    ]
+    best, before = regimes.best_fitness(rows, "darwin,novelty")
+    assert best == pytest.approx(-0.25)  # the non-viable body's 0 is not a learned fitness
+    assert before == pytest.approx(-0.04)  # -0.30 + 0.26, not the best's -0.25 + 0.10
+    assert regimes.best_fitness(rows, "darwin,no-novelty") == (None, None)
+    old = [{**r, "height_penalty": ""} for r in rows]  # an export without the column
+    assert regimes.best_fitness(old, "darwin,novelty") == (pytest.approx(-0.25), None)
