@@ -293,10 +293,16 @@ def darwinian_note(config: ExperimentConfig | None = None) -> str:
     from lamarckctl.config import ExperimentConfig
 
     cfg = config or ExperimentConfig()
-    text = (
-        f"Darwinian starts are mean 0, σ₀ = {cfg.learning.sigma0:g}, C = I: abs(μ) = 0 and "
-        "max abs(C − I) = 0"
-    )
+    if cfg.learning.start_mean == "random":
+        text = (
+            f"Darwinian starts are a U(−1, 1) mean per individual, σ₀ = {cfg.learning.sigma0:g}, "
+            "C = I: max abs(C − I) = 0"
+        )
+    else:
+        text = (
+            f"Darwinian starts are mean 0, σ₀ = {cfg.learning.sigma0:g}, C = I: abs(μ) = 0 and "
+            "max abs(C − I) = 0"
+        )
     if cfg.learning.first_candidate == "lineage":
         text += (
             "; their first candidate is a vector apart from the mean, the lineage's weights "

@@ -103,3 +103,11 @@ def test_the_darwinian_note_follows_the_campaigns_rules(tmp_path):
     assert "U(−1, 1) in generation 0" in code and "C = I" in code.split(";")[-1]
     table = tables.inherited_table({}, config=tables.seed_config(tmp_path))
     assert code in table
+
+
+def test_the_darwinian_note_says_a_uniform_start_mean_is_not_zero():
+    from lamarckctl.config import config_from_mapping
+
+    cfg = config_from_mapping({"learning": {"start_mean": "random"}}, "test")
+    note = tables.darwinian_note(cfg)
+    assert "U(−1, 1) mean" in note and "mean 0" not in note
